@@ -1,0 +1,38 @@
+cmake_minimum_required(VERSION 3.25)
+project(skytopia VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(SKYTOPIA_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(SKYTOPIA_BUILD_BENCH "Build the Google Benchmark binaries" ON)
+option(SKYTOPIA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(SKYTOPIA_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_subdirectory(engine)
+add_subdirectory(server)
+
+if(SKYTOPIA_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SKYTOPIA_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Installs every Debian package the project needs. Safe to run twice.
+# Usage: scripts/setup.sh        (as root, or with sudo available)
+set -euo pipefail
+
+packages=(
+  build-essential cmake ninja-build pkg-config git
+  libeigen3-dev      # linear algebra (scene, SDF)
+  libcli11-dev       # the skytopia command line
+  nlohmann-json3-dev # scene.json and every JSON file
+  libgtest-dev libgmock-dev googletest
+  libbenchmark-dev   # bench/
+)
+
+run_root() {
+  if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi
+}
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup: all ${#packages[@]} packages already installed"
+  exit 0
+fi
+
+echo "setup: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+run_root apt-get update -q
+run_root apt-get install -y -q --no-install-recommends "${packages[@]}"

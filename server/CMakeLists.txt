@@ -1,0 +1,8 @@
+# skytopia::server: the `skytopia` command line (and, later, the ground-station server).
+add_executable(skytopia
+  main.cpp
+  scene_commands.cpp
+  progress.cpp
+)
+target_compile_definitions(skytopia PRIVATE SKYTOPIA_VERSION="${PROJECT_VERSION}")
+target_link_libraries(skytopia PRIVATE skytopia_scene CLI11::CLI11 nlohmann_json::nlohmann_json)

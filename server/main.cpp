@@ -1,0 +1,36 @@
+// The one `skytopia` binary. Each verb registers itself here; errors follow engine/core/error.h:
+// bad input exits 2 with one line naming the input, internal errors exit 1.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+#include <iostream>
+
+#include "engine/core/error.h"
+#include "server/scene_commands.h"
+
+int main(int argc, char** argv) {
+  using namespace skytopia;
+  CLI::App app{"Skytopia Ground Station: monocular drone navigation in 3D Gaussian Splatting scenes"};
+  app.set_version_flag("--version", std::string("skytopia ") + SKYTOPIA_VERSION);
+  app.require_subcommand(1);
+  server::add_scene_commands(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "skytopia: " << e.what() << " (see --help)\n";
+    return core::kExitBadInput;
+  } catch (const core::InputError& e) {
+    std::cerr << "skytopia: " << e.what() << "\n";
+    return core::kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "skytopia: internal error: " << e.what() << "\n";
+    return core::kExitInternal;
+  }
+  return core::kExitOk;
+}

@@ -1,0 +1,31 @@
+// A terminal progress bar for long work, drawn on stderr.
+//
+//   server::Progress bar("generating", 94);
+//   for (...) { work(); bar.step(id); }
+//   bar.finish();
+//
+// On a terminal it redraws one line; elsewhere (CI logs) it prints one line per step.
+#pragma once
+
+#include <chrono>
+#include <string>
+
+namespace skytopia::server {
+
+class Progress {
+ public:
+  Progress(std::string label, size_t total);
+  /// Marks one more unit done; `detail` names it.
+  void step(const std::string& detail = "");
+  void finish();
+
+ private:
+  void draw(const std::string& detail);
+  std::string label_;
+  size_t total_;
+  size_t done_ = 0;
+  bool tty_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+}  // namespace skytopia::server

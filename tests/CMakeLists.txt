@@ -1,0 +1,19 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Every suite gets the shared real-world 3DGS files (../shared/testdata) and the skytopia binary's path.
+set(SKYTOPIA_TESTDATA_DIR "${PROJECT_SOURCE_DIR}/../shared/testdata" CACHE PATH "Real 3DGS files for tests")
+
+# sky_test(NAME SOURCES... LIBS libs... LABELS labels...)
+function(sky_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    SKYTOPIA_TESTDATA_DIR="${SKYTOPIA_TESTDATA_DIR}"
+    SKYTOPIA_BIN="$<TARGET_FILE:skytopia>")
+  gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
+endfunction()
+
+add_subdirectory(engine)
+add_subdirectory(server)
