@@ -4,6 +4,11 @@ add_library(skytopia_scene
   # data
   gaussian_cloud.cpp
   collision_mesh.cpp
+  # sdf
+  sdf.cpp
+  distance_transform.cpp
+  sdf_from_mesh.cpp
+  sdf_from_gaussians.cpp
   # io
   # procedural
 )
