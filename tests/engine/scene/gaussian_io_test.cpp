@@ -1,0 +1,79 @@
+#include "engine/scene/gaussian_io.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <functional>
+
+#include "engine/core/error.h"
+
+namespace skytopia::scene {
+namespace {
+
+const std::string kData = SKYTOPIA_TESTDATA_DIR;
+
+std::string temp_dir() {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  const auto dir = std::filesystem::path(::testing::TempDir()) /
+                   ("sky_gio_" + std::string(info->name()) + "_" + std::to_string(getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir.string();
+}
+
+void expect_input_error(const std::function<void()>& f, const std::string& source,
+                        const std::string& fragment) {
+  try {
+    f();
+    ADD_FAILURE() << "expected an InputError containing \"" << fragment << "\"";
+  } catch (const core::InputError& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind(source + ": ", 0), 0u) << what;
+    EXPECT_NE(what.find(fragment), std::string::npos) << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  }
+}
+
+TEST(GaussianIo, DispatchesOnTheExtension) {
+  const GaussianCloud ply = read_gaussians(kData + "/inria-sh3-9080.ply");
+  EXPECT_EQ(ply.size(), 9080u);
+  EXPECT_EQ(ply.sh_degree, 3);
+  const GaussianCloud splat = read_gaussians(kData + "/antimatter-22764.splat");
+  EXPECT_EQ(splat.size(), 22764u);
+  EXPECT_EQ(splat.sh_degree, 0);
+}
+
+TEST(GaussianIo, IgnoresTheExtensionsCase) {
+  const std::string dir = temp_dir();
+  std::filesystem::copy_file(kData + "/inria-sh3-9080.ply", dir + "/scene.PLY");
+  std::filesystem::copy_file(kData + "/antimatter-22764.splat", dir + "/scene.Splat");
+  EXPECT_EQ(read_gaussians(dir + "/scene.PLY").size(), 9080u);
+  EXPECT_EQ(read_gaussians(dir + "/scene.Splat").size(), 22764u);
+}
+
+TEST(GaussianIo, RejectsUnknownExtensionsAndUnopenableFiles) {
+  const std::string dir = temp_dir();
+  const std::string xyz = dir + "/points.xyz";
+  std::ofstream(xyz) << "1 2 3\n";
+  try {
+    read_gaussians(xyz);
+    ADD_FAILURE() << "no error";
+  } catch (const core::InputError& e) {
+    EXPECT_EQ(std::string(e.what()), xyz + ": unknown extension '.xyz' (expected .ply or .splat)");
+  }
+  expect_input_error([&] { read_gaussians(dir + "/noext"); }, dir + "/noext",
+                     "unknown extension ''");
+  for (const char* name : {"/missing.ply", "/missing.splat"}) {
+    expect_input_error([&] { read_gaussians(dir + name); }, dir + name, "cannot be opened");
+  }
+  std::filesystem::create_directory(dir + "/folder.ply");
+  expect_input_error([&] { read_gaussians(dir + "/folder.ply"); }, dir + "/folder.ply",
+                     "cannot be opened");
+  std::ofstream(dir + "/empty.splat");
+  expect_input_error([&] { read_gaussians(dir + "/empty.splat"); }, dir + "/empty.splat", "empty");
+}
+
+}  // namespace
+}  // namespace skytopia::scene
