@@ -10,7 +10,8 @@
 
 int main(int argc, char** argv) {
   using namespace skytopia;
-  CLI::App app{"Skytopia Ground Station: monocular drone navigation in 3D Gaussian Splatting scenes"};
+  CLI::App app{
+      "Skytopia Ground Station: monocular drone navigation in 3D Gaussian Splatting scenes"};
   app.set_version_flag("--version", std::string("skytopia ") + SKYTOPIA_VERSION);
   app.require_subcommand(1);
   server::add_scene_commands(app);

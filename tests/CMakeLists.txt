@@ -12,7 +12,12 @@ function(sky_test name)
   target_compile_definitions(${name} PRIVATE
     SKYTOPIA_TESTDATA_DIR="${SKYTOPIA_TESTDATA_DIR}"
     SKYTOPIA_BIN="$<TARGET_FILE:skytopia>")
-  gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  # gtest_discover_tests flattens a PROPERTIES list, so several labels ("unit;slow") are set from an
+  # include file that runs after discovery, on every test it found.
+  set(labels_file "${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake")
+  file(WRITE "${labels_file}" "set_tests_properties(\${${name}_TESTS} PROPERTIES LABELS \"${T_LABELS}\")\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${labels_file}")
 endfunction()
 
 add_subdirectory(engine)

@@ -9,8 +9,28 @@ add_library(skytopia_scene
   distance_transform.cpp
   sdf_from_mesh.cpp
   sdf_from_gaussians.cpp
+  # scene folders
+  scene_spec.cpp
+  scene_folder.cpp
+  scene_import.cpp
+  scene_generator.cpp
   # io
+  ply_format.cpp
+  gaussian_ply.cpp
+  splat_reader.cpp
+  gaussian_io.cpp
+  mesh_io.cpp
   # procedural
+  catalogue.cpp
+  procedural/mesh_builder.cpp
+  procedural/texture.cpp
+  procedural/surface_sampler.cpp
+  procedural/navigable.cpp
+  procedural/layout.cpp
+  procedural/indoor.cpp
+  procedural/urban.cpp
+  procedural/vegetation.cpp
+  procedural/procedural.cpp
 )
 target_link_libraries(skytopia_scene
   PUBLIC skytopia_core Eigen3::Eigen

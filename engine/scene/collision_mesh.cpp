@@ -17,11 +17,13 @@ void CollisionMesh::append(const CollisionMesh& other) {
   const auto offset = static_cast<uint32_t>(vertices.size());
   vertices.insert(vertices.end(), other.vertices.begin(), other.vertices.end());
   triangles.reserve(triangles.size() + other.triangles.size());
-  for (const auto& t : other.triangles) triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
+  for (const auto& t : other.triangles)
+    triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
 }
 
 void CollisionMesh::validate(const std::string& source) const {
-  if (vertices.empty() || triangles.empty()) throw core::InputError(source, "mesh has no triangles");
+  if (vertices.empty() || triangles.empty())
+    throw core::InputError(source, "mesh has no triangles");
   for (size_t i = 0; i < vertices.size(); ++i) {
     if (!vertices[i].allFinite())
       throw core::InputError(source, "vertex " + std::to_string(i) + " is not finite");
@@ -35,10 +37,9 @@ void CollisionMesh::validate(const std::string& source) const {
                                            std::to_string(vertices.size()));
     }
     if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
-      throw core::InputError(source, "triangle " + std::to_string(i) +
-                                         " is degenerate (repeats vertex " +
-                                         std::to_string(t[0] == t[1] || t[0] == t[2] ? t[0] : t[1]) +
-                                         ")");
+      throw core::InputError(source,
+                             "triangle " + std::to_string(i) + " is degenerate (repeats vertex " +
+                                 std::to_string(t[0] == t[1] || t[0] == t[2] ? t[0] : t[1]) + ")");
   }
 }
 

@@ -27,8 +27,8 @@ struct CollisionMesh {
   Aabb bounds() const;
   /// Appends `other`, offsetting its indices.
   void append(const CollisionMesh& other);
-  /// Throws core::InputError naming `source` when an index is out of range, a vertex is not finite or
-  /// the mesh is empty, or a triangle repeats a vertex index. Zero-area triangles with distinct
+  /// Throws core::InputError naming `source` when an index is out of range, a vertex is not finite
+  /// or the mesh is empty, or a triangle repeats a vertex index. Zero-area triangles with distinct
   /// indices are allowed (real reconstructions have them); the SDF ignores them.
   void validate(const std::string& source) const;
   /// Total surface area, m^2.

@@ -1,9 +1,11 @@
-// Exact Euclidean distance transform on a 3D voxel grid (Felzenszwalb & Huttenlocher 2012): for every
-// voxel, the squared distance, in voxels, to the nearest seed voxel. Linear time, separable by axis.
+// Exact Euclidean distance transform on a 3D voxel grid (Felzenszwalb & Huttenlocher 2012): for
+// every voxel, the squared distance, in voxels, to the nearest seed voxel. Linear time, separable
+// by axis.
 //
 //   std::vector<float> f(nx * ny * nz, scene::kEdtFar);
 //   f[seed_index] = 0.f;
-//   scene::squared_distance_transform(&f, {nx, ny, nz}, /*threads=*/2);  // f now holds d^2 in voxels^2
+//   scene::squared_distance_transform(&f, {nx, ny, nz}, /*threads=*/2);  // f now holds d^2 in
+//   voxels^2
 //
 // Index layout is x fastest: i + nx * (j + ny * k).
 #pragma once
@@ -28,8 +30,8 @@ struct EdtScratch {
   }
 };
 
-/// One-dimensional transform of n samples read with `stride` from `f`: f[q] <- min_p (q-p)^2 + f[p].
-/// This is the building block of the 3D transform; it is exposed for tests.
+/// One-dimensional transform of n samples read with `stride` from `f`: f[q] <- min_p (q-p)^2 +
+/// f[p]. This is the building block of the 3D transform; it is exposed for tests.
 void distance_transform_1d(float* f, int n, int stride, EdtScratch* scratch);
 
 /// In-place 3D transform: on input 0 at seeds and kEdtFar elsewhere (or any non-negative initial

@@ -7,8 +7,9 @@
 //   }
 //
 // Values are in their activated form: `scales` are standard deviations in metres (exp of the stored
-// log-scale), `opacities` are in [0, 1] (sigmoid of the stored logit), `rotations` are unit quaternions
-// stored w, x, y, z. SH coefficients follow the INRIA convention: colour = 0.5 + SH(dir), clamped at 0.
+// log-scale), `opacities` are in [0, 1] (sigmoid of the stored logit), `rotations` are unit
+// quaternions stored w, x, y, z. SH coefficients follow the INRIA convention: colour = 0.5 +
+// SH(dir), clamped at 0.
 #pragma once
 
 #include <Eigen/Core>

@@ -16,7 +16,10 @@ constexpr char kMagic[8] = {'S', 'K', 'Y', 'S', 'D', 'F', '1', '\0'};
 }
 
 Sdf::Sdf(Eigen::Vector3f origin, float voxel, Eigen::Vector3i dims, std::vector<float> values)
-    : origin_(std::move(origin)), voxel_(voxel), dims_(std::move(dims)), values_(std::move(values)) {
+    : origin_(std::move(origin)),
+      voxel_(voxel),
+      dims_(std::move(dims)),
+      values_(std::move(values)) {
   SKY_DEMAND(voxel_ > 0.f);
   SKY_DEMAND(dims_.minCoeff() >= 2);
   SKY_DEMAND(values_.size() == static_cast<size_t>(dims_.x()) * dims_.y() * dims_.z());
@@ -66,9 +69,9 @@ float Sdf::value_and_gradient(const Eigen::Vector3f& p, Eigen::Vector3f* gradien
   }
   const float value = vz[0] + tz * (vz[1] - vz[0]);
   if (gradient) {
-    *gradient = Eigen::Vector3f(dx[0] + tz * (dx[1] - dx[0]), dy[0] + tz * (dy[1] - dy[0]),
-                                vz[1] - vz[0]) /
-                voxel_;
+    *gradient =
+        Eigen::Vector3f(dx[0] + tz * (dx[1] - dx[0]), dy[0] + tz * (dy[1] - dy[0]), vz[1] - vz[0]) /
+        voxel_;
     if (outside > 0.f) *gradient = (p - q) / outside;
   }
   return value + outside;
@@ -99,14 +102,16 @@ Sdf Sdf::load(const std::string& path) {
   const auto size = static_cast<uint64_t>(in.tellg());
   in.seekg(0);
   constexpr uint64_t kHeader = sizeof kMagic + 3 * sizeof(int32_t) + 4 * sizeof(float);
-  if (size < kHeader) throw core::InputError(path, "SDF cache is truncated (" + std::to_string(size) + " bytes)");
+  if (size < kHeader)
+    throw core::InputError(path, "SDF cache is truncated (" + std::to_string(size) + " bytes)");
   char magic[8];
   int32_t d[3];
   float o[4];
   in.read(magic, sizeof magic);
   in.read(reinterpret_cast<char*>(d), sizeof d);
   in.read(reinterpret_cast<char*>(o), sizeof o);
-  if (std::memcmp(magic, kMagic, sizeof kMagic) != 0) throw core::InputError(path, "not a Skytopia SDF cache");
+  if (std::memcmp(magic, kMagic, sizeof kMagic) != 0)
+    throw core::InputError(path, "not a Skytopia SDF cache");
   if (d[0] < 2 || d[1] < 2 || d[2] < 2 || d[0] > 100000 || d[1] > 100000 || d[2] > 100000)
     throw core::InputError(path, "SDF cache has invalid dimensions");
   const uint64_t n = static_cast<uint64_t>(d[0]) * d[1] * d[2];
@@ -122,6 +127,34 @@ Sdf Sdf::load(const std::string& path) {
   for (float v : values)
     if (!std::isfinite(v)) throw core::InputError(path, "SDF cache holds a non-finite value");
   return Sdf({o[0], o[1], o[2]}, o[3], {d[0], d[1], d[2]}, std::move(values));
+}
+
+}  // namespace skytopia::scene
+
+namespace skytopia::scene {
+
+double navigable_area(const Sdf& sdf, const Aabb& bounds, float z_min, float z_max,
+                      float clearance) {
+  SKY_DEMAND(!sdf.empty());
+  const float h = sdf.voxel();
+  const Eigen::Vector3i& d = sdf.dims();
+  const auto first = [&](float v, float o) { return static_cast<int>(std::ceil((v - o) / h)); };
+  const auto last = [&](float v, float o) { return static_cast<int>(std::floor((v - o) / h)); };
+  const Eigen::Vector3f& o = sdf.origin();
+  const int i0 = std::max(0, first(bounds.min.x(), o.x())),
+            i1 = std::min(d.x() - 1, last(bounds.max.x(), o.x()));
+  const int j0 = std::max(0, first(bounds.min.y(), o.y())),
+            j1 = std::min(d.y() - 1, last(bounds.max.y(), o.y()));
+  const int k0 = std::max(0, first(z_min, o.z())), k1 = std::min(d.z() - 1, last(z_max, o.z()));
+  if (k0 > k1) return 0.0;
+  size_t free = 0;
+  for (int j = j0; j <= j1; ++j)
+    for (int i = i0; i <= i1; ++i) {
+      bool ok = true;
+      for (int k = k0; k <= k1 && ok; ++k) ok = sdf.at(i, j, k) >= clearance;
+      free += ok ? 1 : 0;
+    }
+  return static_cast<double>(free) * h * h;
 }
 
 }  // namespace skytopia::scene

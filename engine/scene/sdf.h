@@ -1,13 +1,14 @@
-// A signed distance field on a regular grid: negative inside solid material, positive in free space.
+// A signed distance field on a regular grid: negative inside solid material, positive in free
+// space.
 //
 //   scene::Sdf sdf = scene::sdf_from_mesh(mesh, scene_bounds);   // sdf_builder.h, 10 cm voxels
 //   float clearance = sdf.value(drone_position);                 // metres, trilinear
-//   Eigen::Vector3f away = sdf.gradient(drone_position);         // points away from the nearest surface
-//   sdf.save("scene/sdf.bin");  auto again = scene::Sdf::load("scene/sdf.bin");
+//   Eigen::Vector3f away = sdf.gradient(drone_position);         // points away from the nearest
+//   surface sdf.save("scene/sdf.bin");  auto again = scene::Sdf::load("scene/sdf.bin");
 //
-// Samples sit on grid nodes origin + voxel * (i, j, k), x fastest. Outside the grid the value is the
-// value at the nearest node of the grid's box plus the distance to that box, which never underestimates
-// the clearance that the grid itself reports at its border.
+// Samples sit on grid nodes origin + voxel * (i, j, k), x fastest. Outside the grid the value is
+// the value at the nearest node of the grid's box plus the distance to that box, which never
+// underestimates the clearance that the grid itself reports at its border.
 #pragma once
 
 #include <Eigen/Core>
@@ -31,11 +32,13 @@ class Sdf {
   /// The box spanned by the grid nodes.
   Aabb box() const;
   size_t index(int i, int j, int k) const {
-    return static_cast<size_t>(i) + static_cast<size_t>(dims_.x()) * (j + static_cast<size_t>(dims_.y()) * k);
+    return static_cast<size_t>(i) +
+           static_cast<size_t>(dims_.x()) * (j + static_cast<size_t>(dims_.y()) * k);
   }
   float at(int i, int j, int k) const { return values_[index(i, j, k)]; }
   Eigen::Vector3f node(int i, int j, int k) const {
-    return origin_ + voxel_ * Eigen::Vector3f(static_cast<float>(i), static_cast<float>(j), static_cast<float>(k));
+    return origin_ + voxel_ * Eigen::Vector3f(static_cast<float>(i), static_cast<float>(j),
+                                              static_cast<float>(k));
   }
   const std::vector<float>& values() const { return values_; }
 
@@ -47,8 +50,8 @@ class Sdf {
   /// Both at once, sharing the cell lookup.
   float value_and_gradient(const Eigen::Vector3f& p, Eigen::Vector3f* gradient) const;
 
-  /// Binary cache file: magic, dims, origin, voxel, values. Written to a temporary file and renamed, so
-  /// an interrupted save never leaves a half-written cache.
+  /// Binary cache file: magic, dims, origin, voxel, values. Written to a temporary file and
+  /// renamed, so an interrupted save never leaves a half-written cache.
   void save(const std::string& path) const;
   /// Throws core::InputError naming `path` when the file is not a complete, finite SDF.
   static Sdf load(const std::string& path);
@@ -59,5 +62,14 @@ class Sdf {
   Eigen::Vector3i dims_ = Eigen::Vector3i::Zero();
   std::vector<float> values_;
 };
+
+}  // namespace skytopia::scene
+
+namespace skytopia::scene {
+
+/// Area (m^2) of the horizontal cells of `sdf`'s grid inside `bounds` where every node between
+/// z_min and z_max has at least `clearance` of free space: the navigable area of the flight band.
+double navigable_area(const Sdf& sdf, const Aabb& bounds, float z_min, float z_max,
+                      float clearance);
 
 }  // namespace skytopia::scene

@@ -54,27 +54,45 @@ Sdf sdf_from_gaussians(const GaussianCloud& cloud, const Aabb& region, const Sdf
       const float o = cloud.opacities[gi];
       if (o < 1.f / 255.f) continue;
       const Eigen::Vector4f& q = cloud.rotations[gi];
-      const Eigen::Matrix3f r = Eigen::Quaternionf(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
+      const Eigen::Matrix3f r =
+          Eigen::Quaternionf(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
       const Eigen::Vector3f s = cloud.scales[gi].cwiseMax(0.5f * h);
-      const float extent = std::min(kExtentSigmas * s.maxCoeff(), kMaxExtent);
-      const Eigen::Matrix3f inv_cov = r * s.cwiseInverse().cwiseAbs2().asDiagonal() * r.transpose();
+      const Eigen::Matrix3f cov = r * s.cwiseAbs2().asDiagonal() * r.transpose();
+      const Eigen::Matrix3f a = r * s.cwiseInverse().cwiseAbs2().asDiagonal() * r.transpose();
       const Eigen::Vector3f& mu = cloud.positions[gi];
-      const Eigen::Vector3f lo = (mu.array() - extent - origin.array()) / h;
-      const Eigen::Vector3f hi = (mu.array() + extent - origin.array()) / h;
+      // Box of the 3-sigma ellipsoid: its half-width along an axis is 3 * sqrt(Sigma_aa).
+      const Eigen::Vector3f reach =
+          (kExtentSigmas * cov.diagonal().cwiseSqrt()).cwiseMin(Eigen::Vector3f::Constant(kMaxExtent));
+      const Eigen::Vector3f lo = (mu - reach - origin) / h;
+      const Eigen::Vector3f hi = (mu + reach - origin) / h;
       const int i0 = std::max(0, static_cast<int>(std::ceil(lo.x())));
       const int j0 = std::max(0, static_cast<int>(std::ceil(lo.y())));
-      const int kk0 = std::max(k0, static_cast<int>(std::ceil(lo.z())));
       const int i1 = std::min(dims.x() - 1, static_cast<int>(std::floor(hi.x())));
       const int j1 = std::min(dims.y() - 1, static_cast<int>(std::floor(hi.y())));
-      const int kk1 = std::min(k1 - 1, static_cast<int>(std::floor(hi.z())));
-      for (int k = kk0; k <= kk1; ++k)
-        for (int j = j0; j <= j1; ++j)
-          for (int i = i0; i <= i1; ++i) {
-            const Eigen::Vector3f d = g.node(i, j, k) - mu;
-            const float power = -0.5f * d.dot(inv_cov * d);
-            if (power < -0.5f * kExtentSigmas * kExtentSigmas) continue;
+      const int kb = std::max(k0, static_cast<int>(std::ceil(lo.z())));
+      const int ke = std::min(k1 - 1, static_cast<int>(std::floor(hi.z())));
+      if (kb > ke) continue;
+      // Per column, d^T A d <= 9 is a quadratic in dz: a_zz dz^2 + 2 b dz + c <= 9. Visit only its
+      // roots' interval, so a flat or slanted Gaussian costs its volume, not its bounding box.
+      constexpr float kCut = kExtentSigmas * kExtentSigmas;
+      for (int j = j0; j <= j1; ++j)
+        for (int i = i0; i <= i1; ++i) {
+          const float dx = origin.x() + h * static_cast<float>(i) - mu.x();
+          const float dy = origin.y() + h * static_cast<float>(j) - mu.y();
+          const float b = a(0, 2) * dx + a(1, 2) * dy;
+          const float c = a(0, 0) * dx * dx + 2.f * a(0, 1) * dx * dy + a(1, 1) * dy * dy;
+          const float disc = b * b - a(2, 2) * (c - kCut);
+          if (disc < 0.f) continue;
+          const float root = std::sqrt(disc);
+          const float z_lo = mu.z() + (-b - root) / a(2, 2), z_hi = mu.z() + (-b + root) / a(2, 2);
+          const int k_lo = std::max(kb, static_cast<int>(std::ceil((z_lo - origin.z()) / h)));
+          const int k_hi = std::min(ke, static_cast<int>(std::floor((z_hi - origin.z()) / h)));
+          for (int k = k_lo; k <= k_hi; ++k) {
+            const float dz = origin.z() + h * static_cast<float>(k) - mu.z();
+            const float power = -0.5f * (c + 2.f * b * dz + a(2, 2) * dz * dz);
             density[g.index(i, j, k)] += o * std::exp(power);
           }
+        }
     }
   };
   detail::parallel_slabs(dims.z(), options.threads, splat);

@@ -1,4 +1,5 @@
-// sdf_from_mesh: narrow band of exact distances, exact distance transform beyond it, winding-number sign.
+// sdf_from_mesh: narrow band of exact distances, exact distance transform beyond it, winding-number
+// sign.
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -16,32 +17,51 @@ namespace {
 using detail::parallel_slabs;
 using Grid = detail::SdfGrid;
 
-// Exact unsigned distance at every node within `band` of a triangle; +inf elsewhere.
+// Exact unsigned distance at every node within `band` of a triangle; +inf elsewhere. For each
+// triangle the nodes are walked along its dominant normal axis only where the plane is within
+// `band`, so a triangle costs a few nodes per grid column instead of its whole bounding box.
 std::vector<float> narrow_band(const CollisionMesh& mesh, const Grid& g, float band, int threads) {
   std::vector<float> dist(g.count(), std::numeric_limits<float>::infinity());
-  const Eigen::Vector3f lo_clamp = Eigen::Vector3f::Zero();
-  const Eigen::Vector3f hi_clamp = (g.dims - Eigen::Vector3i::Ones()).cast<float>();
   parallel_slabs(g.dims.z(), threads, [&](int k0, int k1) {
     for (const auto& t : mesh.triangles) {
-      const Eigen::Vector3f &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]], &c = mesh.vertices[t[2]];
+      const Eigen::Vector3f &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]],
+                            &c = mesh.vertices[t[2]];
       Eigen::Vector3f n = (b - a).cross(c - a);
       const float n_len = n.norm();
       if (!(n_len > 0.f)) continue;
       n /= n_len;
-      const Eigen::Vector3f lo = ((a.cwiseMin(b).cwiseMin(c) - g.origin).array() - band) / g.h;
-      const Eigen::Vector3f hi = ((a.cwiseMax(b).cwiseMax(c) - g.origin).array() + band) / g.h;
-      const Eigen::Vector3i i0 = lo.cwiseMax(lo_clamp).array().ceil().cast<int>();
-      const Eigen::Vector3i i1 = hi.cwiseMin(hi_clamp).array().floor().cast<int>();
-      const int kb = std::max(i0.z(), k0), ke = std::min(i1.z(), k1 - 1);
-      for (int k = kb; k <= ke; ++k)
-        for (int j = i0.y(); j <= i1.y(); ++j)
-          for (int i = i0.x(); i <= i1.x(); ++i) {
-            const Eigen::Vector3f p = g.node(i, j, k);
-            if (std::abs(n.dot(p - a)) > band) continue;
+      int lo[3], hi[3];
+      for (int ax = 0; ax < 3; ++ax) {
+        const float mn = std::min({a[ax], b[ax], c[ax]}) - band - g.origin[ax];
+        const float mx = std::max({a[ax], b[ax], c[ax]}) + band - g.origin[ax];
+        lo[ax] = std::max(0, static_cast<int>(std::ceil(mn / g.h)));
+        hi[ax] = std::min(g.dims[ax] - 1, static_cast<int>(std::floor(mx / g.h)));
+      }
+      lo[2] = std::max(lo[2], k0);
+      hi[2] = std::min(hi[2], k1 - 1);
+      if (lo[0] > hi[0] || lo[1] > hi[1] || lo[2] > hi[2]) continue;
+      int w = 0;  // the walk axis: the normal's dominant component
+      for (int ax = 1; ax < 3; ++ax)
+        if (std::abs(n[ax]) > std::abs(n[w])) w = ax;
+      const int u = (w + 1) % 3, v = (w + 2) % 3;
+      const float reach = band / std::abs(n[w]);
+      int idx[3];
+      for (idx[v] = lo[v]; idx[v] <= hi[v]; ++idx[v])
+        for (idx[u] = lo[u]; idx[u] <= hi[u]; ++idx[u]) {
+          const float pu = g.origin[u] + g.h * static_cast<float>(idx[u]);
+          const float pv = g.origin[v] + g.h * static_cast<float>(idx[v]);
+          const float pw = a[w] - (n[u] * (pu - a[u]) + n[v] * (pv - a[v])) / n[w];
+          const int w0 =
+              std::max(lo[w], static_cast<int>(std::ceil((pw - reach - g.origin[w]) / g.h)));
+          const int w1 =
+              std::min(hi[w], static_cast<int>(std::floor((pw + reach - g.origin[w]) / g.h)));
+          for (idx[w] = w0; idx[w] <= w1; ++idx[w]) {
+            const Eigen::Vector3f p = g.node(idx[0], idx[1], idx[2]);
             const float d = point_triangle_distance(p, a, b, c);
-            float& slot = dist[g.index(i, j, k)];
+            float& slot = dist[g.index(idx[0], idx[1], idx[2])];
             if (d <= band && d < slot) slot = d;
           }
+        }
     }
   });
   return dist;
@@ -69,7 +89,8 @@ bool edge_covers(double px, double py, double qx, double qy, double x, double y)
   return dy < 0.0 || (dy == 0.0 && dx < 0.0);
 }
 
-// Inside (true) where the winding number along the vertical ray from the top of the grid is positive.
+// Inside (true) where the winding number along the vertical ray from the top of the grid is
+// positive.
 std::vector<uint8_t> winding_inside(const CollisionMesh& mesh, const Grid& g) {
   const int nx = g.dims.x(), ny = g.dims.y(), nz = g.dims.z();
   std::vector<Crossing> crossings;
@@ -83,10 +104,14 @@ std::vector<uint8_t> winding_inside(const CollisionMesh& mesh, const Grid& g) {
     const int8_t sign = n.z() > 0.0 ? 1 : -1;
     if (orient(a.x(), a.y(), b.x(), b.y(), c.x(), c.y()) < 0.0) std::swap(b, c);
     const double ox = g.origin.x(), oy = g.origin.y(), h = g.h;
-    const int i0 = std::max(0, static_cast<int>(std::ceil((std::min({a.x(), b.x(), c.x()}) - ox) / h)));
-    const int i1 = std::min(nx - 1, static_cast<int>(std::floor((std::max({a.x(), b.x(), c.x()}) - ox) / h)));
-    const int j0 = std::max(0, static_cast<int>(std::ceil((std::min({a.y(), b.y(), c.y()}) - oy) / h)));
-    const int j1 = std::min(ny - 1, static_cast<int>(std::floor((std::max({a.y(), b.y(), c.y()}) - oy) / h)));
+    const int i0 =
+        std::max(0, static_cast<int>(std::ceil((std::min({a.x(), b.x(), c.x()}) - ox) / h)));
+    const int i1 =
+        std::min(nx - 1, static_cast<int>(std::floor((std::max({a.x(), b.x(), c.x()}) - ox) / h)));
+    const int j0 =
+        std::max(0, static_cast<int>(std::ceil((std::min({a.y(), b.y(), c.y()}) - oy) / h)));
+    const int j1 =
+        std::min(ny - 1, static_cast<int>(std::floor((std::max({a.y(), b.y(), c.y()}) - oy) / h)));
     for (int j = j0; j <= j1; ++j) {
       const double y = oy + h * j;
       for (int i = i0; i <= i1; ++i) {
@@ -127,8 +152,8 @@ std::vector<uint8_t> winding_inside(const CollisionMesh& mesh, const Grid& g) {
 
 Sdf sdf_from_mesh(const CollisionMesh& mesh, const Aabb& region, const SdfOptions& options) {
   const Grid g = detail::make_sdf_grid(region, options, "collision mesh");
-  // Every point in space lies within half a voxel diagonal of a node, so a band of that radius gives
-  // every surface point an exactly known node nearby.
+  // Every point in space lies within half a voxel diagonal of a node, so a band of that radius
+  // gives every surface point an exactly known node nearby.
   const float band = 0.5f * std::sqrt(3.f) * g.h * 1.001f;
   std::vector<float> exact = narrow_band(mesh, g, band, options.threads);
   const std::vector<uint8_t> inside = winding_inside(mesh, g);

@@ -20,10 +20,12 @@ struct SdfGrid {
   Eigen::Vector3i dims;
   size_t count() const { return static_cast<size_t>(dims.x()) * dims.y() * dims.z(); }
   size_t index(int i, int j, int k) const {
-    return static_cast<size_t>(i) + static_cast<size_t>(dims.x()) * (j + static_cast<size_t>(dims.y()) * k);
+    return static_cast<size_t>(i) +
+           static_cast<size_t>(dims.x()) * (j + static_cast<size_t>(dims.y()) * k);
   }
   Eigen::Vector3f node(int i, int j, int k) const {
-    return origin + h * Eigen::Vector3f(static_cast<float>(i), static_cast<float>(j), static_cast<float>(k));
+    return origin +
+           h * Eigen::Vector3f(static_cast<float>(i), static_cast<float>(j), static_cast<float>(k));
   }
 };
 

@@ -9,10 +9,11 @@
 
 namespace skytopia::scene {
 
-/// The point of triangle (a, b, c) nearest to p, found by Voronoi regions of the vertices, edges and
-/// face (Ericson, Real-Time Collision Detection, 5.1.5). Works for degenerate triangles too.
+/// The point of triangle (a, b, c) nearest to p, found by Voronoi regions of the vertices, edges
+/// and face (Ericson, Real-Time Collision Detection, 5.1.5). Works for degenerate triangles too.
 inline Eigen::Vector3f closest_point_on_triangle(const Eigen::Vector3f& p, const Eigen::Vector3f& a,
-                                                 const Eigen::Vector3f& b, const Eigen::Vector3f& c) {
+                                                 const Eigen::Vector3f& b,
+                                                 const Eigen::Vector3f& c) {
   const Eigen::Vector3f ab = b - a, ac = c - a, ap = p - a;
   const float d1 = ab.dot(ap), d2 = ac.dot(ap);
   if (d1 <= 0.f && d2 <= 0.f) return a;

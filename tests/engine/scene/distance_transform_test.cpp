@@ -16,7 +16,8 @@ TEST(DistanceTransform, OneDimensionalMatchesBruteForce) {
     std::vector<float> expect(n);
     for (int q = 0; q < n; ++q) {
       float best = kEdtFar * 2;
-      for (int p = 0; p < n; ++p) best = std::min(best, static_cast<float>((q - p) * (q - p)) + f[p]);
+      for (int p = 0; p < n; ++p)
+        best = std::min(best, static_cast<float>((q - p) * (q - p)) + f[p]);
       expect[q] = best;
     }
     EdtScratch scratch;
@@ -44,7 +45,8 @@ TEST(DistanceTransform, ThreeDimensionalMatchesBruteForce) {
     for (int j = 0; j < dims.y(); ++j)
       for (int i = 0; i < dims.x(); ++i) {
         int best = 1 << 30;
-        for (const auto& s : seeds) best = std::min(best, (Eigen::Vector3i(i, j, k) - s).squaredNorm());
+        for (const auto& s : seeds)
+          best = std::min(best, (Eigen::Vector3i(i, j, k) - s).squaredNorm());
         EXPECT_FLOAT_EQ(f[i + dims.x() * (j + dims.y() * k)], static_cast<float>(best));
       }
 }

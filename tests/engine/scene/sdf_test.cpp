@@ -20,7 +20,9 @@ namespace {
 struct Box {
   Eigen::Vector3f center, half;
   float yaw = 0.f;
-  Eigen::Matrix3f rotation() const { return Eigen::AngleAxisf(yaw, Eigen::Vector3f::UnitZ()).toRotationMatrix(); }
+  Eigen::Matrix3f rotation() const {
+    return Eigen::AngleAxisf(yaw, Eigen::Vector3f::UnitZ()).toRotationMatrix();
+  }
   bool contains(const Eigen::Vector3f& p) const {
     const Eigen::Vector3f local = rotation().transpose() * (p - center);
     return (local.cwiseAbs().array() < half.array()).all();
@@ -34,17 +36,20 @@ void add_box(const Box& box, CollisionMesh* mesh) {
     mesh->vertices.push_back(box.center + box.rotation() * s.cwiseProduct(box.half));
   }
   // Quads as corner indices, counter-clockwise seen from outside.
-  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                           {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
   for (const auto& q : quads) {
     mesh->triangles.push_back({base + q[0], base + q[1], base + q[2]});
     mesh->triangles.push_back({base + q[0], base + q[2], base + q[3]});
   }
 }
 
-float brute_force(const CollisionMesh& mesh, const std::vector<Box>& boxes, const Eigen::Vector3f& p) {
+float brute_force(const CollisionMesh& mesh, const std::vector<Box>& boxes,
+                  const Eigen::Vector3f& p) {
   float d = std::numeric_limits<float>::infinity();
   for (const auto& t : mesh.triangles)
-    d = std::min(d, point_triangle_distance(p, mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]));
+    d = std::min(d, point_triangle_distance(p, mesh.vertices[t[0]], mesh.vertices[t[1]],
+                                            mesh.vertices[t[2]]));
   for (const auto& b : boxes)
     if (b.contains(p)) return -d;
   return d;
@@ -52,19 +57,19 @@ float brute_force(const CollisionMesh& mesh, const std::vector<Box>& boxes, cons
 
 TEST(TriangleDistance, RegionsOfTheTriangle) {
   const Eigen::Vector3f a(0, 0, 0), b(1, 0, 0), c(0, 1, 0);
-  EXPECT_FLOAT_EQ(point_triangle_distance({0.2f, 0.2f, 0.5f}, a, b, c), 0.5f);  // face
-  EXPECT_FLOAT_EQ(point_triangle_distance({-1, -1, 0}, a, b, c), std::sqrt(2.f));  // vertex a
-  EXPECT_FLOAT_EQ(point_triangle_distance({0.5f, -2, 0}, a, b, c), 2.f);  // edge ab
+  EXPECT_FLOAT_EQ(point_triangle_distance({0.2f, 0.2f, 0.5f}, a, b, c), 0.5f);       // face
+  EXPECT_FLOAT_EQ(point_triangle_distance({-1, -1, 0}, a, b, c), std::sqrt(2.f));    // vertex a
+  EXPECT_FLOAT_EQ(point_triangle_distance({0.5f, -2, 0}, a, b, c), 2.f);             // edge ab
   EXPECT_NEAR(point_triangle_distance({1, 1, 0}, a, b, c), std::sqrt(0.5f), 1e-6f);  // edge bc
 }
 
 TEST(SdfFromMesh, OverlappingAndRotatedBoxesWithinOneVoxelDiagonal) {
   const std::vector<Box> boxes = {
-      {{0, 0, -0.25f}, {4, 4, 0.25f}},          // floor slab
-      {{1, 1, 1}, {0.5f, 0.5f, 1}},             // pillar standing on it (overlaps the floor)
+      {{0, 0, -0.25f}, {4, 4, 0.25f}},           // floor slab
+      {{1, 1, 1}, {0.5f, 0.5f, 1}},              // pillar standing on it (overlaps the floor)
       {{1.3f, 1.2f, 1.5f}, {0.6f, 0.3f, 0.3f}},  // overlapping the pillar
       {{-1.5f, 0.5f, 0.8f}, {0.7f, 0.2f, 0.8f}, 0.6f},  // rotated: slanted faces
-      {{-1, -2, 0.5f}, {0.03f, 0.03f, 0.5f}},   // a pole thinner than a voxel
+      {{-1, -2, 0.5f}, {0.03f, 0.03f, 0.5f}},           // a pole thinner than a voxel
   };
   CollisionMesh mesh;
   for (const auto& b : boxes) add_box(b, &mesh);
@@ -95,9 +100,10 @@ TEST(SdfFromMesh, OverlappingAndRotatedBoxesWithinOneVoxelDiagonal) {
 }
 
 TEST(SdfFromMesh, HollowRoomIsFreeInside) {
-  std::vector<Box> walls = {{{0, 0, -0.1f}, {3.2f, 3.2f, 0.1f}}, {{0, 0, 3.1f}, {3.2f, 3.2f, 0.1f}},
-                            {{3.1f, 0, 1.5f}, {0.1f, 3.2f, 1.6f}}, {{-3.1f, 0, 1.5f}, {0.1f, 3.2f, 1.6f}},
-                            {{0, 3.1f, 1.5f}, {3.2f, 0.1f, 1.6f}}, {{0, -3.1f, 1.5f}, {3.2f, 0.1f, 1.6f}}};
+  std::vector<Box> walls = {
+      {{0, 0, -0.1f}, {3.2f, 3.2f, 0.1f}},   {{0, 0, 3.1f}, {3.2f, 3.2f, 0.1f}},
+      {{3.1f, 0, 1.5f}, {0.1f, 3.2f, 1.6f}}, {{-3.1f, 0, 1.5f}, {0.1f, 3.2f, 1.6f}},
+      {{0, 3.1f, 1.5f}, {3.2f, 0.1f, 1.6f}}, {{0, -3.1f, 1.5f}, {3.2f, 0.1f, 1.6f}}};
   CollisionMesh mesh;
   for (const auto& b : walls) add_box(b, &mesh);
   const Sdf sdf = sdf_from_mesh(mesh, {{-3.2f, -3.2f, -0.2f}, {3.2f, 3.2f, 3.2f}});
@@ -116,7 +122,8 @@ TEST(Sdf, GradientMatchesFiniteDifferences) {
   const Sdf sdf = sdf_from_mesh(mesh, {{-1.5f, -1.5f, -1.5f}, {1.5f, 1.5f, 1.5f}});
   core::Rng rng(2);
   for (int s = 0; s < 200; ++s) {
-    const Eigen::Vector3f p(rng.uniform(-1.4f, 1.4f), rng.uniform(-1.4f, 1.4f), rng.uniform(-1.4f, 1.4f));
+    const Eigen::Vector3f p(rng.uniform(-1.4f, 1.4f), rng.uniform(-1.4f, 1.4f),
+                            rng.uniform(-1.4f, 1.4f));
     const Eigen::Vector3f g = sdf.gradient(p);
     const float e = 1e-3f;
     for (int a = 0; a < 3; ++a) {

@@ -1,0 +1,99 @@
+// Scene platform figures: SDF build time (a generated vegetation scene, and a 500k-triangle mesh at
+// 10 cm) and generation time per scene of each family. Run a release build:
+//   cmake --workflow --preset release && build/bench/bench_scene
+#include <benchmark/benchmark.h>
+
+#include "engine/core/rng.h"
+#include "engine/scene/catalogue.h"
+#include "engine/scene/procedural/procedural.h"
+#include "engine/scene/scene_generator.h"
+#include "engine/scene/sdf_builder.h"
+
+namespace {
+
+using namespace skytopia;
+
+const scene::CatalogueEntry& first_of(scene::Family family) {
+  for (const auto& e : scene::catalogue())
+    if (e.family == family) return e;
+  std::abort();
+}
+
+// A 30 x 30 m woodland-sized mesh of exactly 500'000 triangles: a bumpy single-sided terrain of
+// 125'000 triangles and 31'250 closed boxes (12 triangles each) scattered over it.
+scene::CollisionMesh mesh_500k(scene::Aabb* region) {
+  scene::CollisionMesh m;
+  const int n = 250;  // 250 x 250 quads = 125'000 triangles
+  const float size = 30.f;
+  core::Rng rng(500);
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      const float x = size * i / n - 15.f, y = size * j / n - 15.f;
+      m.vertices.emplace_back(x, y, 0.2f * std::sin(0.7f * x) * std::cos(0.5f * y));
+    }
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const uint32_t a = static_cast<uint32_t>(i + (n + 1) * j), b = a + 1, c = a + (n + 1),
+                     d = c + 1;
+      m.triangles.push_back({a, b, d});
+      m.triangles.push_back({a, d, c});
+    }
+  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                           {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (int b = 0; b < 31'250; ++b) {
+    const Eigen::Vector3f c(rng.uniform(-14.f, 14.f), rng.uniform(-14.f, 14.f),
+                            rng.uniform(0.f, 4.f));
+    const Eigen::Vector3f h(rng.uniform(0.03f, 0.3f), rng.uniform(0.03f, 0.3f),
+                            rng.uniform(0.03f, 0.6f));
+    const auto base = static_cast<uint32_t>(m.vertices.size());
+    for (int k = 0; k < 8; ++k)
+      m.vertices.push_back(c + Eigen::Vector3f((k & 1) ? h.x() : -h.x(), (k & 2) ? h.y() : -h.y(),
+                                               (k & 4) ? h.z() : -h.z()));
+    for (const auto& q : quads) {
+      m.triangles.push_back({base + q[0], base + q[1], base + q[2]});
+      m.triangles.push_back({base + q[0], base + q[2], base + q[3]});
+    }
+  }
+  *region = {{-15.f, -15.f, -0.5f}, {15.f, 15.f, 5.f}};
+  return m;
+}
+
+void BM_SdfMesh500k(benchmark::State& state) {
+  scene::Aabb region;
+  const scene::CollisionMesh mesh = mesh_500k(&region);
+  scene::SdfOptions o;
+  o.threads = static_cast<int>(state.range(0));
+  for (auto _ : state) benchmark::DoNotOptimize(scene::sdf_from_mesh(mesh, region, o));
+  state.counters["triangles"] = static_cast<double>(mesh.triangle_count());
+}
+BENCHMARK(BM_SdfMesh500k)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+
+void BM_SdfVegetationScene(benchmark::State& state) {
+  const auto& e = first_of(scene::Family::kVegetation);
+  const auto plan = scene::procedural::plan_scene(e.family, e.seed);
+  for (auto _ : state) benchmark::DoNotOptimize(scene::sdf_from_mesh(plan.mesh, plan.bounds));
+  state.counters["triangles"] = static_cast<double>(plan.mesh.triangle_count());
+  state.SetLabel(e.id);
+}
+BENCHMARK(BM_SdfVegetationScene)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+
+void BM_PlanScene(benchmark::State& state) {
+  const auto& e = first_of(static_cast<scene::Family>(state.range(0)));
+  for (auto _ : state) benchmark::DoNotOptimize(scene::procedural::plan_scene(e.family, e.seed));
+  state.SetLabel(e.id);
+}
+BENCHMARK(BM_PlanScene)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+
+// The whole of `skytopia scene generate ID` but the disk writes: plan, Gaussians, SDF.
+void BM_GenerateScene(benchmark::State& state) {
+  const auto& e = first_of(static_cast<scene::Family>(state.range(0)));
+  size_t gaussians = 0;
+  for (auto _ : state) gaussians = scene::generate_scene(e).gaussians.size();
+  state.counters["gaussians"] = static_cast<double>(gaussians);
+  state.SetLabel(e.id);
+}
+BENCHMARK(BM_GenerateScene)->DenseRange(0, 2)->Unit(benchmark::kSecond)->Iterations(2);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,55 @@
+#include "engine/scene/scene_generator.h"
+
+#include <filesystem>
+
+#include "engine/core/error.h"
+#include "engine/scene/procedural/procedural.h"
+#include "engine/scene/sdf_builder.h"
+
+namespace skytopia::scene {
+
+Scene generate_scene(const CatalogueEntry& entry, int threads) {
+  procedural::ScenePlan plan = procedural::plan_scene(entry.family, entry.seed);
+  Scene s;
+  s.gaussians = procedural::sample_gaussians(plan);
+  SdfOptions options;
+  options.threads = threads;
+  s.sdf = sdf_from_mesh(plan.mesh, sdf_region(plan.bounds, plan.flight_z_max), options);
+  s.mesh = std::move(plan.mesh);
+
+  SceneSpec& spec = s.spec;
+  spec.id = entry.id;
+  spec.family = std::string(family_name(entry.family));
+  spec.seed = entry.seed;
+  spec.split = std::string(split_name(entry.split));
+  spec.source = kProceduralSource;
+  spec.bounds = plan.bounds;
+  spec.flight_z_min = plan.flight_z_min;
+  spec.flight_z_max = plan.flight_z_max;
+  spec.navigable_area_m2 = plan.navigable_area_m2;
+  spec.gaussian_count = s.gaussians.size();
+  spec.sh_degree = s.gaussians.sh_degree;
+  spec.triangle_count = s.mesh.triangle_count();
+  spec.sdf_source = "mesh";
+  spec.sdf_voxel = s.sdf.voxel();
+  return s;
+}
+
+std::string ensure_scene(const CatalogueEntry& entry, const std::string& cache_dir, bool force) {
+  const std::string dir = (std::filesystem::path(cache_dir) / entry.id).string();
+  if (!force && is_scene_folder(dir)) {
+    try {
+      const SceneSpec spec = read_scene_spec((std::filesystem::path(dir) / kSpecFile).string());
+      const bool complete =
+          std::filesystem::is_regular_file(std::filesystem::path(dir) / kSdfFile) &&
+          std::filesystem::is_regular_file(std::filesystem::path(dir) / kGaussiansFile);
+      if (complete && spec.seed == entry.seed && spec.source == kProceduralSource) return dir;
+    } catch (const core::InputError&) {
+      // A damaged cache entry is regenerated below; the catalogue is the source of truth.
+    }
+  }
+  save_scene(generate_scene(entry), dir);
+  return dir;
+}
+
+}  // namespace skytopia::scene

@@ -1,0 +1,26 @@
+// Catalogue scenes on disk: generated from their seed on first use, then read from the cache.
+//
+//   const scene::CatalogueEntry* e = scene::find_scene("indoor-01");
+//   std::string dir = scene::ensure_scene(*e, scene::default_cache_dir());  // generates if needed
+//   scene::Scene s = scene::load_scene(dir);
+#pragma once
+
+#include <string>
+
+#include "engine/scene/catalogue.h"
+#include "engine/scene/scene_folder.h"
+
+namespace skytopia::scene {
+
+/// Tag stored as the spec's source; bump it when generation changes, so stale caches regenerate.
+inline constexpr const char* kProceduralSource = "procedural/1";
+
+/// Plans the layout, samples its Gaussians and builds the SDF: the same bytes for the same entry.
+Scene generate_scene(const CatalogueEntry& entry, int threads = 2);
+
+/// The folder of `entry` under `cache_dir`. Generates and saves it first unless a complete scene
+/// from the same seed and generator is already there (or always, with `force`).
+std::string ensure_scene(const CatalogueEntry& entry, const std::string& cache_dir,
+                         bool force = false);
+
+}  // namespace skytopia::scene

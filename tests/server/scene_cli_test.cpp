@@ -1,0 +1,215 @@
+// `skytopia scene ...` as a user runs it: real captures import, every kind of bad input exits 2
+// with one line that names the input, and a failed import never damages a scene that was already
+// saved.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int code;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+class SceneCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::path(::testing::TempDir()) /
+           ("scene_cli_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  Result run(const std::string& args) {
+    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
+    const std::string cmd = "SKYTOPIA_CACHE_DIR='" + (dir_ / "cache").string() +
+                            "' '" SKYTOPIA_BIN "' " + args + " >'" + out.string() + "' 2>'" +
+                            err.string() + "'";
+    const int status = std::system(cmd.c_str());
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
+  }
+  fs::path write(const std::string& name, const std::string& bytes) {
+    const fs::path p = dir_ / name;
+    std::ofstream(p, std::ios::binary) << bytes;
+    return p;
+  }
+  // Expects exit code 2 and exactly one line on stderr that names `input`.
+  void expect_bad_input(const std::string& args, const std::string& input) {
+    const Result r = run(args);
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.err;
+    ASSERT_FALSE(r.err.empty()) << args;
+    EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "more than one line for " << args << ":\n"
+                                                  << r.err;
+    EXPECT_NE(r.err.find(input), std::string::npos)
+        << "error does not name " << input << ": " << r.err;
+    EXPECT_EQ(r.err.find("AddressSanitizer"), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("runtime error"), std::string::npos) << r.err;
+  }
+  fs::path dir_;
+};
+
+const std::string kInria = std::string(SKYTOPIA_TESTDATA_DIR) + "/inria-sh3-9080.ply";
+const std::string kSplat = std::string(SKYTOPIA_TESTDATA_DIR) + "/antimatter-22764.splat";
+
+TEST_F(SceneCli, VersionAndHelpOnEveryVerb) {
+  EXPECT_EQ(run("--version").code, 0);
+  for (const std::string verb :
+       {"", "scene ", "scene list ", "scene generate ", "scene info ", "scene import "}) {
+    const Result r = run(verb + "--help");
+    EXPECT_EQ(r.code, 0) << verb;
+    EXPECT_NE(r.out.find("Usage"), std::string::npos) << verb << r.out;
+  }
+  EXPECT_EQ(run("no-such-verb").code, 2);
+  EXPECT_EQ(run("scene import").code, 2);  // missing required arguments
+}
+
+TEST_F(SceneCli, ListsTheCatalogue) {
+  const Result r = run("scene list");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("94 scenes: 18 indoor, 48 urban, 28 vegetation; 89 train, 5 ood"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("urban-07"), std::string::npos);
+}
+
+TEST_F(SceneCli, ImportsRealCaptures) {
+  Result r = run("scene import '" + kInria + "' --out '" + (dir_ / "inria").string() + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("gaussians  9080  (SH degree 3)"), std::string::npos) << r.out;
+  r = run("scene info '" + (dir_ / "inria").string() + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("gaussians  9080  (SH degree 3)"), std::string::npos) << r.out;
+
+  r = run("scene import '" + kSplat + "' --out '" + (dir_ / "splat").string() + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("gaussians  22764  (SH degree 0)"), std::string::npos) << r.out;
+  r = run("scene info '" + kSplat + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("gaussians  22764  (SH degree 0)"), std::string::npos) << r.out;
+}
+
+TEST_F(SceneCli, ImportsAPropertySubsetWithAMesh) {
+  // No normals, no f_rest, an unknown extra property, properties out of the usual order.
+  std::string ply =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float opacity\nproperty float x\n"
+      "property float y\nproperty float z\nproperty float f_dc_0\nproperty float f_dc_1\n"
+      "property float f_dc_2\nproperty float scale_0\nproperty float scale_1\nproperty float "
+      "scale_2\n"
+      "property float rot_0\nproperty float rot_1\nproperty float rot_2\nproperty float rot_3\n"
+      "property uchar confidence\nend_header\n"
+      "2 0 0 0 0.1 0.2 0.3 -3 -3 -5 1 0 0 0 7\n"
+      "2 1 0 0 0.1 0.2 0.3 -3 -3 -5 1 0 0 0 7\n"
+      "2 0 1 2 0.1 0.2 0.3 -3 -3 -5 1 0 0 0 7\n";
+  const fs::path capture = write("subset.ply", ply);
+  const fs::path mesh = write("floor.obj", "v -2 -2 0\nv 2 -2 0\nv 2 2 0\nv -2 2 0\nf 1 2 3 4\n");
+  const Result r = run("scene import '" + capture.string() + "' --up z --mesh '" + mesh.string() +
+                       "' --out '" + (dir_ / "subset").string() + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("gaussians  3  (SH degree 0)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("mesh       2 triangles"), std::string::npos) << r.out;
+}
+
+TEST_F(SceneCli, BadCapturesExitTwoWithOneLine) {
+  const std::string good = slurp(kInria);
+  const size_t header_end = good.find("end_header\n") + 11;
+  const std::string header = good.substr(0, header_end);
+
+  const fs::path truncated = write("truncated.ply", good.substr(0, good.size() / 2));
+  std::string more = header;
+  more.replace(more.find("element vertex 9080"), 19, "element vertex 9081");
+  const fs::path too_many = write("too_many.ply", more + good.substr(header_end));
+  std::string huge = header;
+  huge.replace(huge.find("element vertex 9080"), 19, "element vertex 1099511627776");
+  const fs::path enormous = write("enormous.ply", huge + good.substr(header_end));
+  std::string nan = good;
+  const float qnan = std::numeric_limits<float>::quiet_NaN(),
+              inf = std::numeric_limits<float>::infinity();
+  std::memcpy(nan.data() + header_end + 4, &qnan, 4);  // vertex 0, y
+  const fs::path has_nan = write("nan.ply", nan);
+  std::string infs = good;
+  std::memcpy(infs.data() + header_end + 62 * 4 * 10, &inf, 4);  // vertex 10, x
+  const fs::path has_inf = write("inf.ply", infs);
+  const fs::path empty = write("empty.ply", "");
+  const fs::path unknown = write("capture.xyz", "1 2 3\n");
+  const fs::path bad_splat = write("bad.splat", slurp(kSplat).substr(0, 32 * 10 + 7));
+  const fs::path empty_splat = write("empty.splat", "");
+  const fs::path no_end = write(
+      "no_end.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty float x\n");
+
+  for (const fs::path& p : {truncated, too_many, enormous, has_nan, has_inf, empty, unknown,
+                            bad_splat, empty_splat, no_end}) {
+    expect_bad_input("scene info '" + p.string() + "'", p.string());
+    expect_bad_input("scene import '" + p.string() + "' --out '" + (dir_ / "out").string() + "'",
+                     p.string());
+  }
+  expect_bad_input("scene info '" + (dir_ / "missing.ply").string() + "'", "missing.ply");
+  expect_bad_input("scene import '" + (dir_ / "missing.ply").string() + "' --out '" +
+                       (dir_ / "o").string() + "'",
+                   "missing.ply");
+  expect_bad_input("scene info no-such-scene-01", "no-such-scene-01");
+  expect_bad_input("scene generate no-such-scene-01", "no-such-scene-01");
+  expect_bad_input("scene import '" + kInria + "' --up w --out '" + (dir_ / "o").string() + "'",
+                   "--up");
+  expect_bad_input("scene import '" + kInria + "' --scale -2 --out '" + (dir_ / "o").string() + "'",
+                   "--scale");
+}
+
+TEST_F(SceneCli, BadMeshesExitTwoAndKeepTheSavedScene) {
+  const fs::path scene = dir_ / "kept";
+  const fs::path good_mesh =
+      write("good.obj", "v -2 -2 0\nv 2 -2 0\nv 2 2 0\nv -2 2 0\nf 1 2 3\nf 1 3 4\n");
+  ASSERT_EQ(run("scene import '" + kInria + "' --mesh '" + good_mesh.string() + "' --out '" +
+                scene.string() + "'")
+                .code,
+            0);
+  const std::string spec_before = slurp(scene / "scene.json");
+
+  const std::vector<fs::path> bad = {
+      write("out_of_range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n"),
+      write("negative.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf -1 -2 -7\n"),
+      write("degenerate.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 1 2\n"),
+      write("no_faces.obj", "v 0 0 0\nv 1 0 0\n"),
+      write("bad_index.ply",
+            "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty "
+            "float z\n"
+            "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 "
+            "0\n3 0 1 5\n"),
+      write("nan.obj", "v 0 0 nan\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"),
+      write("mesh.stl", "solid x\n"),
+  };
+  for (const fs::path& m : bad) {
+    expect_bad_input(
+        "scene import '" + kInria + "' --mesh '" + m.string() + "' --out '" + scene.string() + "'",
+        m.string());
+    expect_bad_input("scene info '" + m.string() + "'", m.string());
+  }
+  EXPECT_EQ(slurp(scene / "scene.json"), spec_before);
+  EXPECT_EQ(run("scene info '" + scene.string() + "'").code, 0);
+}
+
+TEST_F(SceneCli, DamagedSceneFolderIsBadInput) {
+  const fs::path scene = dir_ / "damaged";
+  ASSERT_EQ(run("scene import '" + kSplat + "' --out '" + scene.string() + "'").code, 0);
+  std::ofstream(scene / "scene.json", std::ios::trunc)
+      << "{\"format\": \"skytopia-scene\", \"version\": 1}";
+  expect_bad_input("scene info '" + scene.string() + "'", "scene.json");
+  std::ofstream(scene / "scene.json", std::ios::trunc) << "{not json";
+  expect_bad_input("scene info '" + scene.string() + "'", "scene.json");
+}
+
+}  // namespace
