@@ -5,14 +5,15 @@
 //   throw core::InputError(path, "header claims 2^40 vertices but the file holds 120 bytes");
 //
 // Three levels, as in Drake:
-// 1. Programmer errors assert (SKY_ASSERT). They abort with the failed expression in debug builds and
-//    cost nothing in release builds.
-// 2. Invariants are demanded (SKY_DEMAND). They are always checked and throw core::InternalError, which
-//    the CLI reports with exit code 1.
-// 3. Bad user input (a file, a message, a flag) throws core::InputError. Its message names the input and
-//    says what was wrong or expected, on one line. The CLI prints it and exits with code 2; the server
-//    answers the client with it and keeps running.
-// Readers never size memory from an untrusted header before checking it against the bytes available.
+// 1. Programmer errors assert (SKY_ASSERT). They abort with the failed expression in debug
+//    builds and cost nothing in release builds.
+// 2. Invariants are demanded (SKY_DEMAND). They are always checked and throw
+//    core::InternalError, which the CLI reports with exit code 1.
+// 3. Bad user input (a file, a message, a flag) throws core::InputError. Its message names the
+//    input and says what was wrong or expected, on one line. The CLI prints it and exits with
+//    code 2; the server answers the client with it and keeps running.
+// Readers never size memory from an untrusted header before checking it against the bytes
+// available.
 #pragma once
 
 #include <cassert>
@@ -45,12 +46,14 @@ enum ExitCode : int { kExitOk = 0, kExitInternal = 1, kExitBadInput = 2 };
 
 namespace detail {
 [[noreturn]] inline void demand_failed(const char* expr, const char* file, int line) {
-  throw InternalError(std::string(file) + ":" + std::to_string(line) + ": invariant failed: " + expr);
+  throw InternalError(std::string(file) + ":" + std::to_string(line) +
+                      ": invariant failed: " + expr);
 }
 }  // namespace detail
 
 }  // namespace skytopia::core
 
 #define SKY_ASSERT(cond) assert(cond)
-#define SKY_DEMAND(cond) \
-  ((cond) ? static_cast<void>(0) : ::skytopia::core::detail::demand_failed(#cond, __FILE__, __LINE__))
+#define SKY_DEMAND(cond)         \
+  ((cond) ? static_cast<void>(0) \
+          : ::skytopia::core::detail::demand_failed(#cond, __FILE__, __LINE__))

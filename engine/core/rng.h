@@ -5,9 +5,9 @@
 //   int k = rng.integer(0, 3);   // inclusive bounds
 //   core::Rng child = rng.fork(17);  // an independent stream, stable if the parent's use changes
 //
-// The standard library's distributions are implementation-defined, so their output can change between
-// compilers; this class is fully specified (xoshiro256** seeded by splitmix64), so the same seed gives
-// the same bytes.
+// The standard library's distributions are implementation-defined, so their output can change
+// between compilers; this class is fully specified (xoshiro256** seeded by splitmix64), so the same
+// seed gives the same bytes.
 #pragma once
 
 #include <cmath>
