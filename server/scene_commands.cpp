@@ -11,9 +11,9 @@
 
 #include "engine/core/error.h"
 #include "engine/scene/catalogue.h"
+#include "engine/scene/file_io.h"
 #include "engine/scene/gaussian_io.h"
 #include "engine/scene/mesh_io.h"
-#include "engine/scene/ply_format.h"
 #include "engine/scene/procedural/procedural.h"
 #include "engine/scene/scene_generator.h"
 #include "engine/scene/scene_import.h"

@@ -15,6 +15,7 @@ add_library(skytopia_scene
   scene_import.cpp
   scene_generator.cpp
   # io
+  file_io.cpp
   ply_format.cpp
   gaussian_ply.cpp
   splat_reader.cpp

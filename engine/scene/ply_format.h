@@ -1,5 +1,4 @@
-// PLY files: the header parser and element reader shared by the Gaussian and mesh loaders, plus the
-// whole-file I/O helpers every scene reader and writer uses.
+// PLY files: the header parser and element reader shared by the Gaussian and mesh loaders.
 //
 //   scene::PlyReader ply("capture.ply");               // reads the file once, checks the header
 //   const std::vector<std::string> names = {"x", "y", "z"};
@@ -20,33 +19,9 @@
 #include <string_view>
 #include <vector>
 
+#include "engine/scene/file_io.h"
+
 namespace skytopia::scene {
-
-/// Reads the whole file at `path`. Throws core::InputError when it cannot be opened or read, or is
-/// empty.
-std::vector<char> read_file_bytes(const std::string& path);
-/// Replaces the file at `path` with `bytes`. Throws core::InputError when it cannot be written.
-void write_file_bytes(const std::string& path, std::span<const char> bytes);
-/// The extension of `path` in lower case with its dot (".ply"), or "" when it has none; readers
-/// choose the format by it.
-std::string lower_extension(const std::string& path);
-
-/// `text` from an input file in single quotes for an error message: printable, on one line and cut
-/// to 40 characters.
-std::string quote_input(std::string_view text);
-/// The words of one line of text, split at spaces and tabs.
-std::vector<std::string_view> split_words(std::string_view line);
-
-/// Asks the OS to back [data, data + bytes) with huge pages. A hint: it may do nothing.
-void advise_huge_pages(void* data, size_t bytes);
-
-/// Reserves room for `n` elements in an empty `v`, hinting huge pages when it is large, so that
-/// filling it takes a few hundred page faults instead of one per 4 KiB.
-template <typename T>
-void reserve_huge_pages(std::vector<T>* v, size_t n) {
-  v->reserve(n);
-  advise_huge_pages(v->data(), n * sizeof(T));
-}
 
 /// Appends `value` to `out` in little-endian byte order (binary_little_endian PLY, .splat).
 template <typename T>

@@ -12,35 +12,14 @@
 
 #include "engine/core/error.h"
 #include "engine/scene/ply_format.h"
+#include "tests/engine/scene/io_test_util.h"
 
 namespace skytopia::scene {
 namespace {
 
-std::string temp_dir() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const auto dir = std::filesystem::path(::testing::TempDir()) /
-                   ("sky_gply_" + std::string(info->name()) + "_" + std::to_string(getpid()));
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir.string();
-}
-
-void write_file(const std::string& path, const std::string& bytes) {
-  std::ofstream(path, std::ios::binary) << bytes;
-}
-
-void expect_input_error(const std::function<void()>& f, const std::string& source,
-                        const std::string& fragment) {
-  try {
-    f();
-    ADD_FAILURE() << "expected an InputError containing \"" << fragment << "\"";
-  } catch (const core::InputError& e) {
-    const std::string what = e.what();
-    EXPECT_EQ(what.rfind(source + ": ", 0), 0u) << what;
-    EXPECT_NE(what.find(fragment), std::string::npos) << what;
-    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
-  }
-}
+using testing::expect_input_error;
+using testing::temp_dir;
+using testing::write_file;
 
 struct Column {
   std::string type;  // "float", "double" or "uchar"
