@@ -1,5 +1,5 @@
-// Scene platform figures: SDF build time (a generated vegetation scene, and a 500k-triangle mesh at
-// 10 cm) and generation time per scene of each family. Run a release build:
+// Scene platform figures: SDF build time at 10 cm (a generated vegetation scene, and two meshes of
+// about 500k triangles) and generation time per scene of each family. Run a release build:
 //   cmake --workflow --preset release && build/bench/bench_scene
 #include <benchmark/benchmark.h>
 
@@ -19,22 +19,65 @@ const scene::CatalogueEntry& first_of(scene::Family family) {
   std::abort();
 }
 
-// A 30 x 30 m woodland-sized mesh of exactly 500'000 triangles: a bumpy single-sided terrain of
-// 125'000 triangles and 31'250 closed boxes (12 triangles each) scattered over it.
-scene::CollisionMesh mesh_500k(scene::Aabb* region) {
+// Two 30 x 30 m meshes of about 500'000 triangles each.
+// Reconstruction-like: what a 500k-triangle capture mesh looks like, small triangles on a surface
+// of about 1'700 m^2 -- a bumpy ground of 249'218 triangles and 125 lumpy rocks and shrubs of 2'000
+// triangles each.
+scene::CollisionMesh mesh_reconstruction(scene::Aabb* region) {
   scene::CollisionMesh m;
-  const int n = 250;  // 250 x 250 quads = 125'000 triangles
-  const float size = 30.f;
+  const int n = 353;
   core::Rng rng(500);
   for (int j = 0; j <= n; ++j)
     for (int i = 0; i <= n; ++i) {
-      const float x = size * i / n - 15.f, y = size * j / n - 15.f;
+      const float x = 30.f * i / n - 15.f, y = 30.f * j / n - 15.f;
       m.vertices.emplace_back(x, y, 0.2f * std::sin(0.7f * x) * std::cos(0.5f * y));
     }
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {
-      const uint32_t a = static_cast<uint32_t>(i + (n + 1) * j), b = a + 1, c = a + (n + 1),
-                     d = c + 1;
+      const auto a = static_cast<uint32_t>(i + (n + 1) * j), b = a + 1, c = a + (n + 1), d = c + 1;
+      m.triangles.push_back({a, b, d});
+      m.triangles.push_back({a, d, c});
+    }
+  const int slices = 40, rings = 26;  // 2 * slices * (rings - 1) = 2000 triangles
+  for (int o = 0; o < 125; ++o) {
+    const Eigen::Vector3f c(rng.uniform(-14.f, 14.f), rng.uniform(-14.f, 14.f),
+                            rng.uniform(0.f, 2.f));
+    const float r = rng.uniform(0.3f, 1.2f);
+    const auto base = static_cast<uint32_t>(m.vertices.size());
+    for (int k = 0; k < rings; ++k)
+      for (int s = 0; s < slices; ++s) {
+        const float th = 3.14159265f * k / (rings - 1), ph = 6.2831853f * s / slices;
+        const float rr = r * (1.f + 0.15f * std::sin(3.f * ph + o) * std::sin(2.f * th));
+        m.vertices.push_back(c + rr * Eigen::Vector3f(std::sin(th) * std::cos(ph),
+                                                      std::sin(th) * std::sin(ph), std::cos(th)));
+      }
+    for (int k = 0; k + 1 < rings; ++k)
+      for (int s = 0; s < slices; ++s) {
+        const auto a = base + static_cast<uint32_t>(k * slices + s);
+        const auto b = base + static_cast<uint32_t>(k * slices + (s + 1) % slices);
+        const auto d = a + slices, e = b + slices;
+        m.triangles.push_back({a, d, e});
+        m.triangles.push_back({a, e, b});
+      }
+  }
+  *region = {{-15.f, -15.f, -0.5f}, {15.f, 15.f, 5.f}};
+  return m;
+}
+
+// Surface-heavy: 125'000 ground triangles and 31'250 scattered closed boxes (12 triangles each, up
+// to 0.6 x 0.6 x 1.2 m) -- about 34'000 m^2 of surface, 20x the reconstruction-like mesh.
+scene::CollisionMesh mesh_boxes(scene::Aabb* region) {
+  scene::CollisionMesh m;
+  const int n = 250;
+  core::Rng rng(500);
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      const float x = 30.f * i / n - 15.f, y = 30.f * j / n - 15.f;
+      m.vertices.emplace_back(x, y, 0.2f * std::sin(0.7f * x) * std::cos(0.5f * y));
+    }
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const auto a = static_cast<uint32_t>(i + (n + 1) * j), b = a + 1, c = a + (n + 1), d = c + 1;
       m.triangles.push_back({a, b, d});
       m.triangles.push_back({a, d, c});
     }
@@ -58,15 +101,19 @@ scene::CollisionMesh mesh_500k(scene::Aabb* region) {
   return m;
 }
 
-void BM_SdfMesh500k(benchmark::State& state) {
+void sdf_bench(benchmark::State& state, scene::CollisionMesh (*make)(scene::Aabb*)) {
   scene::Aabb region;
-  const scene::CollisionMesh mesh = mesh_500k(&region);
+  const scene::CollisionMesh mesh = make(&region);
   scene::SdfOptions o;
   o.threads = static_cast<int>(state.range(0));
   for (auto _ : state) benchmark::DoNotOptimize(scene::sdf_from_mesh(mesh, region, o));
   state.counters["triangles"] = static_cast<double>(mesh.triangle_count());
+  state.counters["surface_m2"] = mesh.area();
 }
+void BM_SdfMesh500k(benchmark::State& state) { sdf_bench(state, mesh_reconstruction); }
+void BM_SdfMesh500kBoxes(benchmark::State& state) { sdf_bench(state, mesh_boxes); }
 BENCHMARK(BM_SdfMesh500k)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+BENCHMARK(BM_SdfMesh500kBoxes)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 
 void BM_SdfVegetationScene(benchmark::State& state) {
   const auto& e = first_of(scene::Family::kVegetation);

@@ -53,16 +53,35 @@ void transform_axis(float* data, const Eigen::Vector3i& dims, int axis, int thre
   const int nu = dims[a], nw = dims[b];
   const int su = a == 0 ? 1 : dims.x();
   const int sw = b == 1 ? dims.x() : dims.x() * dims.y();
-  const int lines = nu * nw;
+  // Along y and z a line's samples lie a row or a slice apart, so walking one line misses the
+  // cache at every sample. Lines next to each other in x are next to each other in memory: copy a
+  // block of them into a contiguous buffer, transform, and copy back, a cache line at a time.
+  constexpr int kBlock = 16;
+  const int group = axis == 0 ? 1 : kBlock;
+  const int blocks_u = (nu + group - 1) / group;
+  const int lines = blocks_u * nw;
   auto work = [&](int begin, int end) {
     EdtScratch scratch;
+    std::vector<float> buffer(static_cast<size_t>(group) * n);
     for (int l = begin; l < end; ++l) {
-      const int u = l % nu, w = l / nu;
-      distance_transform_1d(data + static_cast<size_t>(u) * su + static_cast<size_t>(w) * sw, n,
-                            stride, &scratch);
+      const int u0 = (l % blocks_u) * group, w = l / blocks_u;
+      float* base = data + static_cast<size_t>(u0) * su + static_cast<size_t>(w) * sw;
+      if (axis == 0) {
+        distance_transform_1d(base, n, stride, &scratch);
+        continue;
+      }
+      const int width = std::min(group, nu - u0);
+      for (int q = 0; q < n; ++q)
+        for (int g = 0; g < width; ++g)
+          buffer[static_cast<size_t>(g) * n + q] = base[static_cast<size_t>(q) * stride + g];
+      for (int g = 0; g < width; ++g)
+        distance_transform_1d(buffer.data() + static_cast<size_t>(g) * n, n, 1, &scratch);
+      for (int q = 0; q < n; ++q)
+        for (int g = 0; g < width; ++g)
+          base[static_cast<size_t>(q) * stride + g] = buffer[static_cast<size_t>(g) * n + q];
     }
   };
-  threads = std::clamp(threads, 1, std::max(1, lines / 64));
+  threads = std::clamp(threads, 1, std::max(1, lines / 8));
   std::vector<std::thread> pool;
   for (int t = 1; t < threads; ++t)
     pool.emplace_back(work, lines * t / threads, lines * (t + 1) / threads);

@@ -9,10 +9,6 @@
 
 #include "engine/core/error.h"
 
-#ifdef __linux__
-#include <sys/mman.h>
-#endif
-
 namespace skytopia::scene {
 namespace {
 
@@ -23,22 +19,6 @@ struct FileCloser {
 };
 
 }  // namespace
-
-void advise_huge_pages(void* data, size_t bytes) {
-#ifdef __linux__
-  // First-touch page faults dominate reading a large scene: on the VM this was measured on, filling
-  // 100 MB took 270 ms with 4 KiB pages and about 15 ms with transparent huge pages. Small arrays
-  // are not worth the system call.
-  constexpr uintptr_t kPage = 4096;
-  if (bytes < (uintptr_t{8} << 20)) return;
-  const uintptr_t begin = (reinterpret_cast<uintptr_t>(data) + kPage - 1) & ~(kPage - 1);
-  const uintptr_t end = (reinterpret_cast<uintptr_t>(data) + bytes) & ~(kPage - 1);
-  madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
-#else
-  (void)data;
-  (void)bytes;
-#endif
-}
 
 std::string quote_input(std::string_view text) {
   constexpr size_t kMax = 40;
@@ -71,7 +51,7 @@ std::vector<char> read_file_bytes(const std::string& path) {
   if (ec) throw InputError(path, "cannot be opened: " + ec.message());
   if (size == 0) throw InputError(path, "file is empty (0 bytes)");
   std::vector<char> bytes;
-  reserve_huge_pages(&bytes, size);
+  core::reserve_huge_pages(&bytes, size);
   bytes.resize(size);
   if (std::fread(bytes.data(), 1, bytes.size(), file.get()) != bytes.size()) {
     throw InputError(path, "cannot be read: " + std::to_string(size) + " bytes expected");

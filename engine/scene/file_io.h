@@ -11,6 +11,8 @@
 #include <string_view>
 #include <vector>
 
+#include "engine/core/memory.h"
+
 namespace skytopia::scene {
 
 /// Reads the whole file at `path`. Throws core::InputError when it cannot be opened or read, or is
@@ -27,16 +29,5 @@ std::string lower_extension(const std::string& path);
 std::string quote_input(std::string_view text);
 /// The words of one line of text, split at spaces and tabs.
 std::vector<std::string_view> split_words(std::string_view line);
-
-/// Asks the OS to back [data, data + bytes) with huge pages. A hint: it may do nothing.
-void advise_huge_pages(void* data, size_t bytes);
-
-/// Reserves room for `n` elements in an empty `v`, hinting huge pages when it is large, so that
-/// filling it takes a few hundred page faults instead of one per 4 KiB.
-template <typename T>
-void reserve_huge_pages(std::vector<T>* v, size_t n) {
-  v->reserve(n);
-  advise_huge_pages(v->data(), n * sizeof(T));
-}
 
 }  // namespace skytopia::scene

@@ -1,10 +1,19 @@
 #include "engine/scene/gaussian_cloud.h"
 
 #include "engine/core/error.h"
+#include "engine/core/memory.h"
 
 namespace skytopia::scene {
 
 void GaussianCloud::resize(size_t n) {
+  // Readers size a fresh cloud to millions of Gaussians; filling it is mostly page faults.
+  if (positions.empty()) {
+    core::reserve_huge_pages(&positions, n);
+    core::reserve_huge_pages(&scales, n);
+    core::reserve_huge_pages(&rotations, n);
+    core::reserve_huge_pages(&opacities, n);
+    core::reserve_huge_pages(&sh, n * sh_stride());
+  }
   positions.resize(n, Eigen::Vector3f::Zero());
   scales.resize(n, Eigen::Vector3f::Zero());
   rotations.resize(n, Eigen::Vector4f(1.f, 0.f, 0.f, 0.f));

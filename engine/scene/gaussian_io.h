@@ -15,9 +15,4 @@ namespace skytopia::scene {
 /// naming `path` for any other extension, a file that cannot be opened, or malformed content.
 GaussianCloud read_gaussians(const std::string& path);
 
-/// Sizes `cloud` for `n` Gaussians at its sh_degree, as GaussianCloud::resize does, but with huge
-/// page hints on the arrays: the readers call it, since first-touching the arrays is most of the
-/// time spent reading a large scene.
-void resize_for_reading(GaussianCloud* cloud, size_t n);
-
 }  // namespace skytopia::scene

@@ -58,7 +58,7 @@ GaussianCloud read_gaussian_ply(const std::string& path) {
   const int rot0 = scale0 + 3;
 
   // The header check has bounded vertex.count by the file's size, so this allocation is safe.
-  resize_for_reading(&cloud, vertex.count);
+  cloud.resize(vertex.count);
   ply.read_scalars("vertex", names, [&](uint64_t i, const double* v) {
     for (size_t j = 0; j < names.size(); ++j) {
       if (!std::isfinite(v[j])) {
@@ -105,7 +105,7 @@ void write_gaussian_ply(const GaussianCloud& cloud, const std::string& path) {
   header += "end_header\n";
 
   std::vector<char> bytes;
-  reserve_huge_pages(&bytes, header.size() + cloud.size() * names.size() * sizeof(float));
+  core::reserve_huge_pages(&bytes, header.size() + cloud.size() * names.size() * sizeof(float));
   bytes.insert(bytes.end(), header.begin(), header.end());
   const int k_count = GaussianCloud::coeffs(cloud.sh_degree);
   for (size_t i = 0; i < cloud.size(); ++i) {

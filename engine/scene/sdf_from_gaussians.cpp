@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "engine/core/error.h"
+#include "engine/core/memory.h"
 #include "engine/scene/distance_transform.h"
 #include "engine/scene/sdf_builder.h"
 #include "engine/scene/sdf_grid.h"
@@ -46,10 +47,12 @@ Sdf sdf_from_gaussians(const GaussianCloud& cloud, const Aabb& region, const Sdf
   const Eigen::Vector3f& origin = g.origin;
   const Eigen::Vector3i& dims = g.dims;
   const float h = g.h;
-  std::vector<float> density(g.count(), 0.f);
+  std::vector<float> density;
+  core::reserve_huge_pages(&density, g.count());
+  density.assign(g.count(), 0.f);
 
-  // Each thread owns a slab of z so that no two threads add to the same node.
-  auto splat = [&](int k0, int k1) {
+  // Each thread owns a slab of y so that no two threads add to the same node.
+  auto splat = [&](int slab0, int slab1) {
     for (size_t gi = 0; gi < cloud.size(); ++gi) {
       const float o = cloud.opacities[gi];
       if (o < 1.f / 255.f) continue;
@@ -61,17 +64,17 @@ Sdf sdf_from_gaussians(const GaussianCloud& cloud, const Aabb& region, const Sdf
       const Eigen::Matrix3f a = r * s.cwiseInverse().cwiseAbs2().asDiagonal() * r.transpose();
       const Eigen::Vector3f& mu = cloud.positions[gi];
       // Box of the 3-sigma ellipsoid: its half-width along an axis is 3 * sqrt(Sigma_aa).
-      const Eigen::Vector3f reach =
-          (kExtentSigmas * cov.diagonal().cwiseSqrt()).cwiseMin(Eigen::Vector3f::Constant(kMaxExtent));
+      const Eigen::Vector3f reach = (kExtentSigmas * cov.diagonal().cwiseSqrt())
+                                        .cwiseMin(Eigen::Vector3f::Constant(kMaxExtent));
       const Eigen::Vector3f lo = (mu - reach - origin) / h;
       const Eigen::Vector3f hi = (mu + reach - origin) / h;
       const int i0 = std::max(0, static_cast<int>(std::ceil(lo.x())));
-      const int j0 = std::max(0, static_cast<int>(std::ceil(lo.y())));
+      const int j0 = std::max(slab0, static_cast<int>(std::ceil(lo.y())));
       const int i1 = std::min(dims.x() - 1, static_cast<int>(std::floor(hi.x())));
-      const int j1 = std::min(dims.y() - 1, static_cast<int>(std::floor(hi.y())));
-      const int kb = std::max(k0, static_cast<int>(std::ceil(lo.z())));
-      const int ke = std::min(k1 - 1, static_cast<int>(std::floor(hi.z())));
-      if (kb > ke) continue;
+      const int j1 = std::min(slab1 - 1, static_cast<int>(std::floor(hi.y())));
+      const int kb = std::max(0, static_cast<int>(std::ceil(lo.z())));
+      const int ke = std::min(dims.z() - 1, static_cast<int>(std::floor(hi.z())));
+      if (kb > ke || j0 > j1) continue;
       // Per column, d^T A d <= 9 is a quadratic in dz: a_zz dz^2 + 2 b dz + c <= 9. Visit only its
       // roots' interval, so a flat or slanted Gaussian costs its volume, not its bounding box.
       constexpr float kCut = kExtentSigmas * kExtentSigmas;
@@ -95,7 +98,7 @@ Sdf sdf_from_gaussians(const GaussianCloud& cloud, const Aabb& region, const Sdf
         }
     }
   };
-  detail::parallel_slabs(dims.z(), options.threads, splat);
+  detail::parallel_slabs(dims.y(), options.threads, splat);
 
   std::vector<uint8_t> occupied(density.size());
   for (size_t i = 0; i < density.size(); ++i) occupied[i] = density[i] >= density_threshold ? 1 : 0;

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "engine/core/error.h"
+#include "engine/core/memory.h"
 #include "engine/scene/distance_transform.h"
 #include "engine/scene/sdf_builder.h"
 #include "engine/scene/sdf_grid.h"
@@ -21,8 +22,12 @@ using Grid = detail::SdfGrid;
 // triangle the nodes are walked along its dominant normal axis only where the plane is within
 // `band`, so a triangle costs a few nodes per grid column instead of its whole bounding box.
 std::vector<float> narrow_band(const CollisionMesh& mesh, const Grid& g, float band, int threads) {
-  std::vector<float> dist(g.count(), std::numeric_limits<float>::infinity());
-  parallel_slabs(g.dims.z(), threads, [&](int k0, int k1) {
+  std::vector<float> dist;
+  core::reserve_huge_pages(&dist, g.count());
+  dist.assign(g.count(), std::numeric_limits<float>::infinity());
+  // Threads own slabs of y: scenes are wide and flat, so slabs of z would leave the ground and
+  // everything on it to one thread.
+  parallel_slabs(g.dims.y(), threads, [&](int j0, int j1) {
     for (const auto& t : mesh.triangles) {
       const Eigen::Vector3f &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]],
                             &c = mesh.vertices[t[2]];
@@ -37,27 +42,55 @@ std::vector<float> narrow_band(const CollisionMesh& mesh, const Grid& g, float b
         lo[ax] = std::max(0, static_cast<int>(std::ceil(mn / g.h)));
         hi[ax] = std::min(g.dims[ax] - 1, static_cast<int>(std::floor(mx / g.h)));
       }
-      lo[2] = std::max(lo[2], k0);
-      hi[2] = std::min(hi[2], k1 - 1);
+      lo[1] = std::max(lo[1], j0);
+      hi[1] = std::min(hi[1], j1 - 1);
       if (lo[0] > hi[0] || lo[1] > hi[1] || lo[2] > hi[2]) continue;
       int w = 0;  // the walk axis: the normal's dominant component
       for (int ax = 1; ax < 3; ++ax)
         if (std::abs(n[ax]) > std::abs(n[w])) w = ax;
       const int u = (w + 1) % 3, v = (w + 2) % 3;
       const float reach = band / std::abs(n[w]);
+      // Barycentric set-up: where a node projects inside the triangle its distance is just the
+      // plane distance, which saves the full closest-point search for most nodes of large faces.
+      const Eigen::Vector3f e0 = b - a, e1 = c - a;
+      const float d00 = e0.dot(e0), d01 = e0.dot(e1), d11 = e1.dot(e1);
+      const float inv_den = 1.f / (d00 * d11 - d01 * d01);
+      // The triangle's outline in the (u, v) plane, as three edge lines with unit outward normals.
+      // Projection along w never lengthens a distance, so a column further than `band` outside
+      // any edge line holds no node of the band.
+      const Eigen::Vector2f t2[3] = {{a[u], a[v]}, {b[u], b[v]}, {c[u], c[v]}};
+      const float winding = n[w] > 0.f ? 1.f : -1.f;  // (u, v, w) is right-handed
+      Eigen::Vector2f edge_n[3];
+      float edge_o[3];
+      for (int e = 0; e < 3; ++e) {
+        const Eigen::Vector2f d = t2[(e + 1) % 3] - t2[e];
+        const Eigen::Vector2f out = winding * Eigen::Vector2f(d.y(), -d.x());
+        const float len = out.norm();
+        edge_n[e] = len > 0.f ? Eigen::Vector2f(out / len) : Eigen::Vector2f::Zero();
+        edge_o[e] = edge_n[e].dot(t2[e]);
+      }
       int idx[3];
       for (idx[v] = lo[v]; idx[v] <= hi[v]; ++idx[v])
         for (idx[u] = lo[u]; idx[u] <= hi[u]; ++idx[u]) {
           const float pu = g.origin[u] + g.h * static_cast<float>(idx[u]);
           const float pv = g.origin[v] + g.h * static_cast<float>(idx[v]);
+          const Eigen::Vector2f p2(pu, pv);
+          if (edge_n[0].dot(p2) - edge_o[0] > band || edge_n[1].dot(p2) - edge_o[1] > band ||
+              edge_n[2].dot(p2) - edge_o[2] > band)
+            continue;
           const float pw = a[w] - (n[u] * (pu - a[u]) + n[v] * (pv - a[v])) / n[w];
           const int w0 =
               std::max(lo[w], static_cast<int>(std::ceil((pw - reach - g.origin[w]) / g.h)));
           const int w1 =
               std::min(hi[w], static_cast<int>(std::floor((pw + reach - g.origin[w]) / g.h)));
           for (idx[w] = w0; idx[w] <= w1; ++idx[w]) {
-            const Eigen::Vector3f p = g.node(idx[0], idx[1], idx[2]);
-            const float d = point_triangle_distance(p, a, b, c);
+            const Eigen::Vector3f q = g.node(idx[0], idx[1], idx[2]) - a;
+            const float d20 = q.dot(e0), d21 = q.dot(e1);
+            const float bv = (d11 * d20 - d01 * d21) * inv_den;
+            const float bw = (d00 * d21 - d01 * d20) * inv_den;
+            const float d = bv >= 0.f && bw >= 0.f && bv + bw <= 1.f
+                                ? std::abs(n.dot(q))
+                                : point_triangle_distance(q + a, a, b, c);
             float& slot = dist[g.index(idx[0], idx[1], idx[2])];
             if (d <= band && d < slot) slot = d;
           }
@@ -94,7 +127,7 @@ bool edge_covers(double px, double py, double qx, double qy, double x, double y)
 std::vector<uint8_t> winding_inside(const CollisionMesh& mesh, const Grid& g) {
   const int nx = g.dims.x(), ny = g.dims.y(), nz = g.dims.z();
   std::vector<Crossing> crossings;
-  crossings.reserve(mesh.triangles.size());
+  core::reserve_huge_pages(&crossings, 2 * mesh.triangles.size());
   for (const auto& t : mesh.triangles) {
     const Eigen::Vector3d a = mesh.vertices[t[0]].cast<double>();
     Eigen::Vector3d b = mesh.vertices[t[1]].cast<double>();
@@ -129,7 +162,9 @@ std::vector<uint8_t> winding_inside(const CollisionMesh& mesh, const Grid& g) {
   std::sort(crossings.begin(), crossings.end(), [](const Crossing& l, const Crossing& r) {
     return l.column != r.column ? l.column < r.column : l.z > r.z;
   });
-  std::vector<uint8_t> inside(g.count(), 0);
+  std::vector<uint8_t> inside;
+  core::reserve_huge_pages(&inside, g.count());
+  inside.assign(g.count(), 0);
   for (size_t s = 0; s < crossings.size();) {
     size_t e = s;
     while (e < crossings.size() && crossings[e].column == crossings[s].column) ++e;
@@ -155,23 +190,24 @@ Sdf sdf_from_mesh(const CollisionMesh& mesh, const Aabb& region, const SdfOption
   // Every point in space lies within half a voxel diagonal of a node, so a band of that radius
   // gives every surface point an exactly known node nearby.
   const float band = 0.5f * std::sqrt(3.f) * g.h * 1.001f;
-  std::vector<float> exact = narrow_band(mesh, g, band, options.threads);
+  // One grid holds the band distances, then the transform's costs, then the signed field: at
+  // tens of megabytes per grid, allocating and first-touching more of them costs more than the
+  // arithmetic.
+  std::vector<float> field = narrow_band(mesh, g, band, options.threads);
   const std::vector<uint8_t> inside = winding_inside(mesh, g);
 
-  // Beyond the band: squared distance to the nearest band node plus that node's own distance, in
-  // voxel units (a generalised distance transform with the band distances as initial costs).
-  std::vector<float> f(g.count());
+  // Beyond the band: squared distance to the nearest band node plus that node's own squared
+  // distance, in voxel units (a generalised distance transform with the band as initial costs).
+  // A band node keeps its own cost, since any other node is at least one voxel away and band
+  // costs are below 0.75 voxel^2.
   const float inv_h2 = 1.f / (g.h * g.h);
-  for (size_t n = 0; n < f.size(); ++n)
-    f[n] = std::isfinite(exact[n]) ? exact[n] * exact[n] * inv_h2 : kEdtFar;
-  squared_distance_transform(&f, g.dims, options.threads);
-
-  std::vector<float> values(g.count());
-  for (size_t n = 0; n < values.size(); ++n) {
-    const float d = std::isfinite(exact[n]) ? exact[n] : std::sqrt(f[n]) * g.h;
-    values[n] = inside[n] ? -d : d;
+  for (float& v : field) v = std::isfinite(v) ? v * v * inv_h2 : kEdtFar;
+  squared_distance_transform(&field, g.dims, options.threads);
+  for (size_t n = 0; n < field.size(); ++n) {
+    const float d = std::sqrt(field[n]) * g.h;
+    field[n] = inside[n] ? -d : d;
   }
-  return Sdf(g.origin, g.h, g.dims, std::move(values));
+  return Sdf(g.origin, g.h, g.dims, std::move(field));
 }
 
 }  // namespace skytopia::scene

@@ -52,14 +52,14 @@ inline SdfGrid make_sdf_grid(const Aabb& region, const SdfOptions& o, const std:
   return g;
 }
 
-/// Calls f(k_begin, k_end) on `threads` disjoint ranges of [0, nz), so that each thread owns the
-/// z-slab it writes.
+/// Calls f(begin, end) on `threads` disjoint ranges of [0, n), so that each thread owns the slab
+/// of the grid it writes.
 template <typename F>
-void parallel_slabs(int nz, int threads, F&& f) {
-  threads = std::clamp(threads, 1, std::max(1, nz / 4));
+void parallel_slabs(int n, int threads, F&& f) {
+  threads = std::clamp(threads, 1, std::max(1, n / 4));
   std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(f, nz * t / threads, nz * (t + 1) / threads);
-  f(0, nz / threads);
+  for (int t = 1; t < threads; ++t) pool.emplace_back(f, n * t / threads, n * (t + 1) / threads);
+  f(0, n / threads);
   for (auto& th : pool) th.join();
 }
 

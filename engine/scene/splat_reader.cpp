@@ -33,7 +33,7 @@ GaussianCloud read_splat(const std::string& path) {
   const size_t n = bytes.size() / kSplatBytes;
   GaussianCloud cloud;
   cloud.sh_degree = 0;
-  resize_for_reading(&cloud, n);
+  cloud.resize(n);
   for (size_t i = 0; i < n; ++i) {
     const char* rec = bytes.data() + i * kSplatBytes;
     float f[6];

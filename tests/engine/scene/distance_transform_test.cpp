@@ -30,13 +30,17 @@ TEST(DistanceTransform, OneDimensionalMatchesBruteForce) {
   }
 }
 
-TEST(DistanceTransform, ThreeDimensionalMatchesBruteForce) {
-  const Eigen::Vector3i dims(13, 7, 9);
+// Grids narrower and wider than the 16-line blocks the y and z passes copy through.
+class DistanceTransform3d : public ::testing::TestWithParam<Eigen::Vector3i> {};
+
+TEST_P(DistanceTransform3d, MatchesBruteForce) {
+  const Eigen::Vector3i dims = GetParam();
   core::Rng rng(11);
   std::vector<Eigen::Vector3i> seeds;
   std::vector<float> f(dims.prod(), kEdtFar);
   for (int s = 0; s < 6; ++s) {
-    Eigen::Vector3i c(rng.integer(0, 12), rng.integer(0, 6), rng.integer(0, 8));
+    Eigen::Vector3i c(rng.integer(0, dims.x() - 1), rng.integer(0, dims.y() - 1),
+                      rng.integer(0, dims.z() - 1));
     seeds.push_back(c);
     f[c.x() + dims.x() * (c.y() + dims.y() * c.z())] = 0.f;
   }
@@ -47,9 +51,14 @@ TEST(DistanceTransform, ThreeDimensionalMatchesBruteForce) {
         int best = 1 << 30;
         for (const auto& s : seeds)
           best = std::min(best, (Eigen::Vector3i(i, j, k) - s).squaredNorm());
-        EXPECT_FLOAT_EQ(f[i + dims.x() * (j + dims.y() * k)], static_cast<float>(best));
+        ASSERT_FLOAT_EQ(f[i + dims.x() * (j + dims.y() * k)], static_cast<float>(best))
+            << i << "," << j << "," << k;
       }
 }
+
+INSTANTIATE_TEST_SUITE_P(Sizes, DistanceTransform3d,
+                         ::testing::Values(Eigen::Vector3i(13, 7, 9), Eigen::Vector3i(37, 5, 6),
+                                           Eigen::Vector3i(1, 20, 3), Eigen::Vector3i(48, 33, 2)));
 
 }  // namespace
 }  // namespace skytopia::scene
