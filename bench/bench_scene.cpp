@@ -19,14 +19,9 @@ const scene::CatalogueEntry& first_of(scene::Family family) {
   std::abort();
 }
 
-// Two 30 x 30 m meshes of about 500'000 triangles each.
-// Reconstruction-like: what a 500k-triangle capture mesh looks like, small triangles on a surface
-// of about 1'700 m^2 -- a bumpy ground of 249'218 triangles and 125 lumpy rocks and shrubs of 2'000
-// triangles each.
-scene::CollisionMesh mesh_reconstruction(scene::Aabb* region) {
+// A single-sided 30 x 30 m ground of n x n quads, gently rolling.
+scene::CollisionMesh bumpy_ground(int n) {
   scene::CollisionMesh m;
-  const int n = 353;
-  core::Rng rng(500);
   for (int j = 0; j <= n; ++j)
     for (int i = 0; i <= n; ++i) {
       const float x = 30.f * i / n - 15.f, y = 30.f * j / n - 15.f;
@@ -38,6 +33,16 @@ scene::CollisionMesh mesh_reconstruction(scene::Aabb* region) {
       m.triangles.push_back({a, b, d});
       m.triangles.push_back({a, d, c});
     }
+  return m;
+}
+
+// Two 30 x 30 m meshes of about 500'000 triangles each.
+// Reconstruction-like: what a 500k-triangle capture mesh looks like, small triangles on a surface
+// of about 1'700 m^2 -- a bumpy ground of 249'218 triangles and 125 lumpy rocks and shrubs of 2'000
+// triangles each.
+scene::CollisionMesh mesh_reconstruction(scene::Aabb* region) {
+  scene::CollisionMesh m = bumpy_ground(353);
+  core::Rng rng(500);
   const int slices = 40, rings = 26;  // 2 * slices * (rings - 1) = 2000 triangles
   for (int o = 0; o < 125; ++o) {
     const Eigen::Vector3f c(rng.uniform(-14.f, 14.f), rng.uniform(-14.f, 14.f),
@@ -67,20 +72,8 @@ scene::CollisionMesh mesh_reconstruction(scene::Aabb* region) {
 // Surface-heavy: 125'000 ground triangles and 31'250 scattered closed boxes (12 triangles each, up
 // to 0.6 x 0.6 x 1.2 m) -- about 34'000 m^2 of surface, 20x the reconstruction-like mesh.
 scene::CollisionMesh mesh_boxes(scene::Aabb* region) {
-  scene::CollisionMesh m;
-  const int n = 250;
+  scene::CollisionMesh m = bumpy_ground(250);
   core::Rng rng(500);
-  for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i) {
-      const float x = 30.f * i / n - 15.f, y = 30.f * j / n - 15.f;
-      m.vertices.emplace_back(x, y, 0.2f * std::sin(0.7f * x) * std::cos(0.5f * y));
-    }
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) {
-      const auto a = static_cast<uint32_t>(i + (n + 1) * j), b = a + 1, c = a + (n + 1), d = c + 1;
-      m.triangles.push_back({a, b, d});
-      m.triangles.push_back({a, d, c});
-    }
   const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
                            {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
   for (int b = 0; b < 31'250; ++b) {
