@@ -124,62 +124,65 @@ bool edge_covers(double px, double py, double qx, double qy, double x, double y)
 
 // Inside (true) where the winding number along the vertical ray from the top of the grid is
 // positive.
-std::vector<uint8_t> winding_inside(const CollisionMesh& mesh, const Grid& g) {
-  const int nx = g.dims.x(), ny = g.dims.y(), nz = g.dims.z();
-  std::vector<Crossing> crossings;
-  core::reserve_huge_pages(&crossings, 2 * mesh.triangles.size());
-  for (const auto& t : mesh.triangles) {
-    const Eigen::Vector3d a = mesh.vertices[t[0]].cast<double>();
-    Eigen::Vector3d b = mesh.vertices[t[1]].cast<double>();
-    Eigen::Vector3d c = mesh.vertices[t[2]].cast<double>();
-    const Eigen::Vector3d n = (b - a).cross(c - a);
-    if (n.z() == 0.0) continue;  // vertical or degenerate: a vertical ray does not cross it
-    const int8_t sign = n.z() > 0.0 ? 1 : -1;
-    if (orient(a.x(), a.y(), b.x(), b.y(), c.x(), c.y()) < 0.0) std::swap(b, c);
-    const double ox = g.origin.x(), oy = g.origin.y(), h = g.h;
-    const int i0 =
-        std::max(0, static_cast<int>(std::ceil((std::min({a.x(), b.x(), c.x()}) - ox) / h)));
-    const int i1 =
-        std::min(nx - 1, static_cast<int>(std::floor((std::max({a.x(), b.x(), c.x()}) - ox) / h)));
-    const int j0 =
-        std::max(0, static_cast<int>(std::ceil((std::min({a.y(), b.y(), c.y()}) - oy) / h)));
-    const int j1 =
-        std::min(ny - 1, static_cast<int>(std::floor((std::max({a.y(), b.y(), c.y()}) - oy) / h)));
-    for (int j = j0; j <= j1; ++j) {
-      const double y = oy + h * j;
-      for (int i = i0; i <= i1; ++i) {
-        const double x = ox + h * i;
-        if (!edge_covers(a.x(), a.y(), b.x(), b.y(), x, y) ||
-            !edge_covers(b.x(), b.y(), c.x(), c.y(), x, y) ||
-            !edge_covers(c.x(), c.y(), a.x(), a.y(), x, y))
-          continue;
-        const double z = a.z() - (n.x() * (x - a.x()) + n.y() * (y - a.y())) / n.z();
-        crossings.push_back({static_cast<uint32_t>(i + nx * j), static_cast<float>(z), sign});
-      }
-    }
-  }
-  // Group by column (top first within a column), then sweep each column downward.
-  std::sort(crossings.begin(), crossings.end(), [](const Crossing& l, const Crossing& r) {
-    return l.column != r.column ? l.column < r.column : l.z > r.z;
-  });
+std::vector<uint8_t> winding_inside(const CollisionMesh& mesh, const Grid& g, int threads) {
+  const int nx = g.dims.x(), nz = g.dims.z();
   std::vector<uint8_t> inside;
   core::reserve_huge_pages(&inside, g.count());
   inside.assign(g.count(), 0);
-  for (size_t s = 0; s < crossings.size();) {
-    size_t e = s;
-    while (e < crossings.size() && crossings[e].column == crossings[s].column) ++e;
-    const uint32_t col = crossings[s].column;
-    const int i = static_cast<int>(col % static_cast<uint32_t>(nx));
-    const int j = static_cast<int>(col / static_cast<uint32_t>(nx));
-    int winding = 0;
-    size_t next = s;
-    for (int k = nz - 1; k >= 0; --k) {
-      const float z = g.origin.z() + g.h * static_cast<float>(k);
-      while (next < e && crossings[next].z > z) winding += crossings[next++].sign;
-      if (winding > 0) inside[g.index(i, j, k)] = 1;
+  // Each thread owns the columns of a slab of y: it collects their crossings, then sweeps them.
+  parallel_slabs(g.dims.y(), threads, [&](int slab0, int slab1) {
+    std::vector<Crossing> crossings;
+    for (const auto& t : mesh.triangles) {
+      const Eigen::Vector3d a = mesh.vertices[t[0]].cast<double>();
+      Eigen::Vector3d b = mesh.vertices[t[1]].cast<double>();
+      Eigen::Vector3d c = mesh.vertices[t[2]].cast<double>();
+      const double ox = g.origin.x(), oy = g.origin.y(), h = g.h;
+      const int j0 =
+          std::max(slab0, static_cast<int>(std::ceil((std::min({a.y(), b.y(), c.y()}) - oy) / h)));
+      const int j1 = std::min(
+          slab1 - 1, static_cast<int>(std::floor((std::max({a.y(), b.y(), c.y()}) - oy) / h)));
+      if (j0 > j1) continue;
+      const Eigen::Vector3d n = (b - a).cross(c - a);
+      if (n.z() == 0.0) continue;  // vertical or degenerate: a vertical ray does not cross it
+      const int8_t sign = n.z() > 0.0 ? 1 : -1;
+      if (orient(a.x(), a.y(), b.x(), b.y(), c.x(), c.y()) < 0.0) std::swap(b, c);
+      const int i0 =
+          std::max(0, static_cast<int>(std::ceil((std::min({a.x(), b.x(), c.x()}) - ox) / h)));
+      const int i1 = std::min(
+          nx - 1, static_cast<int>(std::floor((std::max({a.x(), b.x(), c.x()}) - ox) / h)));
+      for (int j = j0; j <= j1; ++j) {
+        const double y = oy + h * j;
+        for (int i = i0; i <= i1; ++i) {
+          const double x = ox + h * i;
+          if (!edge_covers(a.x(), a.y(), b.x(), b.y(), x, y) ||
+              !edge_covers(b.x(), b.y(), c.x(), c.y(), x, y) ||
+              !edge_covers(c.x(), c.y(), a.x(), a.y(), x, y))
+            continue;
+          const double z = a.z() - (n.x() * (x - a.x()) + n.y() * (y - a.y())) / n.z();
+          crossings.push_back({static_cast<uint32_t>(i + nx * j), static_cast<float>(z), sign});
+        }
+      }
     }
-    s = e;
-  }
+    // Group by column (top first within a column), then sweep each column downward.
+    std::sort(crossings.begin(), crossings.end(), [](const Crossing& l, const Crossing& r) {
+      return l.column != r.column ? l.column < r.column : l.z > r.z;
+    });
+    for (size_t s = 0; s < crossings.size();) {
+      size_t e = s;
+      while (e < crossings.size() && crossings[e].column == crossings[s].column) ++e;
+      const uint32_t col = crossings[s].column;
+      const int i = static_cast<int>(col % static_cast<uint32_t>(nx));
+      const int j = static_cast<int>(col / static_cast<uint32_t>(nx));
+      int winding = 0;
+      size_t next = s;
+      for (int k = nz - 1; k >= 0; --k) {
+        const float z = g.origin.z() + g.h * static_cast<float>(k);
+        while (next < e && crossings[next].z > z) winding += crossings[next++].sign;
+        if (winding > 0) inside[g.index(i, j, k)] = 1;
+      }
+      s = e;
+    }
+  });
   return inside;
 }
 
@@ -194,7 +197,7 @@ Sdf sdf_from_mesh(const CollisionMesh& mesh, const Aabb& region, const SdfOption
   // tens of megabytes per grid, allocating and first-touching more of them costs more than the
   // arithmetic.
   std::vector<float> field = narrow_band(mesh, g, band, options.threads);
-  const std::vector<uint8_t> inside = winding_inside(mesh, g);
+  const std::vector<uint8_t> inside = winding_inside(mesh, g, options.threads);
 
   // Beyond the band: squared distance to the nearest band node plus that node's own squared
   // distance, in voxel units (a generalised distance transform with the band as initial costs).
