@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <iostream>
 
 #include "engine/core/error.h"
@@ -28,6 +29,10 @@ int main(int argc, char** argv) {
     return core::kExitBadInput;
   } catch (const core::InputError& e) {
     std::cerr << "skytopia: " << e.what() << "\n";
+    return core::kExitBadInput;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // A path the user gave that cannot be created, read or replaced (permissions, a full disk).
+    std::cerr << "skytopia: " << e.path1().string() << ": " << e.code().message() << "\n";
     return core::kExitBadInput;
   } catch (const std::exception& e) {
     std::cerr << "skytopia: internal error: " << e.what() << "\n";

@@ -59,10 +59,15 @@ void save_scene(const Scene& s, const std::string& dir) {
   fs::remove_all(partial);
   fs::create_directory(partial, ec);
   if (ec) throw core::InputError(partial.string(), "cannot create folder: " + ec.message());
-  write_gaussian_ply(s.gaussians, (partial / kGaussiansFile).string());
-  if (s.mesh.triangle_count() > 0) write_mesh(s.mesh, (partial / kCollisionFile).string());
-  s.sdf.save((partial / kSdfFile).string());
-  write_scene_spec(s.spec, (partial / kSpecFile).string());
+  try {
+    write_gaussian_ply(s.gaussians, (partial / kGaussiansFile).string());
+    if (s.mesh.triangle_count() > 0) write_mesh(s.mesh, (partial / kCollisionFile).string());
+    s.sdf.save((partial / kSdfFile).string());
+    write_scene_spec(s.spec, (partial / kSpecFile).string());
+  } catch (...) {
+    fs::remove_all(partial, ec);  // the old scene, if any, was never touched
+    throw;
+  }
 
   const bool replacing = fs::exists(target);
   if (replacing) fs::rename(target, old);

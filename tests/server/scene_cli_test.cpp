@@ -161,6 +161,10 @@ TEST_F(SceneCli, BadCapturesExitTwoWithOneLine) {
   expect_bad_input("scene import '" + (dir_ / "missing.ply").string() + "' --out '" +
                        (dir_ / "o").string() + "'",
                    "missing.ply");
+  // An output folder that cannot be created (its parent is a file).
+  const fs::path blocker = write("blocker.txt", "x");
+  expect_bad_input("scene import '" + kSplat + "' --out '" + (blocker / "scene").string() + "'",
+                   blocker.string());
   expect_bad_input("scene info no-such-scene-01", "no-such-scene-01");
   expect_bad_input("scene generate no-such-scene-01", "no-such-scene-01");
   expect_bad_input("scene import '" + kInria + "' --up w --out '" + (dir_ / "o").string() + "'",
