@@ -1,1 +1,2 @@
 add_subdirectory(scene)
+add_subdirectory(render)
