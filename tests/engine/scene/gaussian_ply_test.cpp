@@ -17,6 +17,7 @@
 namespace skytopia::scene {
 namespace {
 
+using testing::expect_activated;
 using testing::expect_input_error;
 using testing::temp_dir;
 using testing::write_file;
@@ -131,13 +132,7 @@ TEST(GaussianPly, ReadsTheRealInriaFile) {
   ASSERT_EQ(cloud.size(), 9080u);
   EXPECT_EQ(cloud.sh_degree, 3);
   ASSERT_TRUE(cloud.consistent());
-  for (size_t i = 0; i < cloud.size(); ++i) {
-    ASSERT_TRUE(cloud.positions[i].allFinite()) << i;
-    ASSERT_GE(cloud.opacities[i], 0.f) << i;
-    ASSERT_LE(cloud.opacities[i], 1.f) << i;
-    ASSERT_NEAR(cloud.rotations[i].norm(), 1.f, 1e-5f) << i;
-    ASSERT_TRUE((cloud.scales[i].array() > 0.f).all() && cloud.scales[i].allFinite()) << i;
-  }
+  expect_activated(cloud);
   // Real captures have their extent in metres and colours near [0, 1].
   EXPECT_LT(cloud.bounds().max.maxCoeff(), 1e4f);
   double mean_red = 0.0;

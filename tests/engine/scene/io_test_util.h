@@ -11,6 +11,7 @@
 #include <string>
 
 #include "engine/core/error.h"
+#include "engine/scene/gaussian_cloud.h"
 
 namespace skytopia::scene::testing {
 
@@ -41,6 +42,18 @@ inline void expect_input_error(const std::function<void()>& f, const std::string
     EXPECT_EQ(what.rfind(source + ": ", 0), 0u) << what;
     EXPECT_NE(what.find(fragment), std::string::npos) << what;
     EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  }
+}
+
+/// Expects every Gaussian to hold activated values: finite means, opacities in [0, 1], unit
+/// quaternions and positive finite scales. Stops at the first one that does not.
+inline void expect_activated(const GaussianCloud& cloud) {
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    ASSERT_TRUE(cloud.positions[i].allFinite()) << i;
+    ASSERT_GE(cloud.opacities[i], 0.f) << i;
+    ASSERT_LE(cloud.opacities[i], 1.f) << i;
+    ASSERT_NEAR(cloud.rotations[i].norm(), 1.f, 1e-5f) << i;
+    ASSERT_TRUE((cloud.scales[i].array() > 0.f).all() && cloud.scales[i].allFinite()) << i;
   }
 }
 

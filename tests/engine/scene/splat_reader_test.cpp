@@ -16,6 +16,7 @@
 namespace skytopia::scene {
 namespace {
 
+using testing::expect_activated;
 using testing::expect_input_error;
 using testing::temp_dir;
 using testing::write_file;
@@ -42,12 +43,8 @@ TEST(SplatReader, ReadsTheRealAntimatterFile) {
   ASSERT_EQ(cloud.size(), 22764u);
   EXPECT_EQ(cloud.sh_degree, 0);
   ASSERT_TRUE(cloud.consistent());
+  expect_activated(cloud);
   for (size_t i = 0; i < cloud.size(); ++i) {
-    ASSERT_TRUE(cloud.positions[i].allFinite()) << i;
-    ASSERT_GE(cloud.opacities[i], 0.f) << i;
-    ASSERT_LE(cloud.opacities[i], 1.f) << i;
-    ASSERT_NEAR(cloud.rotations[i].norm(), 1.f, 1e-5f) << i;
-    ASSERT_TRUE((cloud.scales[i].array() > 0.f).all() && cloud.scales[i].allFinite()) << i;
     for (int c = 0; c < 3; ++c) {
       const float colour = 0.5f + kShC0 * cloud.sh_of(i)[c];
       ASSERT_GE(colour, -1e-5f) << i;
