@@ -1,1 +1,3 @@
 sky_test(camera_test SOURCES camera_test.cpp LIBS skytopia_render LABELS unit)
+sky_test(tile_rasterizer_test SOURCES tile_rasterizer_test.cpp LIBS skytopia_render skytopia_scene LABELS unit)
+sky_test(gl_renderer_test SOURCES gl_renderer_test.cpp LIBS skytopia_render skytopia_scene LABELS integration)

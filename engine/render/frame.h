@@ -1,0 +1,30 @@
+// One rendered image: 8-bit colour, and on request the expected depth and the accumulated opacity.
+//
+//   render::Frame f = renderer.render(camera, {.depth = true});
+//   uint8_t red = f.rgb[(v * f.width + u) * 3 + 0];
+//   float metres = f.depth[v * f.width + u];
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace skytopia::render {
+
+struct Frame {
+  int width = 0;
+  int height = 0;
+  std::vector<uint8_t> rgb;  ///< [height][width][3], row 0 at the top
+  /// [height][width] expected z-depth in metres along the camera axis, normalised by `alpha`
+  /// (sum of depth·weight / sum of weight); 0 where nothing was drawn. Empty unless asked for.
+  std::vector<float> depth;
+  /// [height][width] 1 − final transmittance, in [0, 1]. Empty unless asked for.
+  std::vector<float> alpha;
+
+  size_t pixels() const { return static_cast<size_t>(width) * static_cast<size_t>(height); }
+};
+
+/// Peak signal-to-noise ratio between two RGB8 frames of the same size, dB (infinity when equal).
+double psnr(const Frame& a, const Frame& b);
+
+}  // namespace skytopia::render
