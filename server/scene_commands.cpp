@@ -18,6 +18,7 @@
 #include "engine/scene/scene_generator.h"
 #include "engine/scene/scene_import.h"
 #include "server/progress.h"
+#include "server/render_commands.h"
 
 namespace skytopia::server {
 
@@ -266,6 +267,8 @@ void add_scene_commands(CLI::App& app) {
   m->add_option("--id", imp.options.id, "Scene id (default: the output folder's name)");
   m->add_option("--out", imp.out, "Scene folder to write")->required();
   m->callback([] { run_import(imp); });
+
+  add_render_commands(*scene);
 }
 
 }  // namespace skytopia::server

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -68,8 +69,8 @@ const std::string kSplat = std::string(SKYTOPIA_TESTDATA_DIR) + "/antimatter-227
 
 TEST_F(SceneCli, VersionAndHelpOnEveryVerb) {
   EXPECT_EQ(run("--version").code, 0);
-  for (const std::string verb :
-       {"", "scene ", "scene list ", "scene generate ", "scene info ", "scene import "}) {
+  for (const std::string verb : {"", "scene ", "scene list ", "scene generate ", "scene info ",
+                                 "scene import ", "scene render ", "scene map "}) {
     const Result r = run(verb + "--help");
     EXPECT_EQ(r.code, 0) << verb;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << verb << r.out;
@@ -214,6 +215,86 @@ TEST_F(SceneCli, DamagedSceneFolderIsBadInput) {
   expect_bad_input("scene info '" + scene.string() + "'", "scene.json");
   std::ofstream(scene / "scene.json", std::ios::trunc) << "{not json";
   expect_bad_input("scene info '" + scene.string() + "'", "scene.json");
+}
+
+// Width, height, bit depth and colour type from a PNG's IHDR chunk; zeros when it is not a PNG.
+struct PngHeader {
+  uint32_t width = 0, height = 0;
+  int bit_depth = 0, color_type = 0;
+};
+
+PngHeader png_header(const fs::path& p) {
+  const std::string b = slurp(p);
+  PngHeader h;
+  if (b.size() < 26 || b.compare(1, 3, "PNG") != 0) return h;
+  auto be32 = [&](size_t at) {
+    return (uint32_t{static_cast<uint8_t>(b[at])} << 24) |
+           (uint32_t{static_cast<uint8_t>(b[at + 1])} << 16) |
+           (uint32_t{static_cast<uint8_t>(b[at + 2])} << 8) |
+           uint32_t{static_cast<uint8_t>(b[at + 3])};
+  };
+  h.width = be32(16);
+  h.height = be32(20);
+  h.bit_depth = static_cast<uint8_t>(b[24]);
+  h.color_type = static_cast<uint8_t>(b[25]);
+  return h;
+}
+
+TEST_F(SceneCli, RendersViewsDepthTurntablesAndMaps) {
+  const std::string scene = (dir_ / "inria").string();
+  ASSERT_EQ(run("scene import '" + kInria + "' --out '" + scene + "'").code, 0);
+
+  const fs::path view = dir_ / "view.png", depth = dir_ / "depth.png";
+  Result r = run("scene render '" + scene +
+                 "' --pose 0,-3,1.4,90,5,0 --size 64x48 --renderer cpu --out '" + view.string() +
+                 "' --depth '" + depth.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("cpu renderer"), std::string::npos) << r.out;
+  PngHeader h = png_header(view);
+  EXPECT_EQ(h.width, 64u);
+  EXPECT_EQ(h.height, 48u);
+  EXPECT_EQ(h.bit_depth, 8);
+  EXPECT_EQ(h.color_type, 2);  // RGB
+  h = png_header(depth);
+  EXPECT_EQ(h.width, 64u);
+  EXPECT_EQ(h.bit_depth, 16);
+  EXPECT_EQ(h.color_type, 0);  // grey
+
+  r = run("scene render '" + scene + "' --orbit 3 --size 32 --out '" + (dir_ / "orbit").string() +
+          "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* name : {"view_000.png", "view_001.png", "view_002.png"}) {
+    EXPECT_EQ(png_header(dir_ / "orbit" / name).width, 32u) << name;
+  }
+
+  const fs::path map = dir_ / "map.png";
+  r = run("scene map '" + scene + "' --resolution 0.2 --out '" + map.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  h = png_header(map);
+  EXPECT_GT(h.width, 10u);
+  EXPECT_GT(h.height, 10u);
+}
+
+TEST_F(SceneCli, BadRenderArgumentsExitTwoWithOneLine) {
+  const std::string scene = (dir_ / "splat").string();
+  ASSERT_EQ(run("scene import '" + kSplat + "' --out '" + scene + "'").code, 0);
+  const std::string out = " --out '" + (dir_ / "v.png").string() + "'";
+  expect_bad_input("scene render '" + scene + "' --pose 1,2" + out, "--pose");
+  expect_bad_input("scene render '" + scene + "' --pose 1,2,x,4" + out, "--pose");
+  expect_bad_input("scene render '" + scene + "' --pose 0,0,1,0 --size 3" + out, "--size");
+  expect_bad_input("scene render '" + scene + "' --pose 0,0,1,0 --size 64xq" + out, "--size");
+  expect_bad_input("scene render '" + scene + "' --pose 0,0,1,0 --renderer vulkan" + out,
+                   "--renderer");
+  expect_bad_input("scene render '" + scene + "' --pose 0,0,1,0 --orbit 3" + out, "scene render");
+  expect_bad_input("scene render no-such-scene --pose 0,0,1,0" + out, "no-such-scene");
+  const std::string unwritable = (dir_ / "missing" / "v.png").string();
+  expect_bad_input(
+      "scene render '" + scene + "' --pose 0,0,1,0 --renderer cpu --out '" + unwritable + "'",
+      unwritable);
+  expect_bad_input(
+      "scene map '" + scene + "' --resolution 0 --out '" + (dir_ / "m.png").string() + "'",
+      "--resolution");
+  EXPECT_FALSE(fs::exists(dir_ / "v.png"));
 }
 
 }  // namespace
