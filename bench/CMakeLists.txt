@@ -3,3 +3,13 @@ find_package(benchmark REQUIRED)
 add_executable(bench_scene bench_scene.cpp)
 target_link_libraries(bench_scene PRIVATE skytopia_scene benchmark::benchmark)
 set_target_properties(bench_scene PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+
+# The naive OpenGL baseline bench_render measures the renderers against: depth-sorted instanced
+# quads without tiles, as browser splat viewers draw them.
+find_package(OpenGL REQUIRED COMPONENTS OpenGL)
+add_library(naive_splat_gl STATIC naive_splat_gl.cpp)
+target_link_libraries(naive_splat_gl PUBLIC skytopia_render PRIVATE OpenGL::OpenGL)
+
+add_executable(bench_render bench_render.cpp)
+target_link_libraries(bench_render PRIVATE naive_splat_gl skytopia_render skytopia_scene CLI11::CLI11)
+set_target_properties(bench_render PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
