@@ -167,14 +167,14 @@ class ImageBound {
   bool misses(const float p[3], float max_sigma) const {
     const float* v = view_.m;
     const float tz = v[8] * p[0] + v[9] * p[1] + v[10] * p[2] + v[11];
-    if (tz <= kNearZ) return true;
     const float tx = v[0] * p[0] + v[1] * p[1] + v[2] * p[2] + v[3];
     const float ty = v[4] * p[0] + v[5] * p[1] + v[6] * p[2] + v[7];
     // (radius + 1 for its ceil) · z, and the centre · z, in pixels.
     const float reach = reach_per_sigma_ * max_sigma + (kExtentSigmas * 0.79f + 1.1f) * tz;
     const float u = k_.fx * tx + k_.cx * tz, w = k_.fy * ty + k_.cy * tz;
-    return u + reach < 0.f || u - reach >= width_ * tz || w + reach < 0.f ||
-           w - reach >= height_ * tz;
+    // Bitwise ors: no branches to mispredict on Gaussians in random order around the camera.
+    return (tz <= kNearZ) | (u + reach < 0.f) | (u - reach >= width_ * tz) | (w + reach < 0.f) |
+           (w - reach >= height_ * tz);
   }
 
  private:

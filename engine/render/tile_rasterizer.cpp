@@ -12,6 +12,7 @@ namespace skytopia::render {
 
 namespace {
 
+constexpr int kChunkBits = 13;
 constexpr int kChunk = 8192;  // Gaussians per projection task
 
 uint32_t float_bits(float f) {
@@ -72,15 +73,18 @@ template <typename L, bool kDepth>
     live_vectors += vector_live[v];
   }
 
-  for (uint32_t e = job.start[static_cast<size_t>(tile)];
-       e < job.start[static_cast<size_t>(tile) + 1] && live_vectors > 0; ++e) {
+  constexpr uint32_t kPrefetch = 8;
+  const uint32_t end = job.start[static_cast<size_t>(tile) + 1];
+  for (uint32_t e = job.start[static_cast<size_t>(tile)]; e < end && live_vectors > 0; ++e) {
+    // The lists skip through the depth-sorted splats, which no hardware prefetcher follows.
+    if (e + kPrefetch < end) __builtin_prefetch(&job.splats[job.entries[e + kPrefetch]]);
     const TileRasterizer::Splat& s = job.splats[job.entries[e]];
     // Only the parts of rows that meet the box where α can reach 1/255 are visited; within one,
     // every lane is evaluated and the α test drops those outside, as in the per-pixel loop.
-    const int y0 = std::max(ty0, static_cast<int>(std::floor(s.y - s.reach_y)));
-    const int y1 = std::min(ty0 + rows - 1, static_cast<int>(std::ceil(s.y + s.reach_y)));
-    const int x0 = std::max(tx0, static_cast<int>(std::floor(s.x - s.reach_x)));
-    const int x1 = std::min(tx0 + cols - 1, static_cast<int>(std::ceil(s.x + s.reach_x)));
+    const int x0 = std::max(tx0, static_cast<int>(s.box[0]));
+    const int y0 = std::max(ty0, static_cast<int>(s.box[1]));
+    const int x1 = std::min(tx0 + cols - 1, static_cast<int>(s.box[2]));
+    const int y1 = std::min(ty0 + rows - 1, static_cast<int>(s.box[3]));
     if (y0 > y1 || x0 > x1) continue;
     const int p0 = (x0 - tx0) / kLanes, p1 = (x1 - tx0) / kLanes;
     for (int h = p0; h <= p1; ++h) {
@@ -151,6 +155,7 @@ void composite_portable(const TileJob& job, int tile) {
 
 bool has_avx2() { return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"); }
 #else
+
 void composite_avx2(const TileJob& job, int tile) { composite_portable(job, tile); }
 bool has_avx2() { return false; }
 #endif
@@ -181,40 +186,60 @@ void TileRasterizer::set_cloud(const scene::GaussianCloud& cloud,
     covariance_3d(cloud.scales[i], cloud.rotations[i], &cov_[i * 6]);
     max_sigma_[i] = cloud.scales[i].cwiseAbs().maxCoeff();
   }
-  projected_.resize(n_);
 }
 
 void TileRasterizer::project_all(const CloudView& view, const Intrinsics& k, int tiles_x,
                                  int tiles_y) {
   const int chunks = static_cast<int>((n_ + kChunk - 1) / kChunk);
-  visible_.resize(static_cast<size_t>(chunks));
+  chunk_splats_.resize(static_cast<size_t>(chunks));
+  candidates_.resize(static_cast<size_t>(chunks));
   const ImageBound bound(view.view, k, tiles_x, tiles_y);
   pool_.run(chunks, [&](int c) {
-    std::vector<uint32_t>& out = visible_[static_cast<size_t>(c)];
-    out.clear();
-    const size_t end = std::min(n_, static_cast<size_t>(c + 1) * kChunk);
-    for (size_t i = static_cast<size_t>(c) * kChunk; i < end; ++i) {
-      // α = min(0.99, o·e^power) ≤ o, so a Gaussian fainter than 1/255 never shows.
-      if (opacity_[i] < kMinAlpha) continue;
+    std::vector<uint32_t>& out = candidates_[static_cast<size_t>(c)];
+    std::vector<Splat>& splats = chunk_splats_[static_cast<size_t>(c)];
+    const size_t begin = static_cast<size_t>(c) * kChunk;
+    const size_t end = std::min(n_, begin + kChunk);
+    // First a branch-free pass that keeps the Gaussians that may show, then the full projection.
+    // α = min(0.99, o·e^power) ≤ o, so a Gaussian fainter than 1/255 never shows.
+    out.resize(end - begin);
+    size_t kept = 0;
+    for (size_t i = begin; i < end; ++i) {
       const float p[3] = {px_[i], py_[i], pz_[i]};
-      if (bound.misses(p, max_sigma_[i])) continue;
+      out[kept] = static_cast<uint32_t>(i);
+      kept += static_cast<size_t>(!(bound.misses(p, max_sigma_[i]) | (opacity_[i] < kMinAlpha)));
+    }
+    // Sized up front and counted in a local: the vectors' headers sit side by side for all the
+    // chunks, and growing them one by one would bounce their cache line between the threads.
+    splats.resize(kept);
+    size_t visible = 0;
+    for (size_t j = 0; j < kept; ++j) {
+      const size_t i = out[j];
+      const float p[3] = {px_[i], py_[i], pz_[i]};
       Splat2d s;
       if (!project(view.view, k, p, &cov_[i * 6], &s)) continue;
       const TileRect rect = tile_rect(s.x, s.y, s.radius, tiles_x, tiles_y);
       if (rect.empty()) continue;
 
-      Splat& out_splat = projected_[i];
+      Splat& out_splat = splats[visible++];
       out_splat.x = s.x;
       out_splat.y = s.y;
       std::copy(s.conic, s.conic + 3, out_splat.conic);
       out_splat.opacity = opacity_[i];
       out_splat.depth = s.depth;
       // α ≥ 1/255 needs dᵀ·conic·d ≤ 2·ln(255·o): an ellipse whose box has half-sizes
-      // sqrt(q·cov_xx) and sqrt(q·cov_yy). A conic that is not positive definite gets no box.
+      // sqrt(q·cov_xx) and sqrt(q·cov_yy) (widened a little against rounding). A conic that is
+      // not positive definite gets the whole image.
       const float q = 2.f * std::log(opacity_[i] / kMinAlpha);
       const bool definite = s.cov[0] * s.cov[2] - s.cov[1] * s.cov[1] > 0.f;
-      out_splat.reach_x = definite ? std::sqrt(q * s.cov[0]) + 0.01f : 1e9f;
-      out_splat.reach_y = definite ? std::sqrt(q * s.cov[2]) + 0.01f : 1e9f;
+      const float reach_x = definite ? std::sqrt(q * s.cov[0]) + 0.01f : 1e9f;
+      const float reach_y = definite ? std::sqrt(q * s.cov[2]) + 0.01f : 1e9f;
+      auto pixel = [](float v, int size) {
+        return static_cast<int16_t>(std::clamp(v, -1.f, static_cast<float>(size)));
+      };
+      out_splat.box[0] = pixel(std::floor(s.x - reach_x), k.width);
+      out_splat.box[1] = pixel(std::floor(s.y - reach_y), k.height);
+      out_splat.box[2] = pixel(std::ceil(s.x + reach_x), k.width);
+      out_splat.box[3] = pixel(std::ceil(s.y + reach_y), k.height);
       out_splat.tiles[0] = static_cast<int16_t>(rect.x0);
       out_splat.tiles[1] = static_cast<int16_t>(rect.y0);
       out_splat.tiles[2] = static_cast<int16_t>(rect.x1);
@@ -226,18 +251,29 @@ void TileRasterizer::project_all(const CloudView& view, const Intrinsics& k, int
       out_splat.color[0] = rgb.x();
       out_splat.color[1] = rgb.y();
       out_splat.color[2] = rgb.z();
-      out.push_back(static_cast<uint32_t>(i));
     }
+    splats.resize(visible);
   });
 }
 
 void TileRasterizer::sort_by_depth() {
-  order_.clear();
-  for (const auto& chunk : visible_) order_.insert(order_.end(), chunk.begin(), chunk.end());
-  const size_t m = order_.size();
+  // A splat is named by (chunk << kChunkBits) | its place in the chunk, so the sort's input is in
+  // Gaussian index order, and the stable sort leaves equal depths in that order.
+  static_assert(kChunk == 1 << kChunkBits);
+  const int chunks = static_cast<int>(chunk_splats_.size());
+  std::vector<size_t> offset(static_cast<size_t>(chunks) + 1, 0);
+  for (int c = 0; c < chunks; ++c) offset[c + 1] = offset[c] + chunk_splats_[c].size();
+  const size_t m = offset.back();
   keys_.resize(m);
-  // Depths are > 0.2, so their IEEE bits order like the values.
-  for (size_t j = 0; j < m; ++j) keys_[j] = float_bits(projected_[order_[j]].depth);
+  order_.resize(m);
+  pool_.run(chunks, [&](int c) {
+    const std::vector<Splat>& splats = chunk_splats_[static_cast<size_t>(c)];
+    for (size_t j = 0; j < splats.size(); ++j) {
+      // Depths are > 0.2, so their IEEE bits order like the values.
+      keys_[offset[c] + j] = float_bits(splats[j].depth);
+      order_[offset[c] + j] = static_cast<uint32_t>(c) << kChunkBits | static_cast<uint32_t>(j);
+    }
+  });
   order_tmp_.resize(m);
   keys_tmp_.resize(m);
   // Least-significant-digit radix sort, 8 bits a pass: stable, so equal depths keep index order.
@@ -255,7 +291,14 @@ void TileRasterizer::sort_by_depth() {
     order_.swap(order_tmp_);
   }
   sorted_.resize(m);
-  for (size_t j = 0; j < m; ++j) sorted_[j] = projected_[order_[j]];
+  const int slices = pool_.size();
+  pool_.run(slices, [&](int t) {
+    const size_t end = m * static_cast<size_t>(t + 1) / slices;
+    for (size_t j = m * static_cast<size_t>(t) / slices; j < end; ++j) {
+      const uint32_t o = order_[j];
+      sorted_[j] = chunk_splats_[o >> kChunkBits][o & (kChunk - 1)];
+    }
+  });
 }
 
 void TileRasterizer::bin(int tiles_x, int tiles_y) {

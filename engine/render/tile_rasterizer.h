@@ -39,15 +39,16 @@ class TileRasterizer final : public Renderer {
   /// "avx2" or "portable".
   std::string isa() const { return avx2_ ? "avx2" : "portable"; }
 
-  /// A projected, coloured Gaussian ready for compositing.
-  struct Splat {
+  /// A projected, coloured Gaussian ready for compositing: one cache line.
+  struct alignas(64) Splat {
     float x, y;      ///< centre, pixels
     float conic[3];  ///< inverse 2D covariance
     float opacity;
     float color[3];
-    float depth;             ///< camera z, cloud units
-    float reach_x, reach_y;  ///< half-size of the box where α ≥ 1/255, pixels
-    int16_t tiles[4];        ///< TileRect x0, y0, x1, y1
+    float depth;       ///< camera z, cloud units
+    int16_t tiles[4];  ///< TileRect x0, y0, x1, y1
+    /// Pixels x0, y0, x1, y1 (inclusive, clamped to the image) of the box where α can reach 1/255.
+    int16_t box[4];
   };
 
  private:
@@ -69,9 +70,9 @@ class TileRasterizer final : public Renderer {
   scene::Transform world_from_cloud_;
 
   // Per-frame scratch, kept between frames.
-  std::vector<Splat> projected_;                ///< [n], valid where listed in visible_
-  std::vector<std::vector<uint32_t>> visible_;  ///< per chunk, the indices that survived
-  std::vector<uint32_t> order_, order_tmp_;     ///< visible indices, sorted by depth
+  std::vector<std::vector<uint32_t>> candidates_;  ///< per chunk, Gaussians that may show
+  std::vector<std::vector<Splat>> chunk_splats_;   ///< per chunk, the splats that survived
+  std::vector<uint32_t> order_, order_tmp_;  ///< splats (chunk << 13 | place), sorted by depth
   std::vector<uint32_t> keys_, keys_tmp_;
   std::vector<Splat> sorted_;                      ///< splats in depth order
   std::vector<uint32_t> tile_start_;               ///< [tiles + 1] offsets into tile_entries_
