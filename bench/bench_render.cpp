@@ -94,7 +94,8 @@ int main(int argc, char** argv) {
   if (wants("gl") || wants("naive")) {
     try {
       gl = std::make_unique<render::GlRenderer>();
-      gl_name = "gl (" + gl->context().gl_renderer().substr(0, gl->context().gl_renderer().find(' ')) + ")";
+      gl_name = "gl (" +
+                gl->context().gl_renderer().substr(0, gl->context().gl_renderer().find(' ')) + ")";
     } catch (const core::InputError& e) {
       std::printf("no GL: %s\n", e.what());
     }

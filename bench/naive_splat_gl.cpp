@@ -188,10 +188,7 @@ render::Frame NaiveSplatGl::render(const render::Camera& camera) {
   if (m > 0) glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(m));
 
   // Framebuffer row v is image row v (the vertex shader does not flip y), so rows read in order.
-  render::Frame frame;
-  frame.width = k.width;
-  frame.height = k.height;
-  frame.rgb.resize(frame.pixels() * 3);
+  render::Frame frame = render::Frame::sized(k.width, k.height, false, false);
   glReadPixels(0, 0, k.width, k.height, GL_RGB, GL_UNSIGNED_BYTE, frame.rgb.data());
   render::check_gl("NaiveSplatGl::render");
   return frame;

@@ -22,7 +22,23 @@ struct Frame {
   std::vector<float> alpha;
 
   size_t pixels() const { return static_cast<size_t>(width) * static_cast<size_t>(height); }
+
+  /// A black frame of this size, with depth and alpha planes when asked for.
+  static Frame sized(int width, int height, bool with_depth, bool with_alpha) {
+    Frame f;
+    f.width = width;
+    f.height = height;
+    f.rgb.resize(f.pixels() * 3);
+    if (with_depth) f.depth.resize(f.pixels());
+    if (with_alpha) f.alpha.resize(f.pixels());
+    return f;
+  }
 };
+
+/// A colour channel as a byte: clamped to [0, 1], then rounded to nearest (half up).
+inline uint8_t to_byte(float v) {
+  return static_cast<uint8_t>((v < 0.f ? 0.f : v > 1.f ? 1.f : v) * 255.f + 0.5f);
+}
 
 /// Peak signal-to-noise ratio between two RGB8 frames of the same size, dB (infinity when equal).
 double psnr(const Frame& a, const Frame& b);

@@ -327,10 +327,6 @@ void main() {
 }
 )";
 
-uint8_t to_byte(float v) {
-  return static_cast<uint8_t>(std::lround(std::clamp(v, 0.f, 1.f) * 255.f));
-}
-
 GLint gl_integer(GLenum name) {
   GLint value = 0;
   glGetIntegerv(name, &value);
@@ -546,9 +542,7 @@ Frame GlRenderer::render(const Camera& camera, const RenderOptions& options) {
   }
   check_gl("GlRenderer::render");
 
-  Frame frame;
-  frame.width = k.width;
-  frame.height = k.height;
+  Frame frame = Frame::sized(k.width, k.height, options.depth, options.alpha);
   const size_t pixels = frame.pixels();
   glNamedFramebufferReadBuffer(framebuffer_, GL_COLOR_ATTACHMENT0);
   glBindFramebuffer(GL_READ_FRAMEBUFFER, framebuffer_);
@@ -559,9 +553,6 @@ Frame GlRenderer::render(const Camera& camera, const RenderOptions& options) {
   }
   check_gl("GlRenderer::render readback");
 
-  frame.rgb.resize(pixels * 3);
-  if (options.depth) frame.depth.resize(pixels);
-  if (options.alpha) frame.alpha.resize(pixels);
   for (size_t p = 0; p < pixels; ++p) {
     const float* c = &color_pixels_[p * 4];
     const float a = c[3];  // 1 − T

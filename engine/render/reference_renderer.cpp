@@ -140,12 +140,7 @@ Frame render_reference(const scene::GaussianCloud& cloud, const scene::Transform
   std::stable_sort(splats.begin(), splats.end(),
                    [](const Projected& a, const Projected& b) { return a.depth < b.depth; });
 
-  Frame frame;
-  frame.width = k.width;
-  frame.height = k.height;
-  frame.rgb.resize(frame.pixels() * 3);
-  if (options.depth) frame.depth.resize(frame.pixels());
-  if (options.alpha) frame.alpha.resize(frame.pixels());
+  Frame frame = Frame::sized(k.width, k.height, options.depth, options.alpha);
   for (int v = 0; v < k.height; ++v) {
     for (int u = 0; u < k.width; ++u) {
       const int tx = u / kTileSize, ty = v / kTileSize;

@@ -21,10 +21,6 @@ uint32_t float_bits(float f) {
   return u;
 }
 
-uint8_t to_byte(float v) {  // round half up, as lround does for v ≥ 0
-  return static_cast<uint8_t>(std::clamp(v, 0.f, 1.f) * 255.f + 0.5f);
-}
-
 // What compositing a tile reads and writes.
 struct TileJob {
   const uint32_t* start;    // [tiles + 1] offsets into entries
@@ -351,13 +347,7 @@ void TileRasterizer::bin(int tiles_x, int tiles_y) {
 
 Frame TileRasterizer::render(const Camera& camera, const RenderOptions& options) {
   const Intrinsics& k = camera.intrinsics();
-  Frame frame;
-  frame.width = k.width;
-  frame.height = k.height;
-  frame.rgb.resize(frame.pixels() * 3);
-  if (options.depth) frame.depth.resize(frame.pixels());
-  if (options.alpha) frame.alpha.resize(frame.pixels());
-
+  Frame frame = Frame::sized(k.width, k.height, options.depth, options.alpha);
   const int tiles_x = (k.width + kTileSize - 1) / kTileSize;
   const int tiles_y = (k.height + kTileSize - 1) / kTileSize;
   SKY_DEMAND(tiles_x <= INT16_MAX && tiles_y <= INT16_MAX);

@@ -106,10 +106,8 @@ TopDownMap render_top_down(const scene::Scene& scene, const MapOptions& options)
     }
   }
 
+  map.image = Frame::sized(width, height, false, false);
   Frame& image = map.image;
-  image.width = width;
-  image.height = height;
-  image.rgb.resize(pixels * 3);
   const bool tint = options.occupancy && !scene.sdf.empty();
   const int band_samples = 4;
   for (int v = 0; v < height; ++v) {
@@ -131,8 +129,7 @@ TopDownMap render_top_down(const scene::Scene& scene, const MapOptions& options)
         }
       }
       for (int ch = 0; ch < 3; ++ch) {
-        image.rgb[p * 3 + ch] =
-            static_cast<uint8_t>(std::lround(std::clamp(rgb[ch], 0.f, 1.f) * 255.f));
+        image.rgb[p * 3 + ch] = to_byte(rgb[ch]);
       }
     }
   }
