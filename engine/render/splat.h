@@ -73,8 +73,8 @@ struct Splat2d {
 
 /// EWA splatting of one Gaussian with mean `p` and 3D covariance `cov3` (covariance_3d's layout).
 /// False when it is culled: at or behind the near plane, or with a singular 2D covariance.
-inline bool project(const ViewMatrix& view, const Intrinsics& k, const float p[3],
-                    const float cov3[6], Splat2d* out) {
+[[gnu::always_inline]] inline bool project(const ViewMatrix& view, const Intrinsics& k,
+                                           const float p[3], const float cov3[6], Splat2d* out) {
   const float* v = view.m;
   const float tx0 = v[0] * p[0] + v[1] * p[1] + v[2] * p[2] + v[3];
   const float ty0 = v[4] * p[0] + v[5] * p[1] + v[6] * p[2] + v[7];
@@ -186,7 +186,8 @@ class ImageBound {
 
 /// Colour seen along unit direction `dir` (from the camera to the Gaussian) from SH coefficients
 /// `sh` ([coeffs][3], channel fastest) of degree 0–3: 0.5 + SH(dir), clamped at 0.
-inline Eigen::Vector3f sh_color(int degree, const float* sh, const Eigen::Vector3f& dir) {
+[[gnu::always_inline]] inline Eigen::Vector3f sh_color(int degree, const float* sh,
+                                                       const Eigen::Vector3f& dir) {
   constexpr float c0 = 0.28209479177387814f;
   constexpr float c1 = 0.4886025119029199f;
   constexpr float c2[5] = {1.0925484305920792f, -1.0925484305920792f, 0.31539156525252005f,

@@ -13,7 +13,8 @@ namespace skytopia::render {
 namespace {
 
 constexpr int kChunkBits = 13;
-constexpr int kChunk = 8192;  // Gaussians per projection task
+constexpr int kChunk = 1 << kChunkBits;  // Gaussians per projection task
+static_assert(sizeof(TileRasterizer::Splat) == 64, "one cache line a splat");
 
 uint32_t float_bits(float f) {
   uint32_t u;
@@ -184,78 +185,89 @@ void TileRasterizer::set_cloud(const scene::GaussianCloud& cloud,
   }
 }
 
+void TileRasterizer::project_chunk(const FrameView& f, int c) {
+  std::vector<uint32_t>& out = candidates_[static_cast<size_t>(c)];
+  std::vector<Splat>& splats = chunk_splats_[static_cast<size_t>(c)];
+  const size_t begin = static_cast<size_t>(c) * kChunk;
+  const size_t end = std::min(n_, begin + kChunk);
+  // First a branch-free pass that keeps the Gaussians that may show, then the full projection.
+  // α = min(0.99, o·e^power) ≤ o, so a Gaussian fainter than 1/255 never shows.
+  out.resize(end - begin);
+  size_t kept = 0;
+  for (size_t i = begin; i < end; ++i) {
+    const float p[3] = {px_[i], py_[i], pz_[i]};
+    out[kept] = static_cast<uint32_t>(i);
+    kept += static_cast<size_t>(!(f.bound.misses(p, max_sigma_[i]) | (opacity_[i] < kMinAlpha)));
+  }
+  // Sized up front and counted in a local: the vectors' headers sit side by side for all the
+  // chunks, and growing them one by one would bounce their cache line between the threads.
+  splats.resize(kept);
+  size_t visible = 0;
+  for (size_t j = 0; j < kept; ++j) {
+    const size_t i = out[j];
+    const float p[3] = {px_[i], py_[i], pz_[i]};
+    Splat2d s;
+    if (!project(f.view.view, f.k, p, &cov_[i * 6], &s)) continue;
+    const TileRect rect = tile_rect(s.x, s.y, s.radius, f.tiles_x, f.tiles_y);
+    if (rect.empty()) continue;
+
+    Splat& out_splat = splats[visible++];
+    out_splat.x = s.x;
+    out_splat.y = s.y;
+    std::copy(s.conic, s.conic + 3, out_splat.conic);
+    out_splat.opacity = opacity_[i];
+    out_splat.depth = s.depth;
+    // α ≥ 1/255 needs dᵀ·conic·d ≤ 2·ln(255·o): an ellipse whose box has half-sizes
+    // sqrt(q·cov_xx) and sqrt(q·cov_yy) (widened a little against rounding). A conic that is
+    // not positive definite gets the whole image.
+    const float q = 2.f * std::log(opacity_[i] / kMinAlpha);
+    const bool definite = s.cov[0] * s.cov[2] - s.cov[1] * s.cov[1] > 0.f;
+    const float reach_x = definite ? std::sqrt(q * s.cov[0]) + 0.01f : 1e9f;
+    const float reach_y = definite ? std::sqrt(q * s.cov[2]) + 0.01f : 1e9f;
+    auto pixel = [](float v, int size) {
+      return static_cast<int16_t>(std::clamp(v, -1.f, static_cast<float>(size)));
+    };
+    out_splat.box[0] = pixel(std::floor(s.x - reach_x), f.k.width);
+    out_splat.box[1] = pixel(std::floor(s.y - reach_y), f.k.height);
+    out_splat.box[2] = pixel(std::ceil(s.x + reach_x), f.k.width);
+    out_splat.box[3] = pixel(std::ceil(s.y + reach_y), f.k.height);
+    out_splat.tiles[0] = static_cast<int16_t>(rect.x0);
+    out_splat.tiles[1] = static_cast<int16_t>(rect.y0);
+    out_splat.tiles[2] = static_cast<int16_t>(rect.x1);
+    out_splat.tiles[3] = static_cast<int16_t>(rect.y1);
+    const Eigen::Vector3f dir =
+        (Eigen::Vector3f(p[0], p[1], p[2]) - f.view.camera_position).normalized();
+    const Eigen::Vector3f rgb =
+        sh_color(sh_degree_, &sh_[i * static_cast<size_t>(sh_stride_)], dir);
+    out_splat.color[0] = rgb.x();
+    out_splat.color[1] = rgb.y();
+    out_splat.color[2] = rgb.z();
+  }
+  splats.resize(visible);
+}
+
+[[gnu::target("avx2,fma")]] void TileRasterizer::project_chunk_avx2(const FrameView& f, int c) {
+  project_chunk(f, c);
+}
+
 void TileRasterizer::project_all(const CloudView& view, const Intrinsics& k, int tiles_x,
                                  int tiles_y) {
   const int chunks = static_cast<int>((n_ + kChunk - 1) / kChunk);
   chunk_splats_.resize(static_cast<size_t>(chunks));
   candidates_.resize(static_cast<size_t>(chunks));
-  const ImageBound bound(view.view, k, tiles_x, tiles_y);
+  const FrameView f{view, ImageBound(view.view, k, tiles_x, tiles_y), k, tiles_x, tiles_y};
   pool_.run(chunks, [&](int c) {
-    std::vector<uint32_t>& out = candidates_[static_cast<size_t>(c)];
-    std::vector<Splat>& splats = chunk_splats_[static_cast<size_t>(c)];
-    const size_t begin = static_cast<size_t>(c) * kChunk;
-    const size_t end = std::min(n_, begin + kChunk);
-    // First a branch-free pass that keeps the Gaussians that may show, then the full projection.
-    // α = min(0.99, o·e^power) ≤ o, so a Gaussian fainter than 1/255 never shows.
-    out.resize(end - begin);
-    size_t kept = 0;
-    for (size_t i = begin; i < end; ++i) {
-      const float p[3] = {px_[i], py_[i], pz_[i]};
-      out[kept] = static_cast<uint32_t>(i);
-      kept += static_cast<size_t>(!(bound.misses(p, max_sigma_[i]) | (opacity_[i] < kMinAlpha)));
+    if (avx2_) {
+      project_chunk_avx2(f, c);
+    } else {
+      project_chunk(f, c);
     }
-    // Sized up front and counted in a local: the vectors' headers sit side by side for all the
-    // chunks, and growing them one by one would bounce their cache line between the threads.
-    splats.resize(kept);
-    size_t visible = 0;
-    for (size_t j = 0; j < kept; ++j) {
-      const size_t i = out[j];
-      const float p[3] = {px_[i], py_[i], pz_[i]};
-      Splat2d s;
-      if (!project(view.view, k, p, &cov_[i * 6], &s)) continue;
-      const TileRect rect = tile_rect(s.x, s.y, s.radius, tiles_x, tiles_y);
-      if (rect.empty()) continue;
-
-      Splat& out_splat = splats[visible++];
-      out_splat.x = s.x;
-      out_splat.y = s.y;
-      std::copy(s.conic, s.conic + 3, out_splat.conic);
-      out_splat.opacity = opacity_[i];
-      out_splat.depth = s.depth;
-      // α ≥ 1/255 needs dᵀ·conic·d ≤ 2·ln(255·o): an ellipse whose box has half-sizes
-      // sqrt(q·cov_xx) and sqrt(q·cov_yy) (widened a little against rounding). A conic that is
-      // not positive definite gets the whole image.
-      const float q = 2.f * std::log(opacity_[i] / kMinAlpha);
-      const bool definite = s.cov[0] * s.cov[2] - s.cov[1] * s.cov[1] > 0.f;
-      const float reach_x = definite ? std::sqrt(q * s.cov[0]) + 0.01f : 1e9f;
-      const float reach_y = definite ? std::sqrt(q * s.cov[2]) + 0.01f : 1e9f;
-      auto pixel = [](float v, int size) {
-        return static_cast<int16_t>(std::clamp(v, -1.f, static_cast<float>(size)));
-      };
-      out_splat.box[0] = pixel(std::floor(s.x - reach_x), k.width);
-      out_splat.box[1] = pixel(std::floor(s.y - reach_y), k.height);
-      out_splat.box[2] = pixel(std::ceil(s.x + reach_x), k.width);
-      out_splat.box[3] = pixel(std::ceil(s.y + reach_y), k.height);
-      out_splat.tiles[0] = static_cast<int16_t>(rect.x0);
-      out_splat.tiles[1] = static_cast<int16_t>(rect.y0);
-      out_splat.tiles[2] = static_cast<int16_t>(rect.x1);
-      out_splat.tiles[3] = static_cast<int16_t>(rect.y1);
-      const Eigen::Vector3f dir =
-          (Eigen::Vector3f(p[0], p[1], p[2]) - view.camera_position).normalized();
-      const Eigen::Vector3f rgb =
-          sh_color(sh_degree_, &sh_[i * static_cast<size_t>(sh_stride_)], dir);
-      out_splat.color[0] = rgb.x();
-      out_splat.color[1] = rgb.y();
-      out_splat.color[2] = rgb.z();
-    }
-    splats.resize(visible);
   });
 }
 
 void TileRasterizer::sort_by_depth() {
   // A splat is named by (chunk << kChunkBits) | its place in the chunk, so the sort's input is in
   // Gaussian index order, and the stable sort leaves equal depths in that order.
-  static_assert(kChunk == 1 << kChunkBits);
   const int chunks = static_cast<int>(chunk_splats_.size());
   std::vector<size_t> offset(static_cast<size_t>(chunks) + 1, 0);
   for (int c = 0; c < chunks; ++c) offset[c + 1] = offset[c] + chunk_splats_[c].size();

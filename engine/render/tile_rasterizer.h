@@ -52,7 +52,17 @@ class TileRasterizer final : public Renderer {
   };
 
  private:
+  // What every projection task of a frame shares.
+  struct FrameView {
+    CloudView view;
+    ImageBound bound;
+    Intrinsics k;
+    int tiles_x, tiles_y;
+  };
   void project_all(const CloudView& view, const Intrinsics& k, int tiles_x, int tiles_y);
+  /// Culls, projects and colours chunk c; the AVX2 build of the same code is used where it runs.
+  [[gnu::always_inline]] inline void project_chunk(const FrameView& f, int c);
+  void project_chunk_avx2(const FrameView& f, int c);
   void sort_by_depth();
   void bin(int tiles_x, int tiles_y);
   core::ThreadPool pool_;
