@@ -16,6 +16,12 @@ constexpr int kChunkBits = 13;
 constexpr int kChunk = 1 << kChunkBits;  // Gaussians per projection task
 static_assert(sizeof(TileRasterizer::Splat) == 64, "one cache line a splat");
 
+// [begin, end) of part t when n items are cut into `parts` nearly equal runs.
+std::pair<size_t, size_t> part_of(size_t n, int t, int parts) {
+  return {n * static_cast<size_t>(t) / static_cast<size_t>(parts),
+          n * static_cast<size_t>(t + 1) / static_cast<size_t>(parts)};
+}
+
 uint32_t float_bits(float f) {
   uint32_t u;
   std::memcpy(&u, &f, sizeof u);
@@ -284,25 +290,48 @@ void TileRasterizer::sort_by_depth() {
   });
   order_tmp_.resize(m);
   keys_tmp_.resize(m);
-  // Least-significant-digit radix sort, 8 bits a pass: stable, so equal depths keep index order.
+  // Least-significant-digit radix sort, 8 bits a pass, on all threads: each counts the digits of
+  // its slice, and slice t writes each digit's keys after those of slices before it, so the sort
+  // stays stable and equal depths keep index order. A pass with one digit value is skipped.
+  const int slices = pool_.size();
+  radix_count_.resize(static_cast<size_t>(slices));
   for (int shift = 0; shift < 32; shift += 8) {
-    std::array<uint32_t, 257> count{};
-    for (size_t j = 0; j < m; ++j) ++count[((keys_[j] >> shift) & 0xFF) + 1];
-    if (count[((keys_.empty() ? 0 : keys_[0]) >> shift & 0xFF) + 1] == m) continue;  // one bucket
-    for (int b = 0; b < 256; ++b) count[b + 1] += count[b];
-    for (size_t j = 0; j < m; ++j) {
-      const uint32_t slot = count[(keys_[j] >> shift) & 0xFF]++;
-      keys_tmp_[slot] = keys_[j];
-      order_tmp_[slot] = order_[j];
+    auto digit = [shift](uint32_t key) { return (key >> shift) & 0xFF; };
+    pool_.run(slices, [&](int t) {
+      std::array<uint32_t, 256>& count = radix_count_[static_cast<size_t>(t)];
+      count.fill(0);
+      const auto [begin, end] = part_of(m, t, slices);
+      for (size_t j = begin; j < end; ++j) ++count[digit(keys_[j])];
+    });
+    uint32_t total = 0;
+    bool one_digit = false;
+    for (int b = 0; b < 256; ++b) {
+      uint32_t in_digit = 0;
+      for (int t = 0; t < slices; ++t) {
+        const uint32_t c = radix_count_[static_cast<size_t>(t)][b];
+        radix_count_[static_cast<size_t>(t)][b] = total;  // becomes slice t's write cursor
+        total += c;
+        in_digit += c;
+      }
+      one_digit |= in_digit == m;
     }
+    if (one_digit) continue;
+    pool_.run(slices, [&](int t) {
+      std::array<uint32_t, 256>& cursor = radix_count_[static_cast<size_t>(t)];
+      const auto [begin, end] = part_of(m, t, slices);
+      for (size_t j = begin; j < end; ++j) {
+        const uint32_t slot = cursor[digit(keys_[j])]++;
+        keys_tmp_[slot] = keys_[j];
+        order_tmp_[slot] = order_[j];
+      }
+    });
     keys_.swap(keys_tmp_);
     order_.swap(order_tmp_);
   }
   sorted_.resize(m);
-  const int slices = pool_.size();
   pool_.run(slices, [&](int t) {
-    const size_t end = m * static_cast<size_t>(t + 1) / slices;
-    for (size_t j = m * static_cast<size_t>(t) / slices; j < end; ++j) {
+    const auto [begin, end] = part_of(m, t, slices);
+    for (size_t j = begin; j < end; ++j) {
       const uint32_t o = order_[j];
       sorted_[j] = chunk_splats_[o >> kChunkBits][o & (kChunk - 1)];
     }
@@ -316,14 +345,10 @@ void TileRasterizer::bin(int tiles_x, int tiles_y) {
   const int slices = pool_.size();
   const size_t m = sorted_.size();
   tile_count_.resize(static_cast<size_t>(slices));
-  auto slice_range = [&](int t) {
-    return std::pair<size_t, size_t>(m * static_cast<size_t>(t) / slices,
-                                     m * static_cast<size_t>(t + 1) / slices);
-  };
   pool_.run(slices, [&](int t) {
     std::vector<uint32_t>& count = tile_count_[static_cast<size_t>(t)];
     count.assign(tiles, 0);
-    const auto [begin, end] = slice_range(t);
+    const auto [begin, end] = part_of(m, t, slices);
     for (size_t j = begin; j < end; ++j) {
       const int16_t* r = sorted_[j].tiles;
       for (int ty = r[1]; ty < r[3]; ++ty) {
@@ -344,7 +369,7 @@ void TileRasterizer::bin(int tiles_x, int tiles_y) {
   tile_entries_.resize(tile_start_[tiles]);
   pool_.run(slices, [&](int t) {
     std::vector<uint32_t>& cursor = tile_count_[static_cast<size_t>(t)];
-    const auto [begin, end] = slice_range(t);
+    const auto [begin, end] = part_of(m, t, slices);
     for (size_t j = begin; j < end; ++j) {
       const int16_t* r = sorted_[j].tiles;
       for (int ty = r[1]; ty < r[3]; ++ty) {

@@ -12,6 +12,7 @@
 // same image as visiting them all.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -84,9 +85,10 @@ class TileRasterizer final : public Renderer {
   std::vector<std::vector<Splat>> chunk_splats_;   ///< per chunk, the splats that survived
   std::vector<uint32_t> order_, order_tmp_;  ///< splats (chunk << 13 | place), sorted by depth
   std::vector<uint32_t> keys_, keys_tmp_;
-  std::vector<Splat> sorted_;                      ///< splats in depth order
-  std::vector<uint32_t> tile_start_;               ///< [tiles + 1] offsets into tile_entries_
-  std::vector<std::vector<uint32_t>> tile_count_;  ///< per thread slice, per tile
+  std::vector<std::array<uint32_t, 256>> radix_count_;  ///< per thread slice, per digit
+  std::vector<Splat> sorted_;                           ///< splats in depth order
+  std::vector<uint32_t> tile_start_;                    ///< [tiles + 1] offsets into tile_entries_
+  std::vector<std::vector<uint32_t>> tile_count_;       ///< per thread slice, per tile
   std::vector<uint32_t> tile_entries_;  ///< indices into sorted_, per tile in depth order
 };
 

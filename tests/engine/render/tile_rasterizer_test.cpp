@@ -178,6 +178,17 @@ TEST(TileRasterizer, DepthOfAPlane) {
   EXPECT_NEAR(f.depth[128 * 256 + 128], 4.f, 4e-3f);
 }
 
+TEST(TileRasterizer, EqualDepthsKeepIndexOrder) {
+  // Every Gaussian of a wall facing the camera has the same depth; alternate colours make the
+  // blend order visible, and it must be the reference's (index order), on any thread count.
+  scene::GaussianCloud cloud = wall(3.f);
+  for (size_t g = 0; g < cloud.size(); ++g) {
+    cloud.sh[g * 3 + g % 3] = scene::rgb_to_sh_dc(1.f);
+  }
+  expect_matches_reference(cloud, level_camera(Intrinsics::from_fov(kDefaultFovDeg, 64, 64),
+                                               Eigen::Vector3f::Zero(), 0.f));
+}
+
 // The row where a thin horizontal line 20 m ahead at eye level crosses column u: the centroid of
 // the column's brightness.
 float horizon_row(const Frame& f, int u) {
