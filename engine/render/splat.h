@@ -108,7 +108,7 @@ struct Splat2d {
   const float c = t1[0] * u1[0] + t1[1] * u1[1] + t1[2] * u1[2] + kDilation;
 
   const float det = a * c - b * b;
-  if (det == 0.f) return false;
+  if (det == 0.f || !std::isfinite(det)) return false;  // the second for broken input only
   const float det_inv = 1.f / det;
   out->conic[0] = c * det_inv;
   out->conic[1] = -b * det_inv;
@@ -120,7 +120,8 @@ struct Splat2d {
   const float mid = 0.5f * (a + c);
   const float root = std::sqrt(std::max(0.1f, mid * mid - det));
   const float lambda = std::max(mid + root, mid - root);
-  out->radius = static_cast<int>(std::ceil(kExtentSigmas * std::sqrt(lambda)));
+  // (Capped far beyond any image so that the int conversion is always defined.)
+  out->radius = static_cast<int>(std::ceil(std::min(kExtentSigmas * std::sqrt(lambda), 1e7f)));
   out->x = k.fx * tx0 / tz + k.cx;
   out->y = k.fy * ty0 / tz + k.cy;
   out->depth = tz;
@@ -138,12 +139,16 @@ struct TileRect {
 inline TileRect tile_rect(float x, float y, int radius, int tiles_x, int tiles_y) {
   const float r = static_cast<float>(radius);
   const float t = static_cast<float>(kTileSize);
-  auto clamp = [](int value, int hi) { return std::min(hi, std::max(0, value)); };
+  // int((v) / t) clamped to [0, n], as INRIA's getRect; clamping first keeps the conversion
+  // defined for splats far off the image.
+  auto clamp = [t](float v, int n) {
+    return static_cast<int>(std::min(static_cast<float>(n), std::max(0.f, v / t)));
+  };
   TileRect rect;
-  rect.x0 = clamp(static_cast<int>((x - r) / t), tiles_x);
-  rect.y0 = clamp(static_cast<int>((y - r) / t), tiles_y);
-  rect.x1 = clamp(static_cast<int>((x + r + t - 1.f) / t), tiles_x);
-  rect.y1 = clamp(static_cast<int>((y + r + t - 1.f) / t), tiles_y);
+  rect.x0 = clamp(x - r, tiles_x);
+  rect.y0 = clamp(y - r, tiles_y);
+  rect.x1 = clamp(x + r + t - 1.f, tiles_x);
+  rect.y1 = clamp(y + r + t - 1.f, tiles_y);
   return rect;
 }
 
@@ -172,9 +177,10 @@ class ImageBound {
     // (radius + 1 for its ceil) · z, and the centre · z, in pixels.
     const float reach = reach_per_sigma_ * max_sigma + (kExtentSigmas * 0.79f + 1.1f) * tz;
     const float u = k_.fx * tx + k_.cx * tz, w = k_.fy * ty + k_.cy * tz;
-    // Bitwise ors: no branches to mispredict on Gaussians in random order around the camera.
-    return (tz <= kNearZ) | (u + reach < 0.f) | (u - reach >= width_ * tz) | (w + reach < 0.f) |
-           (w - reach >= height_ * tz);
+    // Bitwise ors: no branches to mispredict on Gaussians in random order around the camera. Each
+    // test is written so that a NaN (broken input) also counts as a miss.
+    return !(tz > kNearZ) | !(u + reach >= 0.f) | !(u - reach < width_ * tz) | !(w + reach >= 0.f) |
+           !(w - reach < height_ * tz);
   }
 
  private:

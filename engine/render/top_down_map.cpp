@@ -51,7 +51,7 @@ TopDownMap render_top_down(const scene::Scene& scene, const MapOptions& options)
   splats.reserve(cloud.size());
   for (size_t i = 0; i < cloud.size(); ++i) {
     const Eigen::Vector3f p = tf.apply(cloud.positions[i]);
-    if (p.z() > cut || cloud.opacities[i] < kMinAlpha) continue;
+    if (!(p.z() <= cut) || cloud.opacities[i] < kMinAlpha || !p.allFinite()) continue;
     float c6[6];
     covariance_3d(cloud.scales[i], cloud.rotations[i], c6);
     Eigen::Matrix3f local;
@@ -62,7 +62,7 @@ TopDownMap render_top_down(const scene::Scene& scene, const MapOptions& options)
     const float a = world(0, 0) * px2 + kDilation, bxy = -world(0, 1) * px2,
                 c = world(1, 1) * px2 + kDilation;
     const float det = a * c - bxy * bxy;
-    if (!(det > 0.f)) continue;
+    if (!(det > 0.f) || !std::isfinite(det)) continue;
     MapSplat s;
     s.u = (p.x() - map.north_west.x()) / mpp;
     s.v = (map.north_west.y() - p.y()) / mpp;
@@ -70,8 +70,8 @@ TopDownMap render_top_down(const scene::Scene& scene, const MapOptions& options)
     s.conic[1] = -bxy / det;
     s.conic[2] = a / det;
     const float mid = 0.5f * (a + c);
-    s.radius = static_cast<int>(
-        std::ceil(kExtentSigmas * std::sqrt(mid + std::sqrt(std::max(0.1f, mid * mid - det)))));
+    s.radius = static_cast<int>(std::ceil(std::min(
+        kExtentSigmas * std::sqrt(mid + std::sqrt(std::max(0.1f, mid * mid - det))), 1e7f)));
     if (s.u + s.radius < 0 || s.v + s.radius < 0 || s.u - s.radius >= width ||
         s.v - s.radius >= height) {
       continue;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "engine/render/reference_renderer.h"
 #include "engine/scene/gaussian_io.h"
@@ -66,6 +67,24 @@ TEST(TileRasterizer, AnalyticGaussianCentreFalloffAndCut) {
 TEST(ReferenceRenderer, AnalyticGaussianCentreFalloffAndCut) {
   const Camera cam(kDefault, Eigen::Isometry3f::Identity());
   expect_analytic_profile(render_reference(analytic_gaussian(), {}, cam, {.alpha = true}));
+}
+
+TEST(TileRasterizer, BrokenGaussiansDrawNothing) {
+  // NaN and infinite values and absurd sizes from a damaged capture are culled, not drawn and not
+  // undefined behaviour; the one sound Gaussian renders as it would alone.
+  const scene::GaussianCloud good = analytic_gaussian();
+  scene::GaussianCloud cloud = good;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float inf = std::numeric_limits<float>::infinity();
+  cloud.append(single_gaussian({nan, 0.f, 5.f}, 0.1f, 0.9f, Eigen::Vector3f::Ones()));
+  cloud.append(single_gaussian({0.f, 0.f, 5.f}, inf, 0.9f, Eigen::Vector3f::Ones()));
+  cloud.append(single_gaussian({1e30f, 0.f, 5.f}, 0.1f, 0.9f, Eigen::Vector3f::Ones()));
+  cloud.append(single_gaussian({0.f, 0.f, 0.21f}, 1e18f, 0.9f, Eigen::Vector3f::Ones()));
+  const Camera cam(kDefault, Eigen::Isometry3f::Identity());
+  TileRasterizer cpu(2), alone(2);
+  cpu.set_cloud(cloud);
+  alone.set_cloud(good);
+  EXPECT_EQ(cpu.render(cam).rgb, alone.render(cam).rgb);
 }
 
 TEST(TileRasterizer, EmptyCloudGivesTheBackground) {
