@@ -199,7 +199,8 @@ void add_render_commands(CLI::App& scene) {
       ->check(CLI::Range(0, 256));
   r->add_option("--orbit", ra.orbit, "Write N views from a circle around the centre")
       ->check(CLI::Range(1, 3600));
-  r->add_option("--radius", ra.radius, "Orbit radius, metres (default 0.3 of the scene's width)");
+  r->add_option("--radius", ra.radius, "Orbit radius, metres (default 0.3 of the scene's width)")
+      ->check(CLI::Range(0.f, 10000.f));
   r->add_option("--out", ra.out, "PNG file (or folder with --orbit)")->required();
   r->add_option("--depth", ra.depth, "Also write the depth as a 16-bit PNG in millimetres");
   r->callback([] { run_render(ra); });

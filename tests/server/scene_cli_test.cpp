@@ -287,6 +287,9 @@ TEST_F(SceneCli, BadRenderArgumentsExitTwoWithOneLine) {
                    "--renderer");
   expect_bad_input("scene render '" + scene + "' --pose 0,0,1,0 --orbit 3" + out, "scene render");
   expect_bad_input("scene render no-such-scene --pose 0,0,1,0" + out, "no-such-scene");
+  expect_bad_input("scene render '" + scene + "' --orbit 2 --radius -3 --out '" +
+                       (dir_ / "orbit").string() + "'",
+                   "--radius");
   const std::string unwritable = (dir_ / "missing" / "v.png").string();
   expect_bad_input(
       "scene render '" + scene + "' --pose 0,0,1,0 --renderer cpu --out '" + unwritable + "'",
