@@ -25,3 +25,8 @@ target_link_libraries(skytopia_render
   PUBLIC skytopia_core skytopia_scene Eigen3::Eigen
   PRIVATE OpenGL::OpenGL OpenGL::EGL ${OPENCV_LIBRARIES} Threads::Threads)
 target_include_directories(skytopia_render SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
+
+# -O3 (CMake's Release default) makes the tile rasterizer about 15% slower than -O2 here
+# (bench_render, indoor-01 at 256², 2 threads: ~73 against ~86 fps), so it is held at -O2.
+set_source_files_properties(tile_rasterizer.cpp PROPERTIES
+  COMPILE_OPTIONS "$<$<CONFIG:Release>:-O2>")
