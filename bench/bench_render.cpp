@@ -2,6 +2,7 @@
 // threads, of the GL backend, and of the naive baseline (depth-sorted instanced quads through
 // OpenGL, as browser splat viewers draw them), for one generated scene of each family, at 256×256
 // and 640×480. Every renderer flies the same camera path: a full turn of yaw at the scene's centre.
+// The CPU rows come first, measured before any GL context is made.
 //
 //   cmake --workflow --preset release && build/bench/bench_render
 //   build/bench/bench_render --scenes urban-01 --gaussians 1000000 --sizes 256,1920x1080 --only gl
@@ -9,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -89,20 +91,14 @@ int main(int argc, char** argv) {
     return std::find(who.begin(), who.end(), w) != who.end();
   };
 
-  std::unique_ptr<render::GlRenderer> gl;
-  std::string gl_name = "gl";
-  if (wants("gl") || wants("naive")) {
-    try {
-      gl = std::make_unique<render::GlRenderer>();
-      gl_name = "gl (" +
-                gl->context().gl_renderer().substr(0, gl->context().gl_renderer().find(' ')) + ")";
-    } catch (const core::InputError& e) {
-      std::printf("no GL: %s\n", e.what());
-    }
-  }
-
-  std::printf("%-14s %9s  %-9s  %-22s %13s %12s\n", "scene", "gaussians", "size", "renderer",
-              "rate", "time");
+  // Every scene is sampled once; the CPU renderers are timed first, for all scenes and sizes,
+  // before any GL context exists, because Mesa's llvmpipe threads share the two cores.
+  struct Scene {
+    std::string id;
+    scene::GaussianCloud cloud;
+    Eigen::Vector3f eye;
+  };
+  std::vector<Scene> list;
   for (const std::string& id : split(scenes)) {
     const scene::CatalogueEntry* e = scene::find_scene(id);
     if (!e) {
@@ -111,39 +107,62 @@ int main(int argc, char** argv) {
     }
     scene::procedural::ScenePlan plan = scene::procedural::plan_scene(e->family, e->seed);
     if (gaussians > 0) plan.gaussian_count = gaussians;
-    const scene::GaussianCloud cloud = scene::procedural::sample_gaussians(plan);
-    Eigen::Vector3f eye = plan.bounds.center();
-    eye.z() = 0.5f * (plan.flight_z_min + plan.flight_z_max);
+    Scene sc{id, scene::procedural::sample_gaussians(plan), plan.bounds.center()};
+    sc.eye.z() = 0.5f * (plan.flight_z_min + plan.flight_z_max);
+    list.push_back(std::move(sc));
+  }
+  auto path_for = [&](const Scene& sc, int w, int h) {
+    return camera_path(render::Intrinsics::from_fov(render::kDefaultFovDeg, w, h), sc.eye, frames);
+  };
 
-    render::TileRasterizer cpu1(1), cpu2(2);
-    if (wants("cpu")) {
-      cpu1.set_cloud(cloud);
-      cpu2.set_cloud(cloud);
+  std::printf("%-14s %9s  %-9s  %-22s %13s %12s\n", "scene", "gaussians", "size", "renderer",
+              "rate", "time");
+  std::map<std::pair<std::string, std::string>, double> cpu2_fps;  // (scene, size) -> fps
+  if (wants("cpu")) {
+    for (const Scene& sc : list) {
+      render::TileRasterizer cpu1(1), cpu2(2);
+      cpu1.set_cloud(sc.cloud);
+      cpu2.set_cloud(sc.cloud);
+      for (const std::string& size : split(sizes)) {
+        const auto [w, h] = parse_size(size);
+        const std::vector<render::Camera> path = path_for(sc, w, h);
+        row(sc.id, sc.cloud.size(), w, h, "cpu, 1 thread",
+            fps(path, [&](const auto& c) { cpu1.render(c); }));
+        const double f = fps(path, [&](const auto& c) { cpu2.render(c); });
+        row(sc.id, sc.cloud.size(), w, h, "cpu, 2 threads", f);
+        cpu2_fps[{sc.id, size}] = f;
+      }
     }
-    if (gl && wants("gl")) gl->set_cloud(cloud);
-    std::unique_ptr<bench::NaiveSplatGl> naive;
-    if (gl && wants("naive")) naive = std::make_unique<bench::NaiveSplatGl>(cloud);
+  }
+  if (!wants("gl") && !wants("naive")) return 0;
 
+  std::unique_ptr<render::GlRenderer> gl;
+  try {
+    gl = std::make_unique<render::GlRenderer>();
+  } catch (const core::InputError& e) {
+    std::printf("no GL: %s\n", e.what());
+    return 0;
+  }
+  const std::string& vendor_renderer = gl->context().gl_renderer();
+  const std::string gl_name = "gl (" + vendor_renderer.substr(0, vendor_renderer.find(' ')) + ")";
+  for (const Scene& sc : list) {
+    if (wants("gl")) gl->set_cloud(sc.cloud);
+    std::unique_ptr<bench::NaiveSplatGl> naive;
+    if (wants("naive")) naive = std::make_unique<bench::NaiveSplatGl>(sc.cloud);
     for (const std::string& size : split(sizes)) {
       const auto [w, h] = parse_size(size);
-      const render::Intrinsics k = render::Intrinsics::from_fov(render::kDefaultFovDeg, w, h);
-      const std::vector<render::Camera> path = camera_path(k, eye, frames);
-      double cpu2_fps = 0.0, naive_fps = 0.0;
-      if (wants("cpu")) {
-        row(id, cloud.size(), w, h, "cpu, 1 thread",
-            fps(path, [&](const auto& c) { cpu1.render(c); }));
-        cpu2_fps = fps(path, [&](const auto& c) { cpu2.render(c); });
-        row(id, cloud.size(), w, h, "cpu, 2 threads", cpu2_fps);
+      const std::vector<render::Camera> path = path_for(sc, w, h);
+      if (wants("gl")) {
+        row(sc.id, sc.cloud.size(), w, h, gl_name,
+            fps(path, [&](const auto& c) { gl->render(c); }));
       }
-      if (gl && wants("gl"))
-        row(id, cloud.size(), w, h, gl_name, fps(path, [&](const auto& c) { gl->render(c); }));
-      if (naive) {
-        naive_fps = fps(path, [&](const auto& c) { naive->render(c); });
-        row(id, cloud.size(), w, h, "naive GL quads", naive_fps);
-      }
-      if (cpu2_fps > 0.0 && naive_fps > 0.0) {
-        std::printf("%-14s %9s  %4dx%-4d  cpu (2 threads) / naive = %.1fx\n", id.c_str(), "", w, h,
-                    cpu2_fps / naive_fps);
+      if (!naive) continue;
+      const double naive_fps = fps(path, [&](const auto& c) { naive->render(c); });
+      row(sc.id, sc.cloud.size(), w, h, "naive GL quads", naive_fps);
+      const auto cpu = cpu2_fps.find({sc.id, size});
+      if (cpu != cpu2_fps.end()) {
+        std::printf("%-14s %9s  %4dx%-4d  cpu (2 threads) / naive = %.1fx\n", sc.id.c_str(), "", w,
+                    h, cpu->second / naive_fps);
       }
     }
   }
