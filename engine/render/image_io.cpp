@@ -18,7 +18,7 @@ void write_atomically(const cv::Mat& image, const std::string& path) {
   bool ok = false;
   try {
     ok = cv::imwrite(tmp, image);
-  } catch (const cv::Exception& e) {
+  } catch (const cv::Exception&) {
     ok = false;
   }
   if (!ok) {
