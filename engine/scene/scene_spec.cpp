@@ -1,12 +1,10 @@
 #include "engine/scene/scene_spec.h"
 
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "engine/core/error.h"
+#include "engine/core/json_reader.h"
 
 namespace skytopia::scene {
 
@@ -15,61 +13,6 @@ namespace {
 using nlohmann::json;
 
 json vec(const Eigen::Vector3f& v) { return json::array({v.x(), v.y(), v.z()}); }
-
-// Reads typed fields and turns every lookup or type failure into one InputError naming the key.
-class Reader {
- public:
-  Reader(const json& j, const std::string& source) : j_(j), source_(source) {}
-
-  const json& at(const std::string& key) const {
-    const json* node = &j_;
-    std::string path;
-    std::stringstream parts(key);
-    for (std::string part; std::getline(parts, part, '.');) {
-      path += (path.empty() ? "" : ".") + part;
-      if (!node->is_object() || !node->contains(part))
-        throw core::InputError(source_, "missing key '" + path + "'");
-      node = &(*node)[part];
-    }
-    return *node;
-  }
-  std::string str(const std::string& key) const {
-    const json& v = at(key);
-    if (!v.is_string()) throw core::InputError(source_, "'" + key + "' must be a string");
-    return v.get<std::string>();
-  }
-  double num(const std::string& key) const {
-    const json& v = at(key);
-    if (!v.is_number() || !std::isfinite(v.get<double>()))
-      throw core::InputError(source_, "'" + key + "' must be a finite number");
-    return v.get<double>();
-  }
-  uint64_t count(const std::string& key) const {
-    const json& v = at(key);
-    if (!v.is_number_unsigned() && !(v.is_number_integer() && v.get<int64_t>() >= 0))
-      throw core::InputError(source_, "'" + key + "' must be a non-negative integer");
-    return v.get<uint64_t>();
-  }
-  Eigen::Vector3f vec3(const std::string& key) const { return vecn<3>(key); }
-  template <int N>
-  Eigen::Matrix<float, N, 1> vecn(const std::string& key) const {
-    const json& v = at(key);
-    if (!v.is_array() || v.size() != N)
-      throw core::InputError(source_,
-                             "'" + key + "' must be an array of " + std::to_string(N) + " numbers");
-    Eigen::Matrix<float, N, 1> out;
-    for (int i = 0; i < N; ++i) {
-      if (!v[i].is_number() || !std::isfinite(v[i].get<double>()))
-        throw core::InputError(source_, "'" + key + "' must hold finite numbers");
-      out[i] = v[i].get<float>();
-    }
-    return out;
-  }
-
- private:
-  const json& j_;
-  const std::string& source_;
-};
 
 }  // namespace
 
@@ -100,10 +43,9 @@ std::string format_scene_spec(const SceneSpec& s) {
 }
 
 SceneSpec parse_scene_spec(const std::string& text, const std::string& source) {
-  json j = json::parse(text, nullptr, /*allow_exceptions=*/false);
-  if (j.is_discarded()) throw core::InputError(source, "not valid JSON");
+  const json j = core::parse_json(text, source);
   if (!j.is_object()) throw core::InputError(source, "scene.json must hold an object");
-  const Reader r(j, source);
+  const core::JsonReader r(j, source);
   if (r.str("format") != "skytopia-scene")
     throw core::InputError(source, "'format' is not skytopia-scene");
   if (r.count("version") > SceneSpec::kVersion)
@@ -144,22 +86,11 @@ SceneSpec parse_scene_spec(const std::string& text, const std::string& source) {
 }
 
 SceneSpec read_scene_spec(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw core::InputError(path, "cannot open");
-  std::stringstream text;
-  text << in.rdbuf();
-  return parse_scene_spec(text.str(), path);
+  return parse_scene_spec(core::read_text_file(path), path);
 }
 
 void write_scene_spec(const SceneSpec& spec, const std::string& path) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    if (!out) throw core::InputError(path, "cannot write");
-    out << format_scene_spec(spec);
-    if (!out) throw core::InputError(path, "writing failed");
-  }
-  std::filesystem::rename(tmp, path);
+  core::write_text_atomic(path, format_scene_spec(spec));
 }
 
 }  // namespace skytopia::scene
