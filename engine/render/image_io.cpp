@@ -13,35 +13,73 @@ namespace skytopia::render {
 
 namespace {
 
-void write_atomically(const cv::Mat& image, const std::string& path) {
-  const std::string tmp = path + ".tmp.png";
+// `ext` (".png" or ".jpg") picks the encoder: the temporary file keeps the extension.
+void write_atomically(const cv::Mat& image, const std::string& path,
+                      const std::string& ext = ".png", const std::vector<int>& params = {}) {
+  const std::string tmp = path + ".tmp" + ext;
   bool ok = false;
   try {
-    ok = cv::imwrite(tmp, image);
+    ok = cv::imwrite(tmp, image, params);
   } catch (const cv::Exception&) {
     ok = false;
   }
   if (!ok) {
     std::error_code ignored;
     std::filesystem::remove(tmp, ignored);
-    throw core::InputError(path, "cannot write the PNG (is the folder there and writable?)");
+    throw core::InputError(path, "cannot write the image (is the folder there and writable?)");
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) {
     std::filesystem::remove(tmp, ec);
-    throw core::InputError(path, "cannot write the PNG: " + ec.message());
+    throw core::InputError(path, "cannot write the image: " + ec.message());
   }
+}
+
+cv::Mat to_bgr(const Frame& frame) {
+  SKY_DEMAND(frame.rgb.size() == frame.pixels() * 3 && frame.pixels() > 0);
+  cv::Mat rgb(frame.height, frame.width, CV_8UC3, const_cast<uint8_t*>(frame.rgb.data()));
+  cv::Mat bgr;
+  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+  return bgr;
+}
+
+Frame from_bgr(const cv::Mat& bgr) {
+  cv::Mat rgb;
+  cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+  Frame frame;
+  frame.width = rgb.cols;
+  frame.height = rgb.rows;
+  frame.rgb.assign(rgb.data, rgb.data + frame.pixels() * 3);
+  return frame;
 }
 
 }  // namespace
 
 void write_png(const Frame& frame, const std::string& path) {
-  SKY_DEMAND(frame.rgb.size() == frame.pixels() * 3 && frame.pixels() > 0);
-  cv::Mat rgb(frame.height, frame.width, CV_8UC3, const_cast<uint8_t*>(frame.rgb.data()));
+  write_atomically(to_bgr(frame), path);
+}
+
+void write_jpeg(const Frame& frame, const std::string& path, int quality) {
+  write_atomically(to_bgr(frame), path, ".jpg", {cv::IMWRITE_JPEG_QUALITY, quality});
+}
+
+std::vector<uint8_t> encode_jpeg(const Frame& frame, int quality) {
+  std::vector<uint8_t> bytes;
+  SKY_DEMAND(cv::imencode(".jpg", to_bgr(frame), bytes, {cv::IMWRITE_JPEG_QUALITY, quality}));
+  return bytes;
+}
+
+Frame decode_image(std::span<const uint8_t> bytes, const std::string& source) {
   cv::Mat bgr;
-  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-  write_atomically(bgr, path);
+  try {
+    bgr = cv::imdecode(
+        cv::Mat(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<uint8_t*>(bytes.data())),
+        cv::IMREAD_COLOR);
+  } catch (const cv::Exception&) {
+  }
+  if (bgr.empty()) throw core::InputError(source, "not a decodable image (PNG or JPEG)");
+  return from_bgr(bgr);
 }
 
 void write_depth_png(const Frame& frame, const std::string& path) {
@@ -65,13 +103,7 @@ Frame read_png(const std::string& path) {
   } catch (const cv::Exception&) {
   }
   if (bgr.empty()) throw core::InputError(path, "not a readable image (PNG or JPEG)");
-  cv::Mat rgb;
-  cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
-  Frame frame;
-  frame.width = rgb.cols;
-  frame.height = rgb.rows;
-  frame.rgb.assign(rgb.data, rgb.data + frame.pixels() * 3);
-  return frame;
+  return from_bgr(bgr);
 }
 
 }  // namespace skytopia::render
