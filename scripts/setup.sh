@@ -10,6 +10,7 @@ packages=(
   nlohmann-json3-dev # scene.json and every JSON file
   libgtest-dev libgmock-dev googletest
   libbenchmark-dev   # bench/
+  libbullet-dev      # the quadrotor's rigid body (engine/physics)
   libegl-dev libopengl-dev           # EGL + OpenGL 4.5 for the GL renderer
   libegl-mesa0 libgl1-mesa-dri       # Mesa's EGL and llvmpipe: GL without a GPU (CI)
   libopencv-imgcodecs-dev libopencv-imgproc-dev  # PNG and JPEG images

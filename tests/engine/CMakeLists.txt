@@ -1,2 +1,3 @@
 add_subdirectory(scene)
 add_subdirectory(render)
+add_subdirectory(physics)
