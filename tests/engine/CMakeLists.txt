@@ -1,3 +1,4 @@
 add_subdirectory(scene)
 add_subdirectory(render)
 add_subdirectory(physics)
+add_subdirectory(eval)

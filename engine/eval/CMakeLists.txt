@@ -1,0 +1,14 @@
+# skytopia::eval: episodes, the Agent interface, EpisodeRunner, termination rules, metrics, result
+# tables and image perturbations.
+add_library(skytopia_eval
+  episode.cpp
+  agent.cpp
+  metrics.cpp
+  perturbation.cpp
+  episode_runner.cpp
+  results_table.cpp
+  demonstrations.cpp
+)
+target_link_libraries(skytopia_eval
+  PUBLIC skytopia_core skytopia_scene skytopia_physics skytopia_render Eigen3::Eigen
+  PRIVATE nlohmann_json::nlohmann_json)

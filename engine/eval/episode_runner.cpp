@@ -1,0 +1,174 @@
+#include "engine/eval/episode_runner.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <memory>
+
+#include "engine/core/error.h"
+#include "engine/physics/contact.h"
+
+namespace skytopia::eval {
+
+float progress_along(const std::vector<Eigen::Vector3f>& path, const Eigen::Vector3f& p) {
+  float best_d = std::numeric_limits<float>::infinity(), best_s = 0.f, s = 0.f;
+  for (size_t i = 1; i < path.size(); ++i) {
+    const Eigen::Vector3f a = path[i - 1], ab = path[i] - a;
+    const float len = ab.norm();
+    const float t = len > 0.f ? std::clamp((p - a).dot(ab) / (len * len), 0.f, 1.f) : 0.f;
+    const float d = (a + t * ab - p).norm();
+    if (d < best_d) best_d = d, best_s = s + t * len;
+    s += len;
+  }
+  return best_s;
+}
+
+EpisodeRunner::EpisodeRunner(const scene::Scene& scene, render::Renderer* renderer,
+                             RunnerOptions options)
+    : scene_(scene), renderer_(renderer), options_(std::move(options)) {}
+
+render::Frame EpisodeRunner::render_view(const Eigen::Vector3f& position,
+                                         const Eigen::Quaternionf& q) {
+  SKY_DEMAND(renderer_ != nullptr);
+  return renderer_->render(render::Camera::from_body(options_.camera, position, q, options_.mount));
+}
+
+EpisodeResult EpisodeRunner::run(const Episode& episode, Agent& agent, GoalMode mode, uint64_t seed,
+                                 const std::function<bool(const StepRecord&)>& on_step) {
+  const std::string where = "episode " + episode.episode_id;
+  if (episode.scene_id != scene_.spec.id)
+    throw core::InputError(
+        where, "belongs to scene '" + episode.scene_id + "', not '" + scene_.spec.id + "'");
+  const float radius = options_.vehicle.radius;
+  switch (physics::check_contact(scene_.sdf, scene_.spec.bounds, episode.start_position, radius)) {
+    case physics::Contact::kCollision: {
+      char clearance[64];
+      std::snprintf(clearance, sizeof clearance, "%.2f m, under the body radius %.2f m",
+                    scene_.sdf.value(episode.start_position), radius);
+      throw core::InputError(
+          where, std::string("start is inside an obstacle (clearance ") + clearance + ")");
+    }
+    case physics::Contact::kOutOfBounds:
+      throw core::InputError(where, "start is outside the scene bounds");
+    case physics::Contact::kNone:
+      break;
+  }
+  const bool images = agent.uses_images() || options_.render_every > 0;
+  if (images && renderer_ == nullptr)
+    throw core::InputError(where, "agent " + agent.name() + " needs a renderer");
+
+  physics::Quadrotor drone(options_.vehicle, options_.limits);
+  drone.reset(episode.start_position, episode.start_yaw);
+  agent.reset(episode, mode, seed);
+  Perturber perturber(options_.perturbation, core::Rng(seed).fork(0x9e7).next());
+
+  EpisodeResult result;
+  result.episode_id = episode.episode_id;
+  result.scene_id = episode.scene_id;
+  result.agent = agent.name();
+  result.mode = mode;
+  result.seed = seed;
+  result.outcome.geodesic = episode.geodesic_distance;
+  result.trajectory.push_back(episode.start_position);
+
+  const Eigen::Vector3f goal = episode.goal_position;
+  const bool point_goal = mode == GoalMode::kPoint;
+  const bool image_goal = mode == GoalMode::kImage && !episode.subgoals.empty();
+  // Goal views are rendered once per subgoal, level, at the subgoal's heading.
+  std::vector<std::unique_ptr<render::Frame>> goal_views(episode.subgoals.size());
+  size_t subgoal = 0;
+
+  std::vector<physics::Command> chunk;
+  size_t next = 0;
+  Termination end = Termination::kTimeout;
+  int step = 0;
+  while (step < options_.max_steps) {
+    const physics::State before = drone.state();
+    const bool query = next >= chunk.size();
+    const bool render_now = (query && agent.uses_images()) ||
+                            (options_.render_every > 0 && step % options_.render_every == 0);
+    render::Frame view;
+    if (render_now) {
+      view = render_view(before.position, before.orientation);
+      perturber.apply(&view, before.body_velocity());
+    }
+    const render::Frame* goal_view = nullptr;
+    if (image_goal) {
+      const float s = progress_along(episode.reference_path, before.position);
+      while (subgoal + 1 < episode.subgoals.size() &&
+             episode.subgoals[subgoal].path_s < s + options_.subgoal_lead)
+        ++subgoal;
+      if (!goal_views[subgoal] && renderer_) {
+        const Subgoal& g = episode.subgoals[subgoal];
+        goal_views[subgoal] = std::make_unique<render::Frame>(render_view(
+            g.position, Eigen::Quaternionf(Eigen::AngleAxisf(g.yaw, Eigen::Vector3f::UnitZ()))));
+      }
+      goal_view = goal_views[subgoal].get();
+    }
+    const StateVector state = state_vector(before, point_goal ? &goal : nullptr);
+    if (query) {
+      Observation obs;
+      obs.step = step;
+      obs.image = render_now ? &view : nullptr;
+      obs.goal_image = goal_view;
+      obs.state = state;
+      obs.point_goal = point_goal;
+      obs.image_goal = image_goal;
+      obs.vehicle = before;
+      chunk = agent.act(obs);
+      SKY_DEMAND(!chunk.empty());
+      next = 0;
+      ++result.queries;
+    }
+    drone.set_command(chunk[next++]);
+    bool contact = false;
+    for (int k = 0; k < physics::kPhysicsStepsPerControl && !contact; ++k) {
+      drone.step();
+      switch (
+          physics::check_contact(scene_.sdf, scene_.spec.bounds, drone.state().position, radius)) {
+        case physics::Contact::kCollision:
+          end = Termination::kCollision, contact = true;
+          break;
+        case physics::Contact::kOutOfBounds:
+          end = Termination::kOutOfBounds, contact = true;
+          break;
+        case physics::Contact::kNone:
+          break;
+      }
+    }
+    ++step;
+    const physics::State after = drone.state();
+    result.trajectory.push_back(after.position);
+    const float distance = (after.position - goal).norm();
+    if (on_step) {
+      StepRecord rec;
+      rec.step = step;
+      rec.state = after;
+      rec.command = drone.command();
+      rec.state_vector = state;
+      rec.frame = render_now ? &view : nullptr;
+      rec.goal_image = goal_view;
+      rec.queried = query;
+      rec.clearance = scene_.sdf.value(after.position);
+      rec.goal_distance = distance;
+      if (!on_step(rec) && !contact) {
+        end = Termination::kStopped;
+        break;
+      }
+    }
+    if (contact) break;
+    if (distance <= kSuccessDistance && after.velocity.norm() < kSuccessSpeed) {
+      end = Termination::kSuccess;
+      break;
+    }
+  }
+  result.outcome.termination = end;
+  result.outcome.steps = step;
+  result.outcome.final_distance = (result.trajectory.back() - goal).norm();
+  result.outcome.min_distance = min_distance(result.trajectory, goal);
+  result.outcome.path_length = path_length(result.trajectory);
+  return result;
+}
+
+}  // namespace skytopia::eval
