@@ -1,0 +1,10 @@
+# skytopia::nav: occupancy grid, A*, path smoothing, geodesic distance, episode sampler and the
+# privileged expert.
+add_library(skytopia_nav
+  occupancy_grid.cpp
+  planner.cpp
+  episode_sampler.cpp
+  expert_agent.cpp
+)
+target_link_libraries(skytopia_nav
+  PUBLIC skytopia_core skytopia_scene skytopia_eval Eigen3::Eigen)

@@ -1,0 +1,135 @@
+#include "engine/nav/expert_agent.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "engine/core/error.h"
+
+namespace skytopia::nav {
+
+namespace {
+
+constexpr float kPi = 3.14159265358979f;
+
+float wrap_angle(float a) {
+  while (a > kPi) a -= 2.f * kPi;
+  while (a < -kPi) a += 2.f * kPi;
+  return a;
+}
+
+float heading(const Eigen::Vector3f& d) { return std::atan2(d.y(), d.x()); }
+
+}  // namespace
+
+ExpertAgent::ExpertAgent(const scene::Sdf* sdf, ExpertOptions options)
+    : sdf_(sdf), options_(options) {}
+
+void ExpertAgent::reset(const eval::Episode& episode, eval::GoalMode, uint64_t) {
+  path_ = episode.reference_path;
+  if (path_.size() < 2) path_ = {episode.start_position, episode.goal_position};
+  s_.assign(path_.size(), 0.f);
+  for (size_t i = 1; i < path_.size(); ++i) s_[i] = s_[i - 1] + (path_[i] - path_[i - 1]).norm();
+  // A corner's speed falls with the turn angle: cruise when straight, the minimum at 90° or more.
+  corner_speed_.assign(path_.size(), options_.cruise_speed);
+  corner_speed_.back() = 0.f;
+  for (size_t i = 1; i + 1 < path_.size(); ++i) {
+    const Eigen::Vector3f a = path_[i] - path_[i - 1], b = path_[i + 1] - path_[i];
+    const float turn = std::abs(wrap_angle(heading(b) - heading(a)));
+    const float t = std::clamp(turn / (0.5f * kPi), 0.f, 1.f);
+    corner_speed_[i] =
+        options_.cruise_speed + t * (options_.min_corner_speed - options_.cruise_speed);
+  }
+  progress_ = 0.f;
+}
+
+float ExpertAgent::profile_speed(float s) const {
+  float v = options_.cruise_speed;
+  for (size_t i = 1; i < path_.size(); ++i) {
+    const float ahead = s_[i] - s;
+    if (ahead < 0.f) continue;
+    // The speed from which braking at `deceleration` reaches the vertex's limit in time.
+    v = std::min(
+        v, std::sqrt(corner_speed_[i] * corner_speed_[i] + 2.f * options_.deceleration * ahead));
+    if (ahead > options_.cruise_speed * options_.cruise_speed / options_.deceleration) break;
+  }
+  return v;
+}
+
+std::vector<physics::Command> ExpertAgent::act(const eval::Observation& obs) {
+  SKY_DEMAND(!path_.empty());
+  const physics::State& state = obs.vehicle;
+  const Eigen::Vector3f p = state.position;
+
+  // Progress: the nearest point on the path within a window ahead of the last progress, so the
+  // expert never jumps to a later leg that passes nearby.
+  const float window = 3.f;
+  float best = std::numeric_limits<float>::infinity();
+  float progress = progress_;
+  for (size_t i = 1; i < path_.size(); ++i) {
+    if (s_[i] < progress_ || s_[i - 1] > progress_ + window) continue;
+    const Eigen::Vector3f a = path_[i - 1], ab = path_[i] - a;
+    const float len = ab.norm();
+    const float t = len > 0.f ? std::clamp((p - a).dot(ab) / (len * len), 0.f, 1.f) : 0.f;
+    const float s = s_[i - 1] + t * len;
+    const float d = (a + t * ab - p).norm();
+    if (s >= progress_ && d < best) best = d, progress = s;
+  }
+  progress_ = progress;
+  const float total = s_.back();
+
+  const auto point_at = [&](float s) {
+    s = std::clamp(s, 0.f, total);
+    size_t i = 1;
+    while (i + 1 < path_.size() && s_[i] < s) ++i;
+    const float len = s_[i] - s_[i - 1];
+    const float t = len > 0.f ? (s - s_[i - 1]) / len : 1.f;
+    return Eigen::Vector3f(path_[i - 1] + t * (path_[i] - path_[i - 1]));
+  };
+
+  const Eigen::Vector3f goal = path_.back();
+  Eigen::Vector3f to_goal = goal - p;
+  to_goal.z() = 0.f;
+  const float speed_now = state.velocity.norm();
+  const float lookahead = options_.lookahead + options_.lookahead_per_mps * speed_now;
+  const Eigen::Vector3f target = point_at(progress_ + lookahead);
+  Eigen::Vector3f direction = target - p;
+  direction.z() = 0.f;
+
+  float speed = profile_speed(progress_);
+  // Stop at the goal: brake along the straight distance to it.
+  speed = std::min(speed, std::sqrt(2.f * options_.deceleration *
+                                    std::max(0.f, to_goal.norm() - options_.stop_distance)));
+  const float clearance = sdf_->value(p);
+  const float c = std::clamp(
+      (clearance - options_.clearance_slow) / (options_.clearance_fast - options_.clearance_slow),
+      0.f, 1.f);
+  speed = std::min(
+      speed, options_.min_corner_speed + c * (options_.cruise_speed - options_.min_corner_speed));
+
+  // Yaw follows the path tangent ahead; the drone slows while it is turned away from it.
+  const float yaw = state.yaw();
+  // Close to the goal the lookahead direction swings around, so the heading settles on the path's
+  // last segment instead.
+  const Eigen::Vector3f last = path_.back() - path_[path_.size() - 2];
+  const float desired_yaw = to_goal.norm() < options_.settle_distance ? heading(last)
+                            : direction.norm() > 1e-3f                ? heading(direction)
+                                                                      : yaw;
+  const float yaw_error = wrap_angle(desired_yaw - yaw);
+  const float yaw_rate =
+      std::clamp(options_.yaw_gain * yaw_error, -options_.max_yaw_rate, options_.max_yaw_rate);
+  speed *= std::clamp(std::cos(yaw_error), 0.f, 1.f);
+
+  physics::Command cmd;
+  cmd.yaw_rate = yaw_rate;
+  if (to_goal.norm() > options_.stop_distance && direction.norm() > 1e-4f) {
+    const Eigen::Vector3f v_world = speed * direction.normalized();
+    // Body-frame command in the heading frame (rotate the world vector by -yaw).
+    const float cy = std::cos(yaw), sy = std::sin(yaw);
+    cmd.vx = cy * v_world.x() + sy * v_world.y();
+    cmd.vy = -sy * v_world.x() + cy * v_world.y();
+  }
+  return {cmd};
+}
+
+}  // namespace skytopia::nav

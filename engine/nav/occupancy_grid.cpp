@@ -1,0 +1,130 @@
+#include "engine/nav/occupancy_grid.h"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+#include "engine/core/error.h"
+
+namespace skytopia::nav {
+
+OccupancyGrid OccupancyGrid::from_sdf(const scene::Sdf& sdf, const scene::Aabb& bounds, float z_min,
+                                      float z_max, float inflation) {
+  SKY_DEMAND(!sdf.empty());
+  // The node ranges are computed exactly as scene::navigable_area computes them, so the two agree
+  // cell for cell, including at the rounding edges of the bounds.
+  const float h = sdf.voxel();
+  const Eigen::Vector3i& d = sdf.dims();
+  const Eigen::Vector3f& o = sdf.origin();
+  const auto first = [&](float v, float org) { return static_cast<int>(std::ceil((v - org) / h)); };
+  const auto last = [&](float v, float org) { return static_cast<int>(std::floor((v - org) / h)); };
+  const int i0 = std::max(0, first(bounds.min.x(), o.x()));
+  const int i1 = std::min(d.x() - 1, last(bounds.max.x(), o.x()));
+  const int j0 = std::max(0, first(bounds.min.y(), o.y()));
+  const int j1 = std::min(d.y() - 1, last(bounds.max.y(), o.y()));
+  const int k0 = std::max(0, first(z_min, o.z()));
+  const int k1 = std::min(d.z() - 1, last(z_max, o.z()));
+
+  OccupancyGrid g;
+  g.cell_ = h;
+  g.inflation_ = inflation;
+  g.nx_ = std::max(0, i1 - i0 + 1);
+  g.ny_ = std::max(0, j1 - j0 + 1);
+  g.origin_ = sdf.node(i0, j0, 0).head<2>();
+  const size_t n = static_cast<size_t>(g.nx_) * static_cast<size_t>(g.ny_);
+  g.clearance_.assign(n, 0.f);
+  g.free_.assign(n, 0);
+  // A band that holds no node leaves every column blocked with zero clearance, as navigable_area
+  // reports zero area for it.
+  if (k0 > k1) return g;
+  for (int j = 0; j < g.ny_; ++j) {
+    for (int i = 0; i < g.nx_; ++i) {
+      float c = sdf.at(i0 + i, j0 + j, k0);
+      for (int k = k0 + 1; k <= k1; ++k) c = std::min(c, sdf.at(i0 + i, j0 + j, k));
+      g.clearance_[g.index(i, j)] = c;
+      g.free_[g.index(i, j)] = c >= inflation ? 1 : 0;
+    }
+  }
+  return g;
+}
+
+OccupancyGrid::OccupancyGrid(Eigen::Vector2f origin, float cell, int nx, int ny,
+                             std::vector<float> clearance, float inflation)
+    : origin_(origin),
+      cell_(cell),
+      nx_(nx),
+      ny_(ny),
+      inflation_(inflation),
+      clearance_(std::move(clearance)) {
+  SKY_DEMAND(cell > 0.f && nx >= 0 && ny >= 0);
+  SKY_DEMAND(clearance_.size() == static_cast<size_t>(nx) * static_cast<size_t>(ny));
+  free_.resize(clearance_.size());
+  for (size_t c = 0; c < clearance_.size(); ++c) free_[c] = clearance_[c] >= inflation ? 1 : 0;
+}
+
+Eigen::Vector2i OccupancyGrid::cell_of(const Eigen::Vector2f& p) const {
+  // Clamped to a range well outside the grid so that far-away or non-finite points land on some
+  // cell that `inside` rejects, instead of overflowing the integer conversion.
+  const auto axis = [&](float v, float org, int n) {
+    const double u = std::floor((static_cast<double>(v) - org) / cell_ + 0.5);
+    if (std::isnan(u)) return -1;
+    return static_cast<int>(std::clamp(u, -1.0, static_cast<double>(n)));
+  };
+  return {axis(p.x(), origin_.x(), nx_), axis(p.y(), origin_.y(), ny_)};
+}
+
+bool OccupancyGrid::free_at(const Eigen::Vector2f& p) const {
+  const Eigen::Vector2i c = cell_of(p);
+  return free(c.x(), c.y());
+}
+
+float OccupancyGrid::clearance_at(const Eigen::Vector2f& p) const {
+  const Eigen::Vector2i c = cell_of(p);
+  return inside(c.x(), c.y()) ? clearance(c.x(), c.y()) : 0.f;
+}
+
+bool OccupancyGrid::segment_free(const Eigen::Vector2f& a, const Eigen::Vector2f& b) const {
+  if (!a.allFinite() || !b.allFinite()) return false;
+  // In cell units, shifted by half a cell, cell (i, j) is the closed square [i, i+1] x [j, j+1].
+  // The segment is walked one cell column at a time: within column i it spans an exact y range,
+  // and every row whose square meets that range is touched. Squares are closed and the ranges
+  // padded, so a segment through a corner also touches the two cells beside it (as a diagonal A*
+  // move requires both side cells free) and rounding never drops a cell.
+  constexpr double kPad = 1e-6;
+  const double ax = (static_cast<double>(a.x()) - origin_.x()) / cell_ + 0.5;
+  const double ay = (static_cast<double>(a.y()) - origin_.y()) / cell_ + 0.5;
+  const double bx = (static_cast<double>(b.x()) - origin_.x()) / cell_ + 0.5;
+  const double by = (static_cast<double>(b.y()) - origin_.y()) / cell_ + 0.5;
+  const double x_lo = std::min(ax, bx) - kPad, x_hi = std::max(ax, bx) + kPad;
+  const double y_lo = std::min(ay, by) - kPad, y_hi = std::max(ay, by) + kPad;
+  // Any touched cell outside the grid is not free; checking the bounding box first also keeps
+  // the integer conversions below in range.
+  if (x_lo < 0.0 || y_lo < 0.0 || x_hi >= nx_ || y_hi >= ny_) return false;
+  const int i_first = static_cast<int>(std::floor(x_lo));
+  const int i_last = static_cast<int>(std::floor(x_hi));
+  const double dx = bx - ax;
+  const double slope = dx != 0.0 ? (by - ay) / dx : 0.0;
+  const bool vertical = std::abs(dx) <= kPad;
+  for (int i = i_first; i <= i_last; ++i) {
+    double lo = y_lo, hi = y_hi;
+    if (!vertical) {
+      const double x0 = std::max(static_cast<double>(i), std::min(ax, bx));
+      const double x1 = std::min(static_cast<double>(i + 1), std::max(ax, bx));
+      const double y0 = ay + (x0 - ax) * slope, y1 = ay + (x1 - ax) * slope;
+      lo = std::max(y_lo, std::min(y0, y1) - kPad);
+      hi = std::min(y_hi, std::max(y0, y1) + kPad);
+    }
+    const int j_first = static_cast<int>(std::floor(lo));
+    const int j_last = static_cast<int>(std::floor(hi));
+    for (int j = j_first; j <= j_last; ++j) {
+      if (!free(i, j)) return false;
+    }
+  }
+  return true;
+}
+
+size_t OccupancyGrid::free_cells() const {
+  return static_cast<size_t>(std::count(free_.begin(), free_.end(), uint8_t{1}));
+}
+
+}  // namespace skytopia::nav
