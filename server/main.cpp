@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "engine/core/error.h"
+#include "server/eval_commands.h"
 #include "server/scene_commands.h"
 
 int main(int argc, char** argv) {
@@ -16,6 +17,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("skytopia ") + SKYTOPIA_VERSION);
   app.require_subcommand(1);
   server::add_scene_commands(app);
+  server::add_eval_commands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

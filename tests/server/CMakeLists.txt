@@ -1,2 +1,7 @@
-sky_test(scene_cli_test SOURCES scene_cli_test.cpp LABELS integration)
-add_dependencies(scene_cli_test skytopia)
+# The skytopia binary as a user runs it (cli_test_util.h starts it).
+sky_test(scene_cli_test SOURCES scene_cli_test.cpp LIBS skytopia_core LABELS integration)
+sky_test(eval_cli_test SOURCES eval_cli_test.cpp LIBS skytopia_core LABELS integration)
+sky_test(collect_cli_test SOURCES collect_cli_test.cpp LIBS skytopia_core LABELS "integration;slow")
+foreach(t scene_cli_test eval_cli_test collect_cli_test)
+  add_dependencies(${t} skytopia)
+endforeach()

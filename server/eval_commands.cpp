@@ -1,0 +1,235 @@
+#include "server/eval_commands.h"
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/core/error.h"
+#include "engine/core/json_reader.h"
+#include "engine/eval/episode_runner.h"
+#include "engine/eval/results_table.h"
+#include "engine/nav/episode_sampler.h"
+#include "engine/render/renderer.h"
+#include "engine/scene/scene_folder.h"
+#include "server/agents.h"
+#include "server/collect_command.h"
+#include "server/progress.h"
+#include "server/scene_args.h"
+
+namespace skytopia::server {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct SampleArgs {
+  std::string scene;
+  int count = 100;
+  uint64_t seed = 0;
+  std::string out;
+  float min_clearance = nav::SamplerOptions{}.min_clearance;
+  float min_geodesic = 0.f, max_geodesic = 0.f;
+};
+
+void run_sample(const SampleArgs& a) {
+  const scene::Scene s = scene::load_scene(scene_dir(a.scene), scene::kSpecOnly | scene::kSdf);
+  nav::SamplerOptions o;
+  o.count = a.count;
+  o.seed = a.seed;
+  o.min_clearance = a.min_clearance;
+  o.min_geodesic = a.min_geodesic;
+  o.max_geodesic = a.max_geodesic;
+  const eval::EpisodeSet set = nav::sample_episodes(s, o);
+  eval::write_episodes(set, a.out);
+  double geodesic = 0.0;
+  int straight = 0;
+  for (const eval::Episode& e : set.episodes) {
+    geodesic += e.geodesic_distance;
+    straight += e.geodesic_distance < o.min_ratio * e.euclidean_distance ? 1 : 0;
+  }
+  std::printf("wrote %zu episodes of %s to %s (mean geodesic %.1f m, %d near-straight)\n",
+              set.episodes.size(), s.spec.id.c_str(), a.out.c_str(),
+              geodesic / static_cast<double>(set.episodes.size()), straight);
+}
+
+struct EvalArgs {
+  std::string agent = "expert";
+  std::vector<std::string> episodes;
+  std::string modes = "point,image,free";
+  std::string seeds = "0,1,2";
+  std::string out;
+  std::string renderer = "auto";
+  int threads = 0;
+  std::string perturbation = "none";
+  std::string limits = "expert";
+  int max_steps = eval::kMaxSteps;
+  int limit = 0;
+};
+
+// A scene loaded once for every episode that uses it, with the renderer holding its cloud.
+struct LoadedScene {
+  scene::Scene scene;
+  bool cloud_set = false;
+};
+
+std::string file_name(const std::string& episode_id) {
+  std::string s = episode_id;
+  for (char& c : s)
+    if (c == '/' || c == '\\' || c == ' ') c = '_';
+  return s + ".json";
+}
+
+void run_eval(const EvalArgs& a) {
+  std::vector<eval::GoalMode> modes;
+  for (const std::string& m : split_list(a.modes)) {
+    const auto mode = eval::parse_goal_mode(m);
+    if (!mode) throw core::InputError("--modes", "'" + m + "' is not point, image or free");
+    modes.push_back(*mode);
+  }
+  if (modes.empty()) throw core::InputError("--modes", "give at least one mode");
+  std::vector<uint64_t> seeds;
+  for (float s : parse_numbers(a.seeds, "--seeds")) {
+    if (s < 0 || s != std::floor(s)) throw core::InputError("--seeds", "seeds are integers >= 0");
+    seeds.push_back(static_cast<uint64_t>(s));
+  }
+  const auto perturbation = eval::parse_perturbation(a.perturbation);
+  if (!perturbation)
+    throw core::InputError("--perturb",
+                           "'" + a.perturbation + "' is not none, illumination, noise or blur");
+  eval::RunnerOptions options;
+  options.max_steps = a.max_steps;
+  options.perturbation = *perturbation;
+  if (a.limits == "deployment")
+    options.limits = physics::CommandLimits::deployment();
+  else if (a.limits != "expert")
+    throw core::InputError("--limits", "'" + a.limits + "' is not expert or deployment");
+  check_agent_name(a.agent);  // before any scene is loaded
+
+  // Episodes, leniently: a malformed episode is reported and skipped.
+  int errors = 0;
+  std::vector<eval::Episode> episodes;
+  for (const std::string& file : a.episodes) {
+    std::vector<std::string> bad;
+    eval::EpisodeSet set = eval::parse_episodes_lenient(core::read_text_file(file), file, &bad);
+    for (const std::string& e : bad) std::fprintf(stderr, "skytopia: %s\n", e.c_str()), ++errors;
+    for (eval::Episode& e : set.episodes) episodes.push_back(std::move(e));
+  }
+  if (a.limit > 0 && static_cast<int>(episodes.size()) > a.limit) episodes.resize(a.limit);
+
+  fs::create_directories(a.out);
+  std::unique_ptr<render::Renderer> renderer;
+  std::map<std::string, std::unique_ptr<LoadedScene>> scenes;
+  std::vector<eval::EpisodeResult> results;
+  Progress bar("eval " + a.agent, episodes.size() * modes.size() * seeds.size());
+  for (const eval::Episode& episode : episodes) {
+    LoadedScene* loaded = nullptr;
+    try {
+      auto& slot = scenes[episode.scene_id];
+      if (!slot) {
+        auto l = std::make_unique<LoadedScene>();
+        l->scene = scene::load_scene(scene_dir(episode.scene_id));
+        slot = std::move(l);
+      }
+      loaded = slot.get();
+    } catch (const core::InputError& e) {
+      std::fprintf(stderr, "skytopia: episode %s: unknown or unreadable scene: %s\n",
+                   episode.episode_id.c_str(), e.what());
+      ++errors;
+      scenes.erase(episode.scene_id);
+      for (size_t k = 0; k < modes.size() * seeds.size(); ++k) bar.step(episode.episode_id);
+      continue;
+    }
+    std::unique_ptr<eval::Agent> agent = make_agent(a.agent, loaded->scene);
+    if (agent->uses_images() || *perturbation != eval::Perturbation::kNone) {
+      if (!renderer) renderer = render::make_renderer(render::parse_backend(a.renderer), a.threads);
+      if (!loaded->cloud_set) {
+        for (auto& [id, other] : scenes) other->cloud_set = false;
+        renderer->set_cloud(loaded->scene.gaussians, loaded->scene.spec.transform);
+        loaded->cloud_set = true;
+      }
+    }
+    eval::EpisodeRunner runner(loaded->scene, renderer.get(), options);
+    for (eval::GoalMode mode : modes)
+      for (uint64_t seed : seeds) {
+        try {
+          eval::EpisodeResult r = runner.run(episode, *agent, mode, seed);
+          const fs::path dir = fs::path(a.out) / "episodes" / a.agent /
+                               std::string(eval::goal_mode_name(mode)) /
+                               ("seed" + std::to_string(seed));
+          fs::create_directories(dir);
+          core::write_text_atomic((dir / file_name(episode.episode_id)).string(),
+                                  eval::format_episode_result(r));
+          results.push_back(std::move(r));
+        } catch (const core::InputError& e) {
+          std::fprintf(stderr, "skytopia: %s\n", e.what());
+          ++errors;
+        }
+        bar.step(episode.episode_id);
+      }
+  }
+  bar.finish();
+  const std::vector<eval::TableRow> rows = eval::aggregate(results);
+  const std::string md = eval::format_markdown(rows);
+  core::write_text_atomic((fs::path(a.out) / "table.md").string(), md);
+  core::write_text_atomic((fs::path(a.out) / "table.csv").string(), eval::format_csv(rows));
+  core::write_text_atomic((fs::path(a.out) / "table.json").string(), eval::format_table_json(rows));
+  std::printf("%s\n%zu episode runs (%zu episodes x %zu modes x %zu seeds) -> %s\n", md.c_str(),
+              results.size(), episodes.size(), modes.size(), seeds.size(), a.out.c_str());
+  if (errors)
+    throw core::InputError(a.episodes.empty() ? "--episodes" : a.episodes.front(),
+                           std::to_string(errors) + " episode(s) could not be run (see above)");
+}
+
+}  // namespace
+
+void add_eval_commands(CLI::App& app) {
+  CLI::App* episodes = app.add_subcommand("episodes", "Episode files: sample start-goal pairs");
+  episodes->require_subcommand(1);
+  static SampleArgs sa;
+  CLI::App* s = episodes->add_subcommand(
+      "sample", "Sample mutually reachable start-goal pairs of a scene into a JSON file");
+  s->add_option("--scene", sa.scene, "Catalogue id or scene folder")->required();
+  s->add_option("--count", sa.count, "Number of episodes")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  s->add_option("--seed", sa.seed, "Sampler seed")->capture_default_str();
+  s->add_option("--out", sa.out, "Episode file to write (JSON)")->required();
+  s->add_option("--min-clearance", sa.min_clearance, "Clearance at start and goal, metres")
+      ->check(CLI::Range(0.1f, 10.f))
+      ->capture_default_str();
+  s->add_option("--min-geodesic", sa.min_geodesic, "Shortest geodesic, m (0: from scene size)")
+      ->check(CLI::Range(0.f, 1000.f));
+  s->add_option("--max-geodesic", sa.max_geodesic, "Longest geodesic, m (0: from scene size)")
+      ->check(CLI::Range(0.f, 1000.f));
+  s->callback([] { run_sample(sa); });
+
+  static EvalArgs ea;
+  CLI::App* e = app.add_subcommand(
+      "eval", "Fly an agent through episode files with the paper's protocol; print Table 1");
+  e->add_option("--agent", ea.agent, "Agent name (expert)")->capture_default_str();
+  e->add_option("--episodes", ea.episodes, "Episode file(s) (JSON)")->required()->delimiter(',');
+  e->add_option("--modes", ea.modes, "Goal modes: point,image,free")->capture_default_str();
+  e->add_option("--seeds", ea.seeds, "Seeds, comma-separated")->capture_default_str();
+  e->add_option("--out", ea.out, "Folder for per-episode JSON and the tables")->required();
+  e->add_option("--renderer", ea.renderer, "auto, cpu or gl")->capture_default_str();
+  e->add_option("--threads", ea.threads, "CPU renderer threads (0: all cores)")
+      ->check(CLI::Range(0, 256));
+  e->add_option("--perturb", ea.perturbation, "none, illumination, noise or blur")
+      ->capture_default_str();
+  e->add_option("--limits", ea.limits, "Command limits: expert (2.5 m/s) or deployment (1 m/s)")
+      ->capture_default_str();
+  e->add_option("--max-steps", ea.max_steps, "Timeout, control steps")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
+  e->add_option("--limit", ea.limit, "Run only the first N episodes")
+      ->check(CLI::Range(0, 1000000));
+  e->callback([] { run_eval(ea); });
+
+  add_collect_command(app);
+}
+
+}  // namespace skytopia::server

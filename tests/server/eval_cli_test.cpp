@@ -1,0 +1,108 @@
+// `skytopia episodes sample` and `skytopia eval` as a user runs them: episode files in, Table 1
+// out, and bad episodes reported by name while the rest of the run goes on.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "tests/server/cli_test_util.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using skytopia::testing::Result;
+using skytopia::testing::slurp;
+
+class EvalCli : public skytopia::testing::CliTest {
+ protected:
+  // Generates indoor-01 into this test's cache, so later commands print nothing about it.
+  void generate() { ASSERT_EQ(run("scene generate indoor-01").code, 0); }
+  fs::path sample(int count) {
+    const fs::path f = dir_ / "episodes.json";
+    const Result r = run("episodes sample --scene indoor-01 --count " + std::to_string(count) +
+                         " --seed 4 --out '" + f.string() + "'");
+    EXPECT_EQ(r.code, 0) << r.err;
+    return f;
+  }
+  size_t count_files(const fs::path& root) {
+    size_t n = 0;
+    for (const auto& e : fs::recursive_directory_iterator(root)) n += e.is_regular_file();
+    return n;
+  }
+};
+
+TEST_F(EvalCli, HelpOnEveryVerb) {
+  for (const std::string verb : {"episodes ", "episodes sample ", "eval ", "collect "}) {
+    const Result r = run(verb + "--help");
+    EXPECT_EQ(r.code, 0) << verb;
+    EXPECT_NE(r.out.find("Usage"), std::string::npos) << verb << r.out;
+  }
+}
+
+TEST_F(EvalCli, SampleThenEvaluateWritesEveryEpisodeAndTheTables) {
+  generate();
+  const fs::path episodes = sample(3);
+  const nlohmann::json j = nlohmann::json::parse(slurp(episodes));
+  ASSERT_EQ(j["episodes"].size(), 3u);
+  EXPECT_EQ(j["episodes"][0]["scene_id"], "indoor-01");
+
+  const fs::path out = dir_ / "out";
+  const Result r = run("eval --agent expert --episodes '" + episodes.string() +
+                       "' --modes point,free --seeds 0,1 --out '" + out.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("| expert |"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("point SPL↑"), std::string::npos) << r.out;
+  EXPECT_EQ(count_files(out / "episodes"), 3u * 2 * 2);
+  const std::string csv = slurp(out / "table.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 3) << csv;  // header, point, free
+  const nlohmann::json table = nlohmann::json::parse(slurp(out / "table.json"));
+  ASSERT_EQ(table["rows"].size(), 2u);
+  EXPECT_EQ(table["rows"][0]["seeds"], 2);
+  EXPECT_EQ(table["rows"][0]["episodes"], 6);
+  EXPECT_EQ(table["rows"][0]["mean"]["sr"], 100.0);  // the privileged expert on its own episodes
+  EXPECT_NE(r.err.find("eval expert"), std::string::npos);  // the progress bar
+}
+
+TEST_F(EvalCli, BadEpisodesAreNamedAndTheRestRun) {
+  generate();
+  nlohmann::json j = nlohmann::json::parse(slurp(sample(1)));
+  nlohmann::json unknown = j["episodes"][0], inside = j["episodes"][0];
+  unknown["episode_id"] = "nowhere/0001";
+  unknown["scene_id"] = "nowhere-01";
+  inside["episode_id"] = "indoor-01/in-floor";
+  inside["start_position"][2] = 0.0;  // on the floor: inside the collision surface's radius
+  nlohmann::json broken = {{"episode_id", "indoor-01/broken"}, {"scene_id", "indoor-01"}};
+  j["episodes"].push_back(unknown);
+  j["episodes"].push_back(inside);
+  j["episodes"].push_back(broken);
+  const fs::path file = write("mixed.json", j.dump());
+  const fs::path out = dir_ / "out";
+  const Result r = run("eval --episodes '" + file.string() + "' --modes point --seeds 0 --out '" +
+                       out.string() + "'");
+  EXPECT_EQ(r.code, 2) << r.err;
+  for (const std::string id : {"nowhere/0001", "indoor-01/in-floor", "indoor-01/broken"})
+    EXPECT_NE(r.err.find(id), std::string::npos) << id << " not named in:\n" << r.err;
+  EXPECT_NE(r.err.find("inside an obstacle"), std::string::npos) << r.err;
+  // The good episode still ran and is in the table.
+  EXPECT_EQ(count_files(out / "episodes"), 1u);
+  const nlohmann::json table = nlohmann::json::parse(slurp(out / "table.json"));
+  EXPECT_EQ(table["rows"][0]["episodes"], 1);
+}
+
+TEST_F(EvalCli, BadArgumentsExitTwoNamingThem) {
+  const fs::path notjson = write("bad.json", "{ this is not json");
+  const std::string o = " --out '" + (dir_ / "o").string() + "'";
+  expect_bad_input("eval --episodes '" + notjson.string() + "'" + o, "bad.json");
+  expect_bad_input("eval --episodes '" + (dir_ / "missing.json").string() + "'" + o,
+                   "missing.json");
+  expect_bad_input("eval --agent nobody --episodes x.json" + o, "--agent");
+  expect_bad_input("eval --modes fly --episodes x.json" + o, "--modes");
+  expect_bad_input("eval --perturb fog --episodes x.json" + o, "--perturb");
+  expect_bad_input("episodes sample --scene nowhere --out x.json", "nowhere");
+  expect_bad_input("episodes sample --scene indoor-01 --count 0 --out x.json", "--count");
+  expect_bad_input("collect --split ood --out " + (dir_ / "d").string(), "--split");
+  expect_bad_input("collect --scenes indoor-07 --out " + (dir_ / "d").string(), "OOD");
+}
+
+}  // namespace
