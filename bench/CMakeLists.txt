@@ -13,3 +13,7 @@ target_link_libraries(naive_splat_gl PUBLIC skytopia_render PRIVATE OpenGL::Open
 add_executable(bench_render bench_render.cpp)
 target_link_libraries(bench_render PRIVATE naive_splat_gl skytopia_render skytopia_scene CLI11::CLI11)
 set_target_properties(bench_render PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+
+add_executable(bench_sim bench_sim.cpp)
+target_link_libraries(bench_sim PRIVATE skytopia_nav skytopia_eval skytopia_physics skytopia_render skytopia_scene CLI11::CLI11)
+set_target_properties(bench_sim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
