@@ -210,20 +210,24 @@ void bench_episodes(const Options&, SceneCache* cache) {
     ro.render_every = every;
     eval::EpisodeRunner runner(s, every ? renderer.get() : nullptr, ro);
     nav::ExpertAgent expert(&s.sdf);
-    long steps = 0;
+    // Without rendering an episode takes well under a millisecond, so the set is flown again
+    // until the figure covers at least a second.
+    long steps = 0, episodes = 0;
     const auto t0 = Clock::now();
-    for (const eval::Episode& e : set.episodes)
-      steps += runner.run(e, expert, eval::GoalMode::kPoint, 0).outcome.steps;
-    const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    double seconds = 0.0;
+    do {
+      for (const eval::Episode& e : set.episodes)
+        steps += runner.run(e, expert, eval::GoalMode::kPoint, 0).outcome.steps, ++episodes;
+      seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    } while (every == 0 && seconds < 1.0);
     const char* what = every == 0   ? "no rendering"
                        : every == 1 ? "render every step"
                                     : "render every 7 steps";
     std::printf(
-        "episodes %-22s %8.1f episodes/min  %9.0f control steps/s  (%zu episodes, "
+        "episodes %-22s %9.1f episodes/min  %9.0f control steps/s  (%ld episodes, "
         "%.0f steps each, %s renderer)\n",
-        what, 60.0 * static_cast<double>(set.episodes.size()) / seconds,
-        static_cast<double>(steps) / seconds, set.episodes.size(),
-        static_cast<double>(steps) / static_cast<double>(set.episodes.size()),
+        what, 60.0 * static_cast<double>(episodes) / seconds, static_cast<double>(steps) / seconds,
+        episodes, static_cast<double>(steps) / static_cast<double>(episodes),
         renderer->name().c_str());
   }
 }
