@@ -108,7 +108,7 @@ std::vector<physics::Command> ExpertAgent::act(const eval::Observation& obs) {
       speed, options_.min_corner_speed + c * (options_.cruise_speed - options_.min_corner_speed));
 
   // Yaw follows the path tangent ahead; the drone slows while it is turned away from it.
-  const float yaw = state.yaw();
+  const float yaw = state.heading();  // the frame commands are given in
   // Close to the goal the lookahead direction swings around, so the heading settles on the path's
   // last segment instead.
   const Eigen::Vector3f last = path_.back() - path_[path_.size() - 2];
