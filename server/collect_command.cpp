@@ -117,7 +117,14 @@ void run_collect(const CollectArgs& a) {
     nav::SamplerOptions o;
     o.count = 2 * a.per_scene + 4;
     o.seed = core::Rng(a.seed).fork(entry->seed).next();
-    const eval::EpisodeSet candidates = nav::sample_episodes(s, o);
+    eval::EpisodeSet candidates;
+    try {
+      candidates = nav::sample_episodes(s, o);
+    } catch (const core::InputError& e) {
+      // A scene too cramped for episodes is reported; the other scenes are still collected.
+      std::fprintf(stderr, "skytopia: %s\n", e.what());
+      continue;
+    }
     for (int i = 0; i < o.count && have < a.per_scene; ++i) {
       if (writer.done(entry->id, i)) continue;
       const eval::Episode& episode = candidates.episodes[static_cast<size_t>(i)];

@@ -54,6 +54,13 @@ Eigen::Matrix3f tilt_from_level(const Eigen::Vector3f& b) {
   return t;
 }
 
+// The heading of attitude r as a unit vector in the world xy plane: the direction of the body x
+// axis once the body is levelled by its smallest rotation.
+Eigen::Vector2f heading_of(const Eigen::Matrix3f& r) {
+  const Eigen::Matrix3f level = tilt_from_level(r.col(2));
+  return Eigen::Vector2f(level.col(0).dot(r.col(0)), level.col(1).dot(r.col(0))).normalized();
+}
+
 float finite_or_zero(float x) { return std::isfinite(x) ? x : 0.f; }
 
 // Exact discretisation of a first-order lag with time constant tau over one physics step.
@@ -64,6 +71,11 @@ float lag_alpha(float tau) { return tau > 0.f ? 1.f - std::exp(-kPhysicsDt / tau
 float State::yaw() const {
   const Eigen::Vector3f x = orientation * Eigen::Vector3f::UnitX();
   return std::atan2(x.y(), x.x());
+}
+
+float State::heading() const {
+  const Eigen::Vector2f h = heading_of(orientation.toRotationMatrix());
+  return std::atan2(h.y(), h.x());
 }
 
 // The body is integrated with btRigidBody's own semi-implicit Euler step (velocities first, then
@@ -135,9 +147,7 @@ void Quadrotor::step() {
   // The heading is the yaw left once the body is levelled by its smallest rotation, not the
   // azimuth of the body x axis (State::yaw()): under a diagonal tilt of max_tilt the x axis swings
   // by ~0.2 rad while the heading stays put. The two agree when level.
-  const Eigen::Matrix3f level = tilt_from_level(b3);
-  const Eigen::Vector2f heading =
-      Eigen::Vector2f(level.col(0).dot(r.col(0)), level.col(1).dot(r.col(0))).normalized();
+  const Eigen::Vector2f heading = heading_of(r);
   const Eigen::Vector2f v_des(heading.x() * command_.vx - heading.y() * command_.vy,
                               heading.y() * command_.vx + heading.x() * command_.vy);
 

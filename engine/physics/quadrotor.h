@@ -82,6 +82,9 @@ struct State {
   Eigen::Vector3f body_velocity() const { return orientation.conjugate() * velocity; }
   /// Heading: the angle of the body x axis in the world xy plane, radians.
   float yaw() const;
+  /// The heading commands are given in: the yaw left once the body is levelled by its smallest
+  /// rotation. Equal to yaw() when level.
+  float heading() const;
 };
 
 class Quadrotor {

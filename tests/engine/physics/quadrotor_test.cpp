@@ -7,7 +7,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <random>
+
+#include "engine/core/rng.h"
 
 namespace skytopia::physics {
 namespace {
@@ -295,11 +296,11 @@ bool identical(const State& a, const State& b) {
 
 // Runs `drone` through a seeded command sequence, one command every control step.
 State fly_sequence(Quadrotor* drone, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<float> u(-3.f, 3.f);
+  core::Rng rng(seed);
+  const auto u = [&] { return rng.uniform(-3.f, 3.f); };
   drone->reset({0.f, 0.f, kHoldZ}, 0.3f);
   for (int i = 0; i < 1000; ++i) {
-    if (i % kPhysicsStepsPerControl == 0) drone->set_command({u(rng), u(rng), u(rng)});
+    if (i % kPhysicsStepsPerControl == 0) drone->set_command({u(), u(), u()});
     drone->step();
   }
   return drone->state();
@@ -350,6 +351,27 @@ TEST(QuadrotorTest, BodyVelocityIsWorldVelocityInBodyAxes) {
   EXPECT_NEAR(s.velocity.x(), 0.f, 0.02f);
   EXPECT_NEAR(s.body_velocity().x(), 1.f, 0.05f);
   EXPECT_NEAR(s.body_velocity().y(), 0.f, 0.02f);
+}
+
+}  // namespace
+}  // namespace skytopia::physics
+
+namespace skytopia::physics {
+namespace {
+
+TEST(QuadrotorHeading, IsTheYawLeftAfterLevellingTheBody) {
+  State s;
+  const float yaw = 0.7f;
+  const Eigen::Quaternionf turn(Eigen::AngleAxisf(yaw, Eigen::Vector3f::UnitZ()));
+  s.orientation = turn;
+  EXPECT_NEAR(s.heading(), yaw, 1e-6f);
+  EXPECT_NEAR(s.yaw(), yaw, 1e-6f);
+  // Tilted about a horizontal axis at 45° to the body: the body x axis swings in azimuth, but the
+  // smallest levelling rotation undoes the tilt exactly, so the heading stays at `yaw`.
+  const Eigen::Vector3f axis = turn * Eigen::Vector3f(1, 1, 0).normalized();
+  s.orientation = Eigen::Quaternionf(Eigen::AngleAxisf(0.6f, axis)) * turn;
+  EXPECT_NEAR(s.heading(), yaw, 1e-5f);
+  EXPECT_GT(std::abs(s.yaw() - yaw), 0.05f);
 }
 
 }  // namespace
