@@ -144,7 +144,7 @@ void run_eval(const EvalArgs& a) {
       continue;
     }
     std::unique_ptr<eval::Agent> agent = make_agent(a.agent, loaded->scene);
-    if (agent->uses_images() || *perturbation != eval::Perturbation::kNone) {
+    if (agent->uses_images()) {
       if (!renderer) renderer = render::make_renderer(render::parse_backend(a.renderer), a.threads);
       if (!loaded->cloud_set) {
         for (auto& [id, other] : scenes) other->cloud_set = false;

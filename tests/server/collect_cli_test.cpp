@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <string>
 
 #include "tests/server/cli_test_util.h"
@@ -36,22 +37,36 @@ TEST_F(CollectCli, RecordsFlightsAndResumesAfterAnInterruption) {
   EXPECT_TRUE(fs::exists(first / "goal.jpg"));
   const std::string before = slurp(first / "steps.f32");
 
-  // An interruption in the middle of the next flight leaves a temporary folder behind.
-  fs::create_directories(out / "indoor-01" / "0001.tmp" / "frames");
-  r = run(cmd + "2");
+  // Interrupted for real: a run asked for many flights is killed once its second flight is on
+  // disk, in the middle of a later one. A temporary folder, as a kill while a flight is being
+  // written leaves it, is added too.
+  const fs::path second = out / "indoor-01" / "0001" / "flight.json";
+  const std::string bg = "SKYTOPIA_CACHE_DIR='" + (dir_ / "cache").string() +
+                         "' '" SKYTOPIA_BIN "' " + cmd + "50 >/dev/null 2>&1 & pid=$!; " +
+                         "for i in $(seq 600); do [ -e '" + second.string() +
+                         "' ] && break; sleep 0.2; done; kill -9 $pid";
+  ASSERT_EQ(std::system(bg.c_str()), 0);
+  ASSERT_TRUE(fs::exists(second));
+  fs::create_directories(out / "indoor-01" / "0009.tmp" / "frames");
+  size_t on_disk = 0;
+  for (const auto& e : fs::directory_iterator(out / "indoor-01"))
+    on_disk += fs::exists(e.path() / "flight.json");
+  r = run(cmd + std::to_string(on_disk + 1));
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_FALSE(fs::exists(out / "indoor-01" / "0001.tmp"));
+  EXPECT_FALSE(fs::exists(out / "indoor-01" / "0009.tmp"));
   EXPECT_EQ(slurp(first / "steps.f32"), before);  // the finished flight was not redone
   const nlohmann::json manifest = nlohmann::json::parse(slurp(out / "manifest.json"));
-  ASSERT_EQ(manifest["flights"].size(), 2u);
-  EXPECT_NE(manifest["flights"][0]["episode_id"], manifest["flights"][1]["episode_id"]);
+  ASSERT_EQ(manifest["flights"].size(), on_disk + 1);
+  std::set<std::string> ids;
+  for (const auto& f : manifest["flights"]) ids.insert(f["episode_id"].get<std::string>());
+  EXPECT_EQ(ids.size(), on_disk + 1);  // no flight twice
   EXPECT_EQ(manifest["rate_hz"], 50);
   EXPECT_EQ(manifest["columns"].size(), 24u);
 
   // Already complete: nothing new is flown.
-  r = run(cmd + "2");
+  r = run(cmd + std::to_string(on_disk + 1));
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(r.out.find("2 flights"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(std::to_string(on_disk + 1) + " flights"), std::string::npos) << r.out;
 }
 
 }  // namespace
