@@ -10,41 +10,19 @@ namespace skytopia::nav {
 
 OccupancyGrid OccupancyGrid::from_sdf(const scene::Sdf& sdf, const scene::Aabb& bounds, float z_min,
                                       float z_max, float inflation) {
-  SKY_DEMAND(!sdf.empty());
-  // The node ranges are computed exactly as scene::navigable_area computes them, so the two agree
-  // cell for cell, including at the rounding edges of the bounds.
-  const float h = sdf.voxel();
-  const Eigen::Vector3i& d = sdf.dims();
-  const Eigen::Vector3f& o = sdf.origin();
-  const auto first = [&](float v, float org) { return static_cast<int>(std::ceil((v - org) / h)); };
-  const auto last = [&](float v, float org) { return static_cast<int>(std::floor((v - org) / h)); };
-  const int i0 = std::max(0, first(bounds.min.x(), o.x()));
-  const int i1 = std::min(d.x() - 1, last(bounds.max.x(), o.x()));
-  const int j0 = std::max(0, first(bounds.min.y(), o.y()));
-  const int j1 = std::min(d.y() - 1, last(bounds.max.y(), o.y()));
-  const int k0 = std::max(0, first(z_min, o.z()));
-  const int k1 = std::min(d.z() - 1, last(z_max, o.z()));
-
+  // scene::band_clearance is what scene::navigable_area counts, so the two agree cell for cell. A
+  // band that holds no node leaves every column blocked with zero clearance.
+  scene::BandClearance band = scene::band_clearance(sdf, bounds, z_min, z_max);
   OccupancyGrid g;
-  g.cell_ = h;
+  g.cell_ = band.cell;
   g.inflation_ = inflation;
-  g.nx_ = std::max(0, i1 - i0 + 1);
-  g.ny_ = std::max(0, j1 - j0 + 1);
-  g.origin_ = sdf.node(i0, j0, 0).head<2>();
-  const size_t n = static_cast<size_t>(g.nx_) * static_cast<size_t>(g.ny_);
-  g.clearance_.assign(n, 0.f);
-  g.free_.assign(n, 0);
-  // A band that holds no node leaves every column blocked with zero clearance, as navigable_area
-  // reports zero area for it.
-  if (k0 > k1) return g;
-  for (int j = 0; j < g.ny_; ++j) {
-    for (int i = 0; i < g.nx_; ++i) {
-      float c = sdf.at(i0 + i, j0 + j, k0);
-      for (int k = k0 + 1; k <= k1; ++k) c = std::min(c, sdf.at(i0 + i, j0 + j, k));
-      g.clearance_[g.index(i, j)] = c;
-      g.free_[g.index(i, j)] = c >= inflation ? 1 : 0;
-    }
-  }
+  g.nx_ = band.nx;
+  g.ny_ = band.ny;
+  g.origin_ = band.origin;
+  g.free_.assign(band.clearance.size(), 0);
+  for (size_t c = 0; c < band.clearance.size(); ++c)
+    g.free_[c] = band.band_has_nodes && band.clearance[c] >= inflation ? 1 : 0;
+  g.clearance_ = std::move(band.clearance);
   return g;
 }
 

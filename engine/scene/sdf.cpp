@@ -133,28 +133,42 @@ Sdf Sdf::load(const std::string& path) {
 
 namespace skytopia::scene {
 
-double navigable_area(const Sdf& sdf, const Aabb& bounds, float z_min, float z_max,
-                      float clearance) {
+BandClearance band_clearance(const Sdf& sdf, const Aabb& bounds, float z_min, float z_max) {
   SKY_DEMAND(!sdf.empty());
   const float h = sdf.voxel();
   const Eigen::Vector3i& d = sdf.dims();
   const auto first = [&](float v, float o) { return static_cast<int>(std::ceil((v - o) / h)); };
   const auto last = [&](float v, float o) { return static_cast<int>(std::floor((v - o) / h)); };
   const Eigen::Vector3f& o = sdf.origin();
-  const int i0 = std::max(0, first(bounds.min.x(), o.x())),
-            i1 = std::min(d.x() - 1, last(bounds.max.x(), o.x()));
-  const int j0 = std::max(0, first(bounds.min.y(), o.y())),
-            j1 = std::min(d.y() - 1, last(bounds.max.y(), o.y()));
+  BandClearance b;
+  b.cell = h;
+  b.i0 = std::max(0, first(bounds.min.x(), o.x()));
+  b.j0 = std::max(0, first(bounds.min.y(), o.y()));
+  const int i1 = std::min(d.x() - 1, last(bounds.max.x(), o.x()));
+  const int j1 = std::min(d.y() - 1, last(bounds.max.y(), o.y()));
   const int k0 = std::max(0, first(z_min, o.z())), k1 = std::min(d.z() - 1, last(z_max, o.z()));
-  if (k0 > k1) return 0.0;
-  size_t free = 0;
-  for (int j = j0; j <= j1; ++j)
-    for (int i = i0; i <= i1; ++i) {
-      bool ok = true;
-      for (int k = k0; k <= k1 && ok; ++k) ok = sdf.at(i, j, k) >= clearance;
-      free += ok ? 1 : 0;
+  b.nx = std::max(0, i1 - b.i0 + 1);
+  b.ny = std::max(0, j1 - b.j0 + 1);
+  b.origin = sdf.node(b.i0, b.j0, 0).head<2>();
+  b.band_has_nodes = k0 <= k1;
+  b.clearance.assign(static_cast<size_t>(b.nx) * static_cast<size_t>(b.ny), 0.f);
+  if (!b.band_has_nodes) return b;
+  for (int j = 0; j < b.ny; ++j)
+    for (int i = 0; i < b.nx; ++i) {
+      float c = sdf.at(b.i0 + i, b.j0 + j, k0);
+      for (int k = k0 + 1; k <= k1; ++k) c = std::min(c, sdf.at(b.i0 + i, b.j0 + j, k));
+      b.clearance[static_cast<size_t>(j) * b.nx + i] = c;
     }
-  return static_cast<double>(free) * h * h;
+  return b;
+}
+
+double navigable_area(const Sdf& sdf, const Aabb& bounds, float z_min, float z_max,
+                      float clearance) {
+  const BandClearance b = band_clearance(sdf, bounds, z_min, z_max);
+  if (!b.band_has_nodes) return 0.0;
+  const size_t free = static_cast<size_t>(std::count_if(b.clearance.begin(), b.clearance.end(),
+                                                        [&](float c) { return c >= clearance; }));
+  return static_cast<double>(free) * b.cell * b.cell;
 }
 
 }  // namespace skytopia::scene

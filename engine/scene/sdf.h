@@ -67,8 +67,21 @@ class Sdf {
 
 namespace skytopia::scene {
 
-/// Area (m^2) of the horizontal cells of `sdf`'s grid inside `bounds` where every node between
-/// z_min and z_max has at least `clearance` of free space: the navigable area of the flight band.
+/// The clearance of the flight band seen from above: for every grid column whose node lies inside
+/// `bounds` horizontally, the smallest SDF value over its nodes with z in [z_min, z_max].
+struct BandClearance {
+  int i0 = 0, j0 = 0;  ///< SDF node indices of column (0, 0)
+  int nx = 0, ny = 0;
+  Eigen::Vector2f origin = Eigen::Vector2f::Zero();  ///< world xy of column (0, 0)
+  float cell = 0.1f;                                 ///< the SDF voxel
+  bool band_has_nodes = false;   ///< false when no node lies in [z_min, z_max]: all values 0
+  std::vector<float> clearance;  ///< [ny][nx], x fastest, metres
+  float at(int i, int j) const { return clearance[static_cast<size_t>(j) * nx + i]; }
+};
+BandClearance band_clearance(const Sdf& sdf, const Aabb& bounds, float z_min, float z_max);
+
+/// Area (m^2) of the columns of band_clearance() with at least `clearance` of free space: the
+/// navigable area of the flight band (0 when the band holds no node).
 double navigable_area(const Sdf& sdf, const Aabb& bounds, float z_min, float z_max,
                       float clearance);
 
