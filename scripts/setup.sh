@@ -11,6 +11,8 @@ packages=(
   libgtest-dev libgmock-dev googletest
   libbenchmark-dev   # bench/
   libbullet-dev      # the quadrotor's rigid body (engine/physics)
+  libboost-dev       # Boost.Beast/Asio: the ground station's HTTP and WebSocket server
+  libsqlite3-dev     # the episode recorder
   libegl-dev libopengl-dev           # EGL + OpenGL 4.5 for the GL renderer
   libegl-mesa0 libgl1-mesa-dri       # Mesa's EGL and llvmpipe: GL without a GPU (CI)
   libopencv-imgcodecs-dev libopencv-imgproc-dev  # PNG and JPEG images

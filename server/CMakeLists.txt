@@ -1,6 +1,7 @@
-# skytopia::server: the `skytopia` command line (and, later, the ground-station server).
-add_executable(skytopia
-  main.cpp
+# skytopia::server: the `skytopia` command line and the ground-station server. Everything but main()
+# is the skytopia_server library, so tests can link the pieces they exercise.
+find_package(SQLite3 REQUIRED)
+add_library(skytopia_server STATIC
   progress.cpp
   scene_args.cpp
   scene_commands.cpp
@@ -8,8 +9,14 @@ add_executable(skytopia
   agents.cpp
   eval_commands.cpp
   collect_command.cpp
+  # ground station
+  topic_bus.cpp
+  episode_store.cpp
 )
+target_link_libraries(skytopia_server
+  PUBLIC skytopia_scene skytopia_render skytopia_physics skytopia_eval skytopia_nav
+         CLI11::CLI11 nlohmann_json::nlohmann_json SQLite::SQLite3 Threads::Threads)
+
+add_executable(skytopia main.cpp)
 target_compile_definitions(skytopia PRIVATE SKYTOPIA_VERSION="${PROJECT_VERSION}")
-target_link_libraries(skytopia PRIVATE
-  skytopia_scene skytopia_render skytopia_physics skytopia_eval skytopia_nav
-  CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(skytopia PRIVATE skytopia_server)

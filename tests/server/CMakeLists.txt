@@ -5,3 +5,7 @@ sky_test(collect_cli_test SOURCES collect_cli_test.cpp LIBS skytopia_core LABELS
 foreach(t scene_cli_test eval_cli_test collect_cli_test)
   add_dependencies(${t} skytopia)
 endforeach()
+
+# Ground-station pieces, linked directly.
+sky_test(topic_bus_test SOURCES topic_bus_test.cpp LIBS skytopia_server LABELS unit)
+sky_test(episode_store_test SOURCES episode_store_test.cpp LIBS skytopia_server LABELS unit)
