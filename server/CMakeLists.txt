@@ -12,6 +12,7 @@ add_library(skytopia_server STATIC
   # ground station
   topic_bus.cpp
   episode_store.cpp
+  http_server.cpp
 )
 target_link_libraries(skytopia_server
   PUBLIC skytopia_scene skytopia_render skytopia_physics skytopia_eval skytopia_nav

@@ -9,3 +9,4 @@ endforeach()
 # Ground-station pieces, linked directly.
 sky_test(topic_bus_test SOURCES topic_bus_test.cpp LIBS skytopia_server LABELS unit)
 sky_test(episode_store_test SOURCES episode_store_test.cpp LIBS skytopia_server LABELS unit)
+sky_test(http_server_test SOURCES http_server_test.cpp LIBS skytopia_server LABELS unit)
