@@ -13,7 +13,12 @@ add_library(skytopia_server STATIC
   topic_bus.cpp
   episode_store.cpp
   http_server.cpp
+  ground_station.cpp
+  serve_command.cpp
 )
+# The built web client `serve` offers by default.
+set_source_files_properties(serve_command.cpp PROPERTIES
+  COMPILE_DEFINITIONS SKYTOPIA_WEB_DIR="${PROJECT_SOURCE_DIR}/web/dist")
 target_link_libraries(skytopia_server
   PUBLIC skytopia_scene skytopia_render skytopia_physics skytopia_eval skytopia_nav
          CLI11::CLI11 nlohmann_json::nlohmann_json SQLite::SQLite3 Threads::Threads)

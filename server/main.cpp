@@ -9,6 +9,7 @@
 #include "engine/core/error.h"
 #include "server/eval_commands.h"
 #include "server/scene_commands.h"
+#include "server/serve_command.h"
 
 int main(int argc, char** argv) {
   using namespace skytopia;
@@ -18,6 +19,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   server::add_scene_commands(app);
   server::add_eval_commands(app);
+  server::add_serve_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,0 +1,568 @@
+#include "server/ground_station.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "engine/core/error.h"
+#include "engine/core/json_reader.h"
+#include "engine/core/rng.h"
+#include "engine/eval/episode_runner.h"
+#include "engine/eval/results_table.h"
+#include "engine/nav/episode_sampler.h"
+#include "engine/nav/occupancy_grid.h"
+#include "engine/nav/planner.h"
+#include "engine/render/image_io.h"
+#include "engine/render/renderer.h"
+#include "engine/scene/catalogue.h"
+#include "server/agents.h"
+#include "server/scene_args.h"
+
+namespace skytopia::server {
+
+namespace {
+
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+json vec(const Eigen::Vector3f& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+json error_message(const std::string& message, const std::string& op = "") {
+  json j = {{"op", "error"}, {"message", message}};
+  if (!op.empty()) j["request"] = op;
+  return j;
+}
+
+// A request's 3-vector; InputError naming the field unless it is three finite numbers.
+Eigen::Vector3f read_point(const json& j, const std::string& field) {
+  if (!j.contains(field)) throw core::InputError(field, "missing");
+  return core::JsonReader(j, field).to_vec<3>(j[field], field);
+}
+
+HttpResponse json_response(int status, const json& body) {
+  return {status, "application/json", body.dump(), nullptr};
+}
+
+// "?a=1&b=x" as a map (no percent-decoding: the values are ids).
+std::map<std::string, std::string> query(const std::string& target) {
+  std::map<std::string, std::string> out;
+  const size_t q = target.find('?');
+  if (q == std::string::npos) return out;
+  std::stringstream ss(target.substr(q + 1));
+  for (std::string kv; std::getline(ss, kv, '&');) {
+    const size_t eq = kv.find('=');
+    if (eq != std::string::npos) out[kv.substr(0, eq)] = kv.substr(eq + 1);
+  }
+  return out;
+}
+
+}  // namespace
+
+struct GroundStation::LoadedScene {
+  scene::Scene scene;
+  nav::OccupancyGrid grid;
+  std::unique_ptr<render::Renderer> renderer;
+  std::mutex busy;  // one flight renders a scene at a time
+};
+
+struct GroundStation::Flight {
+  std::string id;
+  uint32_t number = 0;
+  FlightRequest request;
+  eval::Episode episode;
+  std::shared_ptr<LoadedScene> scene;
+  std::atomic<bool> stop{false};
+  std::atomic<double> speed{1.0};
+  std::atomic<bool> done{false};
+  std::thread thread;
+};
+
+GroundStation::GroundStation(StationOptions options, EpisodeStore* store)
+    : options_(std::move(options)), store_(store) {
+  recorder_sub_ = bus_.subscribe(
+      {Topic::kFrame, Topic::kTelemetry, Topic::kPlannedPath, Topic::kFlightEvent}, 1 << 14);
+  fanout_sub_ = bus_.subscribe(
+      {Topic::kFrame, Topic::kTelemetry, Topic::kPlannedPath, Topic::kFlightEvent}, 1 << 10);
+  recorder_ = std::thread([this] { record(); });
+  fanout_ = std::thread([this] { fan_out(); });
+}
+
+GroundStation::~GroundStation() {
+  std::vector<std::shared_ptr<Flight>> flights;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (auto& [id, f] : flights_) flights.push_back(f);
+  }
+  for (auto& f : flights) f->stop = true;
+  for (auto& f : flights)
+    if (f->thread.joinable()) f->thread.join();
+  wait_idle();
+  closing_ = true;
+  recorder_.join();
+  fanout_.join();
+}
+
+std::shared_ptr<GroundStation::LoadedScene> GroundStation::scene(const std::string& id) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (auto it = scenes_.find(id); it != scenes_.end()) return it->second;
+  }
+  if (!scene::find_scene(id)) throw core::InputError("scene", "unknown scene '" + id + "'");
+  auto loaded = std::make_shared<LoadedScene>();
+  loaded->scene = scene::load_scene(scene_dir(id));
+  const scene::SceneSpec& spec = loaded->scene.spec;
+  loaded->grid = nav::OccupancyGrid::from_sdf(loaded->scene.sdf, spec.bounds, spec.flight_z_min,
+                                              spec.flight_z_max, nav::kDefaultInflation);
+  loaded->renderer =
+      render::make_renderer(render::parse_backend(options_.renderer), options_.render_threads);
+  loaded->renderer->set_cloud(loaded->scene.gaussians, spec.transform);
+  std::lock_guard<std::mutex> lock(mutex_);
+  return scenes_.emplace(id, std::move(loaded)).first->second;
+}
+
+std::string GroundStation::fly(const FlightRequest& r) {
+  if (!eval::parse_goal_mode(r.mode))
+    throw core::InputError("mode", "'" + r.mode + "' is not point, image or free");
+  check_agent_name(r.agent);
+  if (!(r.speed == 0.0 || (r.speed >= 0.25 && r.speed <= 64.0)))
+    throw core::InputError("speed", "must be 0 (as fast as possible) or 0.25..64");
+  std::shared_ptr<LoadedScene> s = scene(r.scene);
+  const scene::SceneSpec& spec = s->scene.spec;
+  const float z = nav::flight_altitude(spec);
+  const auto check = [&](const Eigen::Vector3f& p, const std::string& what) {
+    if (!p.allFinite()) throw core::InputError(what, "must be finite");
+    if (p.x() < spec.bounds.min.x() || p.x() > spec.bounds.max.x() || p.y() < spec.bounds.min.y() ||
+        p.y() > spec.bounds.max.y())
+      throw core::InputError(what, "is outside the scene bounds");
+    if (!s->grid.free_at(p.head<2>()))
+      throw core::InputError(what, "is inside an obstacle or too close to one");
+  };
+  check(r.goal, "goal");
+  Eigen::Vector3f start;
+  if (r.start) {
+    check(*r.start, "start");
+    start = *r.start;
+  } else {
+    // A random free start with room around it, drawn from the request's seed.
+    core::Rng rng(r.seed);
+    bool found = false;
+    for (int attempt = 0; attempt < 10000 && !found; ++attempt) {
+      const Eigen::Vector2i c(rng.integer(0, s->grid.nx() - 1), rng.integer(0, s->grid.ny() - 1));
+      if (s->grid.free(c.x(), c.y()) && s->grid.clearance(c.x(), c.y()) >= 0.5f) {
+        start.head<2>() = s->grid.centre(c.x(), c.y());
+        found = nav::plan_path(s->grid, start.head<2>(), r.goal.head<2>()).has_value();
+      }
+    }
+    if (!found) throw core::InputError("start", "no free start reaches the goal");
+  }
+  start.z() = z;
+  const std::optional<nav::Path> path = nav::plan_path(s->grid, start.head<2>(), r.goal.head<2>());
+  if (!path) throw core::InputError("goal", "is not reachable from the start");
+
+  auto f = std::make_shared<Flight>();
+  f->request = r;
+  f->scene = s;
+  f->speed = r.speed;
+  eval::Episode& e = f->episode;
+  e.scene_id = spec.id;
+  e.start_position = start;
+  e.start_yaw = std::isfinite(r.start_yaw) ? r.start_yaw : 0.f;
+  for (const Eigen::Vector2f& p : path->points) e.reference_path.emplace_back(p.x(), p.y(), z);
+  e.goal_position = e.reference_path.back();
+  e.geodesic_distance = std::max(path->length, 1e-3f);
+  e.euclidean_distance = (e.goal_position - e.start_position).norm();
+  e.subgoals = nav::subgoals_along(e.reference_path, 2.f);
+  if (!e.subgoals.empty()) e.goal_yaw = e.subgoals.back().yaw;
+  e.seed = r.seed;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    f->number = static_cast<uint32_t>(next_flight_++);
+    f->id = "f" + std::to_string(f->number);
+    e.episode_id = "live/" + f->id;
+    flights_[f->id] = f;
+  }
+  f->thread = std::thread([this, f] { run_flight(f); });
+  return f->id;
+}
+
+void GroundStation::run_flight(std::shared_ptr<Flight> f) {
+  const eval::GoalMode mode = *eval::parse_goal_mode(f->request.mode);
+  std::lock_guard<std::mutex> busy(f->scene->busy);
+  const scene::Scene& s = f->scene->scene;
+  eval::EpisodeSet one;
+  one.episodes.push_back(f->episode);
+  const json episode_json = json::parse(eval::format_episodes(one))["episodes"][0];
+  publish(FlightEvent{f->id, "started",
+                      json({{"episode", episode_json},
+                            {"agent", f->request.agent},
+                            {"mode", f->request.mode},
+                            {"seed", f->request.seed},
+                            {"scene", s.spec.id}})
+                          .dump()});
+  publish(PlannedPath{f->id, f->episode.reference_path});
+  try {
+    std::unique_ptr<eval::Agent> agent = make_agent(f->request.agent, s);
+    eval::RunnerOptions ro;
+    ro.render_every = options_.frame_every;
+    eval::EpisodeRunner runner(s, f->scene->renderer.get(), ro);
+    // Pacing restarts from the current step whenever the speed changes.
+    Clock::time_point anchor = Clock::now();
+    int anchor_step = 0;
+    double pace = f->speed;
+    const eval::EpisodeResult result =
+        runner.run(f->episode, *agent, mode, f->request.seed, [&](const eval::StepRecord& rec) {
+          Telemetry t;
+          t.flight = f->id;
+          t.step = rec.step;
+          t.time = rec.step * physics::kControlDt;
+          t.position = rec.state.position;
+          t.orientation = rec.state.orientation;
+          t.velocity = rec.state.velocity;
+          t.command_vx = rec.command.vx;
+          t.command_vy = rec.command.vy;
+          t.command_yaw_rate = rec.command.yaw_rate;
+          t.clearance = rec.clearance;
+          t.goal_distance = rec.goal_distance;
+          if (rec.frame) {
+            Frame fr;
+            fr.flight = f->id;
+            fr.step = rec.step - 1;
+            fr.width = rec.frame->width;
+            fr.height = rec.frame->height;
+            fr.jpeg = std::make_shared<const std::vector<uint8_t>>(
+                render::encode_jpeg(*rec.frame, options_.jpeg_quality));
+            publish(std::move(fr));
+          }
+          publish(t);
+          const double speed = f->speed;
+          if (speed != pace) anchor = Clock::now(), anchor_step = rec.step, pace = speed;
+          if (pace > 0.0)
+            std::this_thread::sleep_until(
+                anchor + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
+                             (rec.step - anchor_step) * physics::kControlDt / pace)));
+          return !f->stop.load();
+        });
+    publish(FlightEvent{f->id, "ended", eval::format_episode_result(result)});
+  } catch (const std::exception& e) {
+    publish(FlightEvent{f->id, "error", error_message(e.what()).dump()});
+  }
+  f->done = true;
+}
+
+void GroundStation::publish(Message m) {
+  ++published_;
+  bus_.publish(m);
+}
+
+bool GroundStation::stop(const std::string& flight) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = flights_.find(flight);
+  if (it == flights_.end() || it->second->done) return false;
+  it->second->stop = true;
+  return true;
+}
+
+bool GroundStation::set_speed(const std::string& flight, double speed) {
+  if (!(speed == 0.0 || (speed >= 0.25 && speed <= 64.0)))
+    throw core::InputError("speed", "must be 0 (as fast as possible) or 0.25..64");
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = flights_.find(flight);
+  if (it == flights_.end() || it->second->done) return false;
+  it->second->speed = speed;
+  return true;
+}
+
+void GroundStation::wait_idle() {
+  for (;;) {
+    std::vector<std::shared_ptr<Flight>> finished;
+    bool running = false;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      for (auto it = flights_.begin(); it != flights_.end();) {
+        if (it->second->done) {
+          finished.push_back(it->second);
+          it = flights_.erase(it);
+        } else {
+          running = true;
+          ++it;
+        }
+      }
+    }
+    for (auto& f : finished)
+      if (f->thread.joinable()) f->thread.join();
+    if (!running && recorded_ + recorder_sub_.dropped() >= published_) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
+void GroundStation::record() {
+  struct Open {
+    int64_t id;
+    std::vector<StepRow> steps;
+  };
+  std::map<std::string, Open> open;
+  const auto flush = [&](Open& o) {
+    if (store_ && !o.steps.empty()) store_->add_steps(o.id, o.steps);
+    o.steps.clear();
+  };
+  Message m;
+  while (!closing_ || recorder_sub_.size() > 0) {
+    if (!recorder_sub_.pop(&m, std::chrono::milliseconds(50))) continue;
+    try {
+      if (const auto* e = std::get_if<FlightEvent>(&m)) {
+        if (e->kind == "started" && store_) {
+          const json j = json::parse(e->json);
+          EpisodeInfo info;
+          info.episode_json = j["episode"].dump();
+          info.episode_id = j["episode"]["episode_id"];
+          info.scene_id = j["scene"];
+          info.agent = j["agent"];
+          info.mode = j["mode"];
+          info.seed = j["seed"];
+          open[e->flight] = {store_->begin(info), {}};
+        } else if (auto it = open.find(e->flight); it != open.end()) {
+          flush(it->second);
+          const std::string termination =
+              e->kind == "ended" ? json::parse(e->json).value("termination", "") : "error";
+          store_->finish(it->second.id, termination, e->json);
+          open.erase(it);
+        }
+      } else if (const auto* t = std::get_if<Telemetry>(&m)) {
+        if (auto it = open.find(t->flight); it != open.end()) {
+          StepRow r;
+          r.step = t->step;
+          r.time = t->time;
+          for (int k = 0; k < 3; ++k) {
+            r.position[k] = t->position[k];
+            r.velocity[k] = t->velocity[k];
+          }
+          const Eigen::Quaternionf& q = t->orientation;
+          r.orientation[0] = q.w(), r.orientation[1] = q.x(), r.orientation[2] = q.y(),
+          r.orientation[3] = q.z();
+          r.command[0] = t->command_vx, r.command[1] = t->command_vy,
+          r.command[2] = t->command_yaw_rate;
+          r.clearance = t->clearance;
+          r.goal_distance = t->goal_distance;
+          it->second.steps.push_back(r);
+          if (it->second.steps.size() >= 50) flush(it->second);
+        }
+      } else if (const auto* fr = std::get_if<Frame>(&m)) {
+        if (auto it = open.find(fr->flight); it != open.end())
+          store_->add_frame(it->second.id, fr->step, *fr->jpeg);
+      }
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "skytopia serve: recorder: %s\n", e.what());
+    }
+    ++recorded_;
+  }
+}
+
+void GroundStation::fan_out() {
+  Message m;
+  while (!closing_) {
+    if (!fanout_sub_.pop(&m, std::chrono::milliseconds(50))) continue;
+    std::vector<std::shared_ptr<WsConnection>> targets;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      for (auto& [id, c] : clients_)
+        if (auto p = c.connection.lock()) targets.push_back(std::move(p));
+    }
+    if (targets.empty()) continue;
+    if (const auto* fr = std::get_if<Frame>(&m)) {
+      // Flight ids are "f<number>"; the number goes into the frame header.
+      const uint32_t number =
+          static_cast<uint32_t>(std::strtoul(fr->flight.c_str() + 1, nullptr, 10));
+      auto bytes = std::make_shared<std::vector<uint8_t>>(12 + fr->jpeg->size());
+      std::memcpy(bytes->data(), "SKYF", 4);
+      const uint32_t step = static_cast<uint32_t>(fr->step);
+      for (int k = 0; k < 4; ++k) {
+        (*bytes)[4 + k] = static_cast<uint8_t>(number >> (8 * k));
+        (*bytes)[8 + k] = static_cast<uint8_t>(step >> (8 * k));
+      }
+      std::memcpy(bytes->data() + 12, fr->jpeg->data(), fr->jpeg->size());
+      std::shared_ptr<const std::vector<uint8_t>> shared = std::move(bytes);
+      for (auto& c : targets) c->send_binary(shared, true);
+      continue;
+    }
+    json j;
+    bool droppable = false;
+    if (const auto* t = std::get_if<Telemetry>(&m)) {
+      const Eigen::Quaternionf& q = t->orientation;
+      j = {
+          {"op", "telemetry"},         {"flight", t->flight},
+          {"step", t->step},           {"t", t->time},
+          {"p", vec(t->position)},     {"q", {q.w(), q.x(), q.y(), q.z()}},
+          {"v", vec(t->velocity)},     {"cmd", {t->command_vx, t->command_vy, t->command_yaw_rate}},
+          {"clearance", t->clearance}, {"goal_distance", t->goal_distance}};
+      droppable = true;
+    } else if (const auto* p = std::get_if<PlannedPath>(&m)) {
+      json points = json::array();
+      for (const Eigen::Vector3f& v : p->points) points.push_back(vec(v));
+      j = {{"op", "path"}, {"flight", p->flight}, {"points", points}};
+    } else if (const auto* e = std::get_if<FlightEvent>(&m)) {
+      j = {{"op", "event"}, {"flight", e->flight}, {"kind", e->kind}};
+      json detail = json::parse(e->json, nullptr, false);
+      if (!detail.is_discarded()) j["detail"] = detail;
+    }
+    const std::string text = j.dump();
+    for (auto& c : targets) c->send_text(text, droppable);
+  }
+}
+
+HttpResponse GroundStation::http(const HttpRequest& r) {
+  if (r.method != "GET") return json_response(405, error_message("only GET"));
+  const std::string path = r.target.substr(0, r.target.find('?'));
+  try {
+    if (path == "/api/scenes") {
+      json out = json::array();
+      for (const scene::CatalogueEntry& e : scene::catalogue())
+        out.push_back({{"id", e.id},
+                       {"family", scene::family_name(e.family)},
+                       {"split", scene::split_name(e.split)}});
+      return json_response(200, out);
+    }
+    if (path == "/api/agents") return json_response(200, agent_names());
+    if (path == "/api/config")
+      return json_response(200, {{"default_scene", options_.default_scene},
+                                 {"default_agent", options_.default_agent},
+                                 {"modes", {"point", "image", "free"}},
+                                 {"control_rate_hz", 50},
+                                 {"frame_every", options_.frame_every}});
+    if (path == "/api/episodes") {
+      if (!store_) return json_response(200, json::array());
+      const auto q = query(r.target);
+      EpisodeFilter filter;
+      const auto get = [&](const char* k) { return q.count(k) ? q.at(k) : std::string(); };
+      filter.scene = get("scene"), filter.agent = get("agent"), filter.mode = get("mode");
+      filter.termination = get("termination");
+      json out = json::array();
+      for (const EpisodeRow& e : store_->list(filter))
+        out.push_back({{"id", e.id},
+                       {"episode_id", e.info.episode_id},
+                       {"scene", e.info.scene_id},
+                       {"agent", e.info.agent},
+                       {"mode", e.info.mode},
+                       {"state", e.state},
+                       {"termination", e.termination},
+                       {"steps", e.steps},
+                       {"frames", e.frames},
+                       {"started_at", e.started_at}});
+      return json_response(200, out);
+    }
+    if (path.rfind("/api/episodes/", 0) == 0 && store_) {
+      std::stringstream rest(path.substr(std::strlen("/api/episodes/")));
+      std::string id_text, part, step_text;
+      std::getline(rest, id_text, '/');
+      std::getline(rest, part, '/');
+      std::getline(rest, step_text, '/');
+      char* end = nullptr;
+      const long long id = std::strtoll(id_text.c_str(), &end, 10);
+      if (id_text.empty() || *end) return json_response(400, error_message("bad episode id"));
+      const std::optional<EpisodeRow> row = store_->episode(id);
+      if (!row) return json_response(404, error_message("no episode " + id_text));
+      if (part == "frames") {
+        const long step = std::strtol(step_text.c_str(), &end, 10);
+        if (step_text.empty() || *end) return json_response(400, error_message("bad step"));
+        std::optional<std::vector<uint8_t>> jpeg = store_->frame(id, static_cast<int>(step));
+        if (!jpeg) return json_response(404, error_message("no frame at step " + step_text));
+        return {200, "image/jpeg", "",
+                std::make_shared<const std::vector<uint8_t>>(std::move(*jpeg))};
+      }
+      json steps = json::array();
+      for (const StepRow& s : store_->steps(id))
+        steps.push_back({s.step, s.position[0], s.position[1], s.position[2], s.velocity[0],
+                         s.velocity[1], s.command[0], s.command[1], s.command[2]});
+      json out = {{"id", row->id},
+                  {"episode", json::parse(row->info.episode_json, nullptr, false)},
+                  {"agent", row->info.agent},
+                  {"mode", row->info.mode},
+                  {"state", row->state},
+                  {"termination", row->termination},
+                  {"result", json::parse(row->result_json, nullptr, false)},
+                  {"steps", steps},
+                  {"frame_steps", store_->frame_steps(id)}};
+      return json_response(200, out);
+    }
+  } catch (const core::InputError& e) {
+    return json_response(400, error_message(e.what()));
+  }
+  return json_response(404, error_message("no route " + path));
+}
+
+void GroundStation::ws_open(const std::shared_ptr<WsConnection>& c) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  clients_[c->id()] = {c, false};
+}
+
+void GroundStation::ws_close(const std::shared_ptr<WsConnection>& c) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  clients_.erase(c->id());
+}
+
+void GroundStation::ws_binary(const std::shared_ptr<WsConnection>& c, size_t bytes) {
+  c->send_text(error_message("binary message of " + std::to_string(bytes) +
+                             " bytes: the protocol is JSON text")
+                   .dump());
+}
+
+void GroundStation::ws_text(const std::shared_ptr<WsConnection>& c, std::string_view text) {
+  c->send_text(handle(c, text));
+}
+
+std::string GroundStation::handle(const std::shared_ptr<WsConnection>& c, std::string_view text) {
+  const json j = json::parse(text, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) return error_message("not a JSON object").dump();
+  if (!j.contains("op") || !j["op"].is_string())
+    return error_message("missing string field 'op'").dump();
+  const std::string op = j["op"];
+  try {
+    if (op == "ping") return json({{"op", "pong"}}).dump();
+    if (op == "hello") {
+      const bool is_operator = !options_.token.empty() && j.contains("token") &&
+                               j["token"].is_string() && j["token"] == options_.token;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        clients_[c->id()].operator_role = is_operator;
+      }
+      return json({{"op", "welcome"},
+                   {"role", is_operator ? "operator" : "viewer"},
+                   {"connection", c->id()}})
+          .dump();
+    }
+    if (op == "fly" || op == "stop" || op == "speed") {
+      bool is_operator = false;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        is_operator = clients_[c->id()].operator_role;
+      }
+      if (!is_operator)
+        return error_message("'" + op + "' needs the operator token (send hello with it)", op)
+            .dump();
+      const core::JsonReader r(j, op);
+      if (op == "fly") {
+        FlightRequest req;
+        if (j.contains("scene")) req.scene = r.str("scene");
+        if (j.contains("agent")) req.agent = r.str("agent");
+        if (j.contains("mode")) req.mode = r.str("mode");
+        req.goal = read_point(j, "goal");
+        if (j.contains("start") && !j["start"].is_null()) req.start = read_point(j, "start");
+        if (j.contains("start_yaw")) req.start_yaw = static_cast<float>(r.num("start_yaw"));
+        if (j.contains("seed")) req.seed = r.count("seed");
+        if (j.contains("speed")) req.speed = r.num("speed");
+        return json({{"op", "flight"}, {"flight", fly(req)}}).dump();
+      }
+      const std::string flight = r.str("flight");
+      const bool ok = op == "stop" ? stop(flight) : set_speed(flight, r.num("speed"));
+      if (!ok) return error_message("no running flight '" + flight + "'", op).dump();
+      return json({{"op", op == "stop" ? "stopping" : "speed_set"}, {"flight", flight}}).dump();
+    }
+    return error_message("unknown op '" + op + "'", op).dump();
+  } catch (const core::InputError& e) {
+    return error_message(e.what(), op).dump();
+  }
+}
+
+}  // namespace skytopia::server

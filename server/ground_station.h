@@ -1,0 +1,113 @@
+// The ground station: flights on demand, streamed to every browser and recorded.
+//
+//   server::EpisodeStore store(db_path);
+//   server::GroundStation station({.token = token}, &store);
+//   server::HttpServer http({.port = 8080, .static_dir = "web/dist"}, &station);
+//   http.start();
+//   std::string id = station.fly(request);   // or a browser's {"op":"fly", ...}
+//
+// Each flight runs an eval::EpisodeRunner on its own thread, paced to `speed` times real time
+// (0: as fast as possible), and publishes telemetry (every 50 Hz step), JPEG frames (every
+// frame_every steps), the planned path and start/end events on the TopicBus. Two consumers take
+// them from there: the recorder (into the EpisodeStore) and the fan-out to WebSocket clients,
+// where telemetry and frames are droppable, so a slow browser loses them and nothing else.
+//
+// The WebSocket protocol (JSON text; server/PROTOCOL.md has every field):
+//   client: hello{token?} fly{scene, agent, mode, goal, start?, start_yaw?, seed?, speed?}
+//           stop{flight} speed{flight, speed} ping
+//   server: welcome{role, connection} flight{flight} telemetry path event{kind} error{message}
+//           pong, and binary frames: "SKYF", flight number and step (uint32 LE each), JPEG.
+// Any number of viewers watch; control (fly, stop, speed) needs the operator token. Every bad
+// message gets an error to its sender only, and the station carries on.
+#pragma once
+
+#include <Eigen/Core>
+#include <atomic>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "server/episode_store.h"
+#include "server/http_server.h"
+#include "server/topic_bus.h"
+
+namespace skytopia::server {
+
+struct StationOptions {
+  std::string token;                        ///< the operator token; empty: nobody may control
+  std::string default_scene = "indoor-01";  ///< what the browser offers first (/api/config)
+  std::string default_agent = "expert";
+  std::string renderer = "auto";
+  int render_threads = 0;
+  int frame_every = 2;  ///< control steps per streamed frame: 25 fps at 1x
+  int jpeg_quality = 80;
+};
+
+struct FlightRequest {
+  std::string scene = "indoor-01";
+  std::string agent = "expert";
+  std::string mode = "point";
+  Eigen::Vector3f goal = Eigen::Vector3f::Zero();  ///< z is ignored: flights use the band's middle
+  std::optional<Eigen::Vector3f> start;            ///< none: a random free start
+  float start_yaw = 0.f;
+  uint64_t seed = 0;
+  double speed = 1.0;  ///< times real time; 0 runs as fast as possible
+};
+
+class GroundStation : public ServerHandler {
+ public:
+  /// `store` may be null (nothing is recorded).
+  GroundStation(StationOptions options, EpisodeStore* store);
+  /// Stops every flight and joins the threads.
+  ~GroundStation() override;
+
+  TopicBus& bus() { return bus_; }
+  /// Checks the request (scene, agent, mode, goal inside the bounds, in free space and reachable)
+  /// and starts the flight. Throws core::InputError naming the field that is wrong.
+  std::string fly(const FlightRequest& request);
+  /// Asks a flight to stop; false if there is no such flight running.
+  bool stop(const std::string& flight);
+  bool set_speed(const std::string& flight, double speed);
+  /// Blocks until no flight is running and the recorder has written everything published.
+  void wait_idle();
+
+  HttpResponse http(const HttpRequest& request) override;
+  void ws_open(const std::shared_ptr<WsConnection>& c) override;
+  void ws_text(const std::shared_ptr<WsConnection>& c, std::string_view text) override;
+  void ws_binary(const std::shared_ptr<WsConnection>& c, size_t bytes) override;
+  void ws_close(const std::shared_ptr<WsConnection>& c) override;
+
+ private:
+  struct LoadedScene;
+  struct Flight;
+  struct Client {
+    std::weak_ptr<WsConnection> connection;
+    bool operator_role = false;
+  };
+
+  std::shared_ptr<LoadedScene> scene(const std::string& id);
+  void run_flight(std::shared_ptr<Flight> flight);
+  void publish(Message m);  // counted, so wait_idle knows when the recorder has caught up
+  void record();
+  void fan_out();
+  std::string handle(const std::shared_ptr<WsConnection>& c, std::string_view text);
+
+  StationOptions options_;
+  EpisodeStore* store_;
+  TopicBus bus_;
+  std::mutex mutex_;  // scenes_, flights_, clients_
+  std::map<std::string, std::shared_ptr<LoadedScene>> scenes_;
+  std::map<std::string, std::shared_ptr<Flight>> flights_;
+  std::map<uint64_t, Client> clients_;
+  int next_flight_ = 1;
+  std::atomic<bool> closing_{false};
+  std::atomic<uint64_t> published_{0}, recorded_{0};  // for wait_idle
+  Subscription recorder_sub_, fanout_sub_;
+  std::thread recorder_, fanout_;
+};
+
+}  // namespace skytopia::server

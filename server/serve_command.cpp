@@ -1,0 +1,117 @@
+#include "server/serve_command.h"
+
+#include <signal.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <random>
+#include <string>
+
+#include "engine/core/error.h"
+#include "engine/scene/catalogue.h"
+#include "server/agents.h"
+#include "server/episode_store.h"
+#include "server/ground_station.h"
+#include "server/http_server.h"
+
+namespace skytopia::server {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ServeArgs {
+  std::string host = "127.0.0.1";
+  int port = 8080;
+  std::string scene = "indoor-01";
+  std::string agent = "expert";
+  std::string db;
+  std::string renderer = "auto";
+  std::string token;
+  std::string web = SKYTOPIA_WEB_DIR;
+};
+
+std::string default_db() {
+  const char* data = std::getenv("XDG_DATA_HOME");
+  const char* home = std::getenv("HOME");
+  const fs::path base = data && *data   ? fs::path(data)
+                        : home && *home ? fs::path(home) / ".local" / "share"
+                                        : fs::temp_directory_path();
+  return (base / "skytopia" / "episodes.db").string();
+}
+
+std::string random_token() {
+  std::random_device rd;
+  char buf[33];
+  for (int i = 0; i < 4; ++i) std::snprintf(buf + 8 * i, 9, "%08x", rd());
+  return buf;
+}
+
+void run_serve(ServeArgs a) {
+  check_agent_name(a.agent);
+  if (!scene::find_scene(a.scene))
+    throw core::InputError("--scene", "'" + a.scene + "' is not a catalogue scene");
+  if (a.db.empty()) a.db = default_db();
+  fs::create_directories(fs::path(a.db).parent_path());
+  if (a.token.empty()) a.token = random_token();
+
+  // Ctrl-C and SIGTERM are taken by sigwait below, so every thread started from here on has
+  // them blocked and the shutdown runs on this thread, in order.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  EpisodeStore store(a.db);
+  StationOptions so;
+  so.token = a.token;
+  so.renderer = a.renderer;
+  so.default_scene = a.scene;
+  so.default_agent = a.agent;
+  GroundStation station(so, &store);
+  ServerOptions ho;
+  ho.host = a.host;
+  ho.port = a.port;
+  ho.static_dir = a.web;
+  HttpServer http(ho, &station);
+  http.start();
+  std::printf("skytopia serve: http://%s:%d  (default scene %s, agent %s)\n", a.host.c_str(),
+              http.port(), a.scene.c_str(), a.agent.c_str());
+  std::printf("operator token: %s\n", a.token.c_str());
+  std::printf("episodes: %s%s\n", a.db.c_str(),
+              store.recovered_incomplete() ? (" (" + std::to_string(store.recovered_incomplete()) +
+                                              " interrupted flight(s) marked incomplete)")
+                                                 .c_str()
+                                           : "");
+  if (!fs::is_regular_file(fs::path(a.web) / "index.html"))
+    std::printf("web client not built (%s/index.html missing): the API and WebSocket work\n",
+                a.web.c_str());
+  std::fflush(stdout);
+  int sig = 0;
+  sigwait(&signals, &sig);
+  std::printf("skytopia serve: %s, shutting down\n", sig == SIGINT ? "interrupted" : "terminated");
+  http.stop();
+}
+
+}  // namespace
+
+void add_serve_command(CLI::App& app) {
+  static ServeArgs sa;
+  CLI::App* s = app.add_subcommand("serve", "Run the ground station: HTTP, WebSocket, recorder");
+  s->add_option("--host", sa.host, "Address to bind (127.0.0.1: this machine only)")
+      ->capture_default_str();
+  s->add_option("--port", sa.port, "TCP port (0: any free one)")
+      ->check(CLI::Range(0, 65535))
+      ->capture_default_str();
+  s->add_option("--scene", sa.scene, "Default scene offered to the browser")->capture_default_str();
+  s->add_option("--agent", sa.agent, "Default agent")->capture_default_str();
+  s->add_option("--db", sa.db, "Episode database (default ~/.local/share/skytopia/episodes.db)");
+  s->add_option("--renderer", sa.renderer, "auto, cpu or gl")->capture_default_str();
+  s->add_option("--token", sa.token, "Operator token (default: a random one, printed)");
+  s->add_option("--web", sa.web, "Folder of the built web client")->capture_default_str();
+  s->callback([] { run_serve(sa); });
+}
+
+}  // namespace skytopia::server
