@@ -5,6 +5,7 @@
 //   server::HttpServer http({.port = 8080, .static_dir = "web/dist"}, &station);
 //   http.start();
 //   std::string id = station.fly(request);   // or a browser's {"op":"fly", ...}
+//   http.stop();  // then destroy the station, then the server: connections live on its I/O
 //
 // Each flight runs an eval::EpisodeRunner on its own thread, paced to `speed` times real time
 // (0: as fast as possible), and publishes telemetry (every 50 Hz step), JPEG frames (every

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <random>
 #include <string>
 
@@ -70,15 +71,15 @@ void run_serve(ServeArgs a) {
   so.renderer = a.renderer;
   so.default_scene = a.scene;
   so.default_agent = a.agent;
-  GroundStation station(so, &store);
+  auto station = std::make_unique<GroundStation>(so, &store);
   ServerOptions ho;
   ho.host = a.host;
   ho.port = a.port;
   ho.static_dir = a.web;
-  HttpServer http(ho, &station);
-  http.start();
+  auto http = std::make_unique<HttpServer>(ho, station.get());
+  http->start();
   std::printf("skytopia serve: http://%s:%d  (default scene %s, agent %s)\n", a.host.c_str(),
-              http.port(), a.scene.c_str(), a.agent.c_str());
+              http->port(), a.scene.c_str(), a.agent.c_str());
   std::printf("operator token: %s\n", a.token.c_str());
   std::printf("episodes: %s%s\n", a.db.c_str(),
               store.recovered_incomplete() ? (" (" + std::to_string(store.recovered_incomplete()) +
@@ -92,7 +93,11 @@ void run_serve(ServeArgs a) {
   int sig = 0;
   sigwait(&signals, &sig);
   std::printf("skytopia serve: %s, shutting down\n", sig == SIGINT ? "interrupted" : "terminated");
-  http.stop();
+  // In this order: no more client messages, then flights stopped and the recorder drained (the
+  // station lets go of every connection), then the connections' I/O context goes.
+  http->stop();
+  station.reset();
+  http.reset();
 }
 
 }  // namespace
