@@ -1,7 +1,7 @@
 // The agents the command line and the server can fly, by name.
 //
 //   std::unique_ptr<eval::Agent> a = server::make_agent("expert", scene);
-//   for (const std::string& n : server::agent_names()) ...
+//   for (const server::AgentInfo& a : server::agents()) ...
 #pragma once
 
 #include <memory>
@@ -13,7 +13,14 @@
 
 namespace skytopia::server {
 
-/// Every agent make_agent knows.
+struct AgentInfo {
+  std::string name;
+  std::string description;  ///< one line, for --help and the browser
+  bool privileged = false;  ///< reads the true state and the map (the expert)
+};
+
+/// Every agent make_agent knows, the default first.
+const std::vector<AgentInfo>& agents();
 std::vector<std::string> agent_names();
 
 /// Throws core::InputError naming --agent unless `name` is in agent_names().

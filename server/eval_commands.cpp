@@ -210,7 +210,7 @@ void add_eval_commands(CLI::App& app) {
   static EvalArgs ea;
   CLI::App* e = app.add_subcommand(
       "eval", "Fly an agent through episode files with the paper's protocol; print Table 1");
-  e->add_option("--agent", ea.agent, "Agent name (expert)")->capture_default_str();
+  e->add_option("--agent", ea.agent, "Agent name (expert, goal-follower)")->capture_default_str();
   e->add_option("--episodes", ea.episodes, "Episode file(s) (JSON)")->required()->delimiter(',');
   e->add_option("--modes", ea.modes, "Goal modes: point,image,free")->capture_default_str();
   e->add_option("--seeds", ea.seeds, "Seeds, comma-separated")->capture_default_str();
