@@ -14,10 +14,12 @@ namespace skytopia::server {
 namespace {
 
 // Bump on every schema change, and migrate older files when opening them.
-constexpr int kSchemaVersion = 1;
+constexpr int kSchemaVersion = 2;
 // Another process (the CLI listing episodes, a second recorder) may hold the write lock briefly.
 constexpr int kBusyTimeoutMs = 5000;
 
+// A new file gets version 1's schema and then every migration, so that an old file and a new
+// one end up alike.
 constexpr const char* kCreateSchema = R"sql(
 CREATE TABLE episodes(
   id INTEGER PRIMARY KEY,
@@ -57,15 +59,22 @@ CREATE TABLE frames(
   PRIMARY KEY(episode, step));
 )sql";
 
+// Version 2 groups the runs of a comparison (several agents flown on one episode).
+constexpr const char* kMigrateTo2 = R"sql(
+ALTER TABLE episodes ADD COLUMN comparison TEXT NOT NULL DEFAULT '';
+CREATE INDEX episodes_comparison ON episodes(comparison);
+)sql";
+
 constexpr const char* kEpisodeColumns = R"sql(
 SELECT id, episode_id, scene_id, agent, mode, seed, episode_json, state, termination, result_json,
-       started_at, finished_at, n_steps, n_frames
+       started_at, finished_at, n_steps, n_frames, comparison
 FROM episodes)sql";
 
 // list() filters, one bit each; a statement is prepared per combination so that SQLite can use
 // the scene and agent indices instead of scanning every episode.
-constexpr unsigned kByScene = 1, kByAgent = 2, kByMode = 4, kByTermination = 8, kCompleteOnly = 16;
-constexpr size_t kListFilterCombinations = 32;
+constexpr unsigned kByScene = 1, kByAgent = 2, kByMode = 4, kByTermination = 8, kCompleteOnly = 16,
+                   kByComparison = 32;
+constexpr size_t kListFilterCombinations = 64;
 
 struct StmtDeleter {
   void operator()(sqlite3_stmt* s) const { sqlite3_finalize(s); }
@@ -206,7 +215,7 @@ class Transaction {
   bool committed_ = false;
 };
 
-// Columns 0..13 of kEpisodeColumns.
+// Columns 0..14 of kEpisodeColumns.
 EpisodeRow read_episode(const Run& r) {
   EpisodeRow row;
   row.id = r.int_at(0);
@@ -223,6 +232,7 @@ EpisodeRow read_episode(const Run& r) {
   row.finished_at = r.text_at(11);
   row.steps = static_cast<int>(r.int_at(12));
   row.frames = static_cast<int>(r.int_at(13));
+  row.info.comparison = r.text_at(14);
   return row;
 }
 
@@ -239,6 +249,7 @@ std::string list_sql(unsigned mask) {
   add(kByMode, "mode = ?3");
   add(kByTermination, "termination = ?4");
   add(kCompleteOnly, "state = 'complete'");
+  add(kByComparison, "comparison = ?6");
   return sql + where + " ORDER BY id DESC LIMIT ?5";
 }
 
@@ -247,7 +258,7 @@ std::string list_sql(unsigned mask) {
 struct EpisodeStore::Db : Connection {
   std::mutex mutex;
   StmtPtr insert_episode, insert_step, insert_frame, finish_episode, state_of, count_rows;
-  StmtPtr select_episode, select_steps, select_frame, select_frame_steps;
+  StmtPtr select_episode, select_steps, select_frame, select_frame_steps, select_comparisons;
   std::array<StmtPtr, kListFilterCombinations> list;  // prepared on first use
 
   void demand_in_flight(int64_t episode) const;
@@ -300,8 +311,10 @@ EpisodeStore::EpisodeStore(const std::string& path) : db_(std::make_unique<Db>()
         throw core::InputError(path, "a SQLite database without the episode store's schema");
       }
       db.exec(kCreateSchema);
-      db.exec(("PRAGMA user_version=" + std::to_string(kSchemaVersion)).c_str());
+      version = 1;
     }
+    if (version < 2) db.exec(kMigrateTo2);
+    db.exec(("PRAGMA user_version=" + std::to_string(kSchemaVersion)).c_str());
     // Only a process that died (or closed the store) mid-flight leaves an episode in flight.
     db.exec("UPDATE episodes SET state = 'incomplete' WHERE state = 'in_flight'");
     recovered_ = sqlite3_changes(db.conn);
@@ -309,9 +322,13 @@ EpisodeStore::EpisodeStore(const std::string& path) : db_(std::make_unique<Db>()
   }
 
   db.insert_episode = db.prepare(
-      "INSERT INTO episodes(episode_id, scene_id, agent, mode, seed, episode_json, state, "
-      "started_at) VALUES(?1, ?2, ?3, ?4, ?5, ?6, 'in_flight', "
+      "INSERT INTO episodes(episode_id, scene_id, agent, mode, seed, episode_json, comparison, "
+      "state, started_at) VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, 'in_flight', "
       "strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))");
+  db.select_comparisons = db.prepare(
+      "SELECT comparison, scene_id, mode, group_concat(agent, ','), min(started_at) FROM "
+      "(SELECT * FROM episodes WHERE comparison != '' ORDER BY id) GROUP BY comparison "
+      "ORDER BY max(id) DESC LIMIT ?1");
   db.insert_step = db.prepare(
       "INSERT INTO steps(episode, step, time, px, py, pz, qw, qx, qy, qz, vx, vy, vz, cvx, cvy, "
       "cyaw, clearance, goal_distance) "
@@ -343,6 +360,7 @@ int64_t EpisodeStore::begin(const EpisodeInfo& info) {
   r.bind_text(4, info.mode);
   r.bind_int(5, static_cast<int64_t>(info.seed));
   r.bind_text(6, info.episode_json);
+  r.bind_text(7, info.comparison);
   r.done();
   return sqlite3_last_insert_rowid(db_->conn);
 }
@@ -424,7 +442,8 @@ std::vector<EpisodeRow> EpisodeStore::list(const EpisodeFilter& filter) const {
   unsigned mask = (filter.scene.empty() ? 0u : kByScene) | (filter.agent.empty() ? 0u : kByAgent) |
                   (filter.mode.empty() ? 0u : kByMode) |
                   (filter.termination.empty() ? 0u : kByTermination) |
-                  (filter.complete_only ? kCompleteOnly : 0u);
+                  (filter.complete_only ? kCompleteOnly : 0u) |
+                  (filter.comparison.empty() ? 0u : kByComparison);
   std::lock_guard lock(db_->mutex);
   StmtPtr& stmt = db_->list[mask];
   if (!stmt) stmt = db_->prepare(list_sql(mask));
@@ -434,9 +453,32 @@ std::vector<EpisodeRow> EpisodeStore::list(const EpisodeFilter& filter) const {
   if (mask & kByMode) r.bind_text(3, filter.mode);
   if (mask & kByTermination) r.bind_text(4, filter.termination);
   r.bind_int(5, filter.limit);
+  if (mask & kByComparison) r.bind_text(6, filter.comparison);
   std::vector<EpisodeRow> rows;
   while (r.row()) rows.push_back(read_episode(r));
   return rows;
+}
+
+std::vector<ComparisonRow> EpisodeStore::comparisons(int limit) const {
+  if (limit < 0) throw core::InputError("limit", "must be 0 or more, got " + std::to_string(limit));
+  std::lock_guard lock(db_->mutex);
+  Run r(*db_, db_->select_comparisons);
+  r.bind_int(1, limit);
+  std::vector<ComparisonRow> out;
+  while (r.row()) {
+    ComparisonRow& c = out.emplace_back();
+    c.comparison = r.text_at(0);
+    c.scene_id = r.text_at(1);
+    c.mode = r.text_at(2);
+    std::string agents = r.text_at(3);
+    for (size_t start = 0; start <= agents.size();) {
+      const size_t comma = std::min(agents.find(',', start), agents.size());
+      c.agents.push_back(agents.substr(start, comma - start));
+      start = comma + 1;
+    }
+    c.started_at = r.text_at(4);
+  }
+  return out;
 }
 
 std::vector<StepRow> EpisodeStore::steps(int64_t episode) const {

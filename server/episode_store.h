@@ -42,6 +42,7 @@ struct EpisodeInfo {
   std::string agent;
   std::string mode;  ///< "point", "image" or "free"
   uint64_t seed = 0;
+  std::string comparison;  ///< the comparison this run belongs to ("c3"), or empty
 };
 
 /// One 50 Hz control step, as stored.
@@ -68,8 +69,16 @@ struct EpisodeRow {
   std::string finished_at;  ///< UTC, ISO 8601, empty until complete
 };
 
+/// The runs of one comparison, as listed.
+struct ComparisonRow {
+  std::string comparison, scene_id, mode;
+  std::vector<std::string> agents;  ///< in the order they started
+  std::string started_at;           ///< of the first run
+};
+
 struct EpisodeFilter {
-  std::string scene{}, agent{}, mode{}, termination{};  ///< empty: any (the {} keep -Wextra quiet)
+  /// Empty: any (the {} keep -Wextra quiet).
+  std::string scene{}, agent{}, mode{}, termination{}, comparison{};
   bool complete_only = false;
   int limit = 1000;  ///< at most this many rows; negative is an InputError naming "limit"
 };
@@ -98,6 +107,8 @@ class EpisodeStore {
   std::optional<EpisodeRow> episode(int64_t id) const;
   /// Matching episodes, newest (highest id) first.
   std::vector<EpisodeRow> list(const EpisodeFilter& filter = {}) const;
+  /// Comparisons, newest first, at most `limit` (negative is an InputError naming "limit").
+  std::vector<ComparisonRow> comparisons(int limit = 100) const;
   /// The episode's steps by ascending step; empty for an unknown episode.
   std::vector<StepRow> steps(int64_t episode) const;
   /// The JPEG stored for `step`, or nullopt.

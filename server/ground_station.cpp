@@ -17,9 +17,13 @@
 #include "engine/nav/planner.h"
 #include "engine/render/image_io.h"
 #include "engine/render/renderer.h"
+#include "engine/render/top_down_map.h"
 #include "engine/scene/catalogue.h"
 #include "server/agents.h"
+#include "server/frame_message.h"
+#include "server/protocol_constants.h"
 #include "server/scene_args.h"
+#include "server/scene_assets.h"
 
 namespace skytopia::server {
 
@@ -46,6 +50,27 @@ HttpResponse json_response(int status, const json& body) {
   return {status, "application/json", body.dump(), nullptr};
 }
 
+bool known_speed(double speed) {
+  return speed == 0.0 || (speed >= protocol::kMinSpeed && speed <= protocol::kMaxSpeed);
+}
+
+// A finite number from a query parameter; InputError naming it otherwise.
+double query_number(const std::map<std::string, std::string>& q, const std::string& key) {
+  const auto it = q.find(key);
+  if (it == q.end()) throw core::InputError(key, "missing");
+  char* end = nullptr;
+  const double v = std::strtod(it->second.c_str(), &end);
+  if (it->second.empty() || *end || !std::isfinite(v))
+    throw core::InputError(key, "'" + it->second + "' is not a finite number");
+  return v;
+}
+
+uint64_t now_us() {
+  return static_cast<uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
+                                   std::chrono::system_clock::now().time_since_epoch())
+                                   .count());
+}
+
 // "?a=1&b=x" as a map (no percent-decoding: the values are ids).
 std::map<std::string, std::string> query(const std::string& target) {
   std::map<std::string, std::string> out;
@@ -66,18 +91,24 @@ struct GroundStation::LoadedScene {
   nav::OccupancyGrid grid;
   std::unique_ptr<render::Renderer> renderer;
   std::mutex busy;  // one flight renders a scene at a time
+  // The browser's views of the scene, made on first request, apart from the flights' renderer.
+  std::mutex views;  // guards the three below
+  std::string map_json;
+  std::shared_ptr<const std::vector<uint8_t>> map_jpeg;
+  std::unique_ptr<render::Renderer> view_renderer;  // goal-view previews
 };
 
 struct GroundStation::Flight {
   std::string id;
   uint32_t number = 0;
-  FlightRequest request;
+  FlightRequest request;  ///< its agent is this flight's
+  std::string comparison;
   eval::Episode episode;
   std::shared_ptr<LoadedScene> scene;
   std::atomic<bool> stop{false};
   std::atomic<double> speed{1.0};
   std::atomic<bool> done{false};
-  std::thread thread;
+  std::thread thread;  // a comparison's runs share one thread, which the first run holds
 };
 
 GroundStation::GroundStation(StationOptions options, EpisodeStore* store)
@@ -86,6 +117,10 @@ GroundStation::GroundStation(StationOptions options, EpisodeStore* store)
       {Topic::kFrame, Topic::kTelemetry, Topic::kPlannedPath, Topic::kFlightEvent}, 1 << 14);
   fanout_sub_ = bus_.subscribe(
       {Topic::kFrame, Topic::kTelemetry, Topic::kPlannedPath, Topic::kFlightEvent}, 1 << 10);
+  // Comparison ids must stay unique across restarts: they group rows in the store.
+  if (store_)
+    if (const std::vector<ComparisonRow> last = store_->comparisons(1); !last.empty())
+      next_comparison_ = std::atoi(last[0].comparison.c_str() + 1) + 1;
   recorder_ = std::thread([this] { record(); });
   fanout_ = std::thread([this] { fan_out(); });
 }
@@ -123,25 +158,24 @@ std::shared_ptr<GroundStation::LoadedScene> GroundStation::scene(const std::stri
   return scenes_.emplace(id, std::move(loaded)).first->second;
 }
 
-std::string GroundStation::fly(const FlightRequest& r) {
+eval::Episode GroundStation::plan(const FlightRequest& r, const LoadedScene& s) const {
   if (!eval::parse_goal_mode(r.mode))
     throw core::InputError("mode", "'" + r.mode + "' is not point, image or free");
-  check_agent_name(r.agent);
-  if (!(r.speed == 0.0 || (r.speed >= 0.25 && r.speed <= 64.0)))
+  if (!known_speed(r.speed))
     throw core::InputError("speed", "must be 0 (as fast as possible) or 0.25..64");
-  std::shared_ptr<LoadedScene> s = scene(r.scene);
-  const scene::SceneSpec& spec = s->scene.spec;
+  const scene::SceneSpec& spec = s.scene.spec;
   const float z = nav::flight_altitude(spec);
   const auto check = [&](const Eigen::Vector3f& p, const std::string& what) {
     if (!p.allFinite()) throw core::InputError(what, "must be finite");
     if (p.x() < spec.bounds.min.x() || p.x() > spec.bounds.max.x() || p.y() < spec.bounds.min.y() ||
         p.y() > spec.bounds.max.y())
       throw core::InputError(what, "is outside the scene bounds");
-    if (!s->grid.free_at(p.head<2>()))
+    if (!s.grid.free_at(p.head<2>()))
       throw core::InputError(what, "is inside an obstacle or too close to one");
   };
   check(r.goal, "goal");
-  Eigen::Vector3f start;
+  if (r.goal_yaw && !std::isfinite(*r.goal_yaw)) throw core::InputError("goal_yaw", "not finite");
+  Eigen::Vector3f start = Eigen::Vector3f::Zero();
   if (r.start) {
     check(*r.start, "start");
     start = *r.start;
@@ -150,23 +184,19 @@ std::string GroundStation::fly(const FlightRequest& r) {
     core::Rng rng(r.seed);
     bool found = false;
     for (int attempt = 0; attempt < 10000 && !found; ++attempt) {
-      const Eigen::Vector2i c(rng.integer(0, s->grid.nx() - 1), rng.integer(0, s->grid.ny() - 1));
-      if (s->grid.free(c.x(), c.y()) && s->grid.clearance(c.x(), c.y()) >= 0.5f) {
-        start.head<2>() = s->grid.centre(c.x(), c.y());
-        found = nav::plan_path(s->grid, start.head<2>(), r.goal.head<2>()).has_value();
+      const Eigen::Vector2i c(rng.integer(0, s.grid.nx() - 1), rng.integer(0, s.grid.ny() - 1));
+      if (s.grid.free(c.x(), c.y()) && s.grid.clearance(c.x(), c.y()) >= 0.5f) {
+        start.head<2>() = s.grid.centre(c.x(), c.y());
+        found = nav::plan_path(s.grid, start.head<2>(), r.goal.head<2>()).has_value();
       }
     }
     if (!found) throw core::InputError("start", "no free start reaches the goal");
   }
   start.z() = z;
-  const std::optional<nav::Path> path = nav::plan_path(s->grid, start.head<2>(), r.goal.head<2>());
+  const std::optional<nav::Path> path = nav::plan_path(s.grid, start.head<2>(), r.goal.head<2>());
   if (!path) throw core::InputError("goal", "is not reachable from the start");
 
-  auto f = std::make_shared<Flight>();
-  f->request = r;
-  f->scene = s;
-  f->speed = r.speed;
-  eval::Episode& e = f->episode;
+  eval::Episode e;
   e.scene_id = spec.id;
   e.start_position = start;
   e.start_yaw = std::isfinite(r.start_yaw) ? r.start_yaw : 0.f;
@@ -175,17 +205,81 @@ std::string GroundStation::fly(const FlightRequest& r) {
   e.geodesic_distance = std::max(path->length, 1e-3f);
   e.euclidean_distance = (e.goal_position - e.start_position).norm();
   e.subgoals = nav::subgoals_along(e.reference_path, 2.f);
+  // The operator's goal heading is the final goal view's.
+  if (r.goal_yaw && !e.subgoals.empty()) e.subgoals.back().yaw = *r.goal_yaw;
   if (!e.subgoals.empty()) e.goal_yaw = e.subgoals.back().yaw;
   e.seed = r.seed;
+  return e;
+}
+
+std::vector<std::shared_ptr<GroundStation::Flight>> GroundStation::launch(
+    std::shared_ptr<LoadedScene> scene, const eval::Episode& episode, const FlightRequest& r,
+    const std::vector<std::string>& agents, const std::string& comparison) {
+  std::vector<std::shared_ptr<Flight>> flights;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    f->number = static_cast<uint32_t>(next_flight_++);
-    f->id = "f" + std::to_string(f->number);
-    e.episode_id = "live/" + f->id;
-    flights_[f->id] = f;
+    for (const std::string& agent : agents) {
+      auto f = std::make_shared<Flight>();
+      f->request = r;
+      f->request.agent = agent;
+      f->comparison = comparison;
+      f->scene = scene;
+      f->speed = r.speed;
+      f->episode = episode;
+      f->number = static_cast<uint32_t>(next_flight_++);
+      f->id = "f" + std::to_string(f->number);
+      f->episode.episode_id = "live/" + (comparison.empty() ? f->id : comparison + "/" + f->id);
+      flights_[f->id] = f;
+      flights.push_back(std::move(f));
+    }
   }
-  f->thread = std::thread([this, f] { run_flight(f); });
-  return f->id;
+  flights.front()->thread = std::thread([this, flights] {
+    for (const std::shared_ptr<Flight>& f : flights) run_flight(f);
+  });
+  return flights;
+}
+
+std::string GroundStation::fly(const FlightRequest& r) {
+  check_agent_name(r.agent);
+  std::shared_ptr<LoadedScene> s = scene(r.scene);
+  const eval::Episode e = plan(r, *s);
+  return launch(s, e, r, {r.agent}, "").front()->id;
+}
+
+Comparison GroundStation::compare(const CompareRequest& c) {
+  if (c.agents.size() < 2 || c.agents.size() > protocol::kMaxCompareAgents)
+    throw core::InputError("agents", "give 2 to " + std::to_string(protocol::kMaxCompareAgents) +
+                                         " agents, not " + std::to_string(c.agents.size()));
+  for (const std::string& a : c.agents) check_agent_name(a);
+  FlightRequest r = c.flight;
+  eval::Episode episode;
+  std::shared_ptr<LoadedScene> s;
+  if (c.from) {
+    const std::optional<EpisodeRow> row = store_ ? store_->episode(*c.from) : std::nullopt;
+    if (!row) throw core::InputError("from", "no recorded episode " + std::to_string(*c.from));
+    const eval::EpisodeSet set = eval::parse_episodes(
+        "{\"episodes\": [" + row->info.episode_json + "]}", "episode " + std::to_string(*c.from));
+    episode = set.episodes.at(0);
+    r.scene = row->info.scene_id;
+    r.seed = row->info.seed;
+    if (r.mode.empty()) r.mode = row->info.mode;
+    if (!eval::parse_goal_mode(r.mode))
+      throw core::InputError("mode", "'" + r.mode + "' is not point, image or free");
+    if (!known_speed(r.speed))
+      throw core::InputError("speed", "must be 0 (as fast as possible) or 0.25..64");
+    s = scene(r.scene);
+  } else {
+    s = scene(r.scene);
+    episode = plan(r, *s);
+  }
+  Comparison out;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    out.id = "c" + std::to_string(next_comparison_++);
+  }
+  for (const std::shared_ptr<Flight>& f : launch(s, episode, r, c.agents, out.id))
+    out.flights.emplace_back(f->request.agent, f->id);
+  return out;
 }
 
 void GroundStation::run_flight(std::shared_ptr<Flight> f) {
@@ -195,13 +289,21 @@ void GroundStation::run_flight(std::shared_ptr<Flight> f) {
   eval::EpisodeSet one;
   one.episodes.push_back(f->episode);
   const json episode_json = json::parse(eval::format_episodes(one))["episodes"][0];
-  publish(FlightEvent{f->id, "started",
-                      json({{"episode", episode_json},
-                            {"agent", f->request.agent},
-                            {"mode", f->request.mode},
-                            {"seed", f->request.seed},
-                            {"scene", s.spec.id}})
-                          .dump()});
+  // The row is made here, not by the recorder, so that the events can name it.
+  int64_t record = -1;
+  if (store_) {
+    try {
+      record = store_->begin({episode_json.dump(), f->episode.episode_id, s.spec.id,
+                              f->request.agent, f->request.mode, f->request.seed, f->comparison});
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "skytopia serve: recorder: %s\n", e.what());
+    }
+  }
+  json started = {{"episode", episode_json}, {"agent", f->request.agent},
+                  {"mode", f->request.mode}, {"seed", f->request.seed},
+                  {"scene", s.spec.id},      {"comparison", f->comparison}};
+  if (record >= 0) started["record"] = record;
+  publish(FlightEvent{f->id, "started", started.dump()});
   publish(PlannedPath{f->id, f->episode.reference_path});
   try {
     std::unique_ptr<eval::Agent> agent = make_agent(f->request.agent, s);
@@ -221,6 +323,9 @@ void GroundStation::run_flight(std::shared_ptr<Flight> f) {
           t.position = rec.state.position;
           t.orientation = rec.state.orientation;
           t.velocity = rec.state.velocity;
+          const float h = rec.state.heading();
+          t.v_forward = std::cos(h) * t.velocity.x() + std::sin(h) * t.velocity.y();
+          t.v_left = -std::sin(h) * t.velocity.x() + std::cos(h) * t.velocity.y();
           t.command_vx = rec.command.vx;
           t.command_vy = rec.command.vy;
           t.command_yaw_rate = rec.command.yaw_rate;
@@ -232,6 +337,7 @@ void GroundStation::run_flight(std::shared_ptr<Flight> f) {
             fr.step = rec.step - 1;
             fr.width = rec.frame->width;
             fr.height = rec.frame->height;
+            fr.render_time_us = now_us();
             fr.jpeg = std::make_shared<const std::vector<uint8_t>>(
                 render::encode_jpeg(*rec.frame, options_.jpeg_quality));
             publish(std::move(fr));
@@ -245,9 +351,13 @@ void GroundStation::run_flight(std::shared_ptr<Flight> f) {
                              (rec.step - anchor_step) * physics::kControlDt / pace)));
           return !f->stop.load();
         });
-    publish(FlightEvent{f->id, "ended", eval::format_episode_result(result)});
+    json ended = json::parse(eval::format_episode_result(result));
+    if (record >= 0) ended["record"] = record;
+    publish(FlightEvent{f->id, "ended", ended.dump()});
   } catch (const std::exception& e) {
-    publish(FlightEvent{f->id, "error", error_message(e.what()).dump()});
+    json error = error_message(e.what());
+    if (record >= 0) error["record"] = record;
+    publish(FlightEvent{f->id, "error", error.dump()});
   }
   f->done = true;
 }
@@ -266,7 +376,7 @@ bool GroundStation::stop(const std::string& flight) {
 }
 
 bool GroundStation::set_speed(const std::string& flight, double speed) {
-  if (!(speed == 0.0 || (speed >= 0.25 && speed <= 64.0)))
+  if (!known_speed(speed))
     throw core::InputError("speed", "must be 0 (as fast as possible) or 0.25..64");
   std::lock_guard<std::mutex> lock(mutex_);
   auto it = flights_.find(flight);
@@ -313,22 +423,24 @@ void GroundStation::record() {
     if (!recorder_sub_.pop(&m, std::chrono::milliseconds(50))) continue;
     try {
       if (const auto* e = std::get_if<FlightEvent>(&m)) {
-        if (e->kind == "started" && store_) {
+        if (e->kind == "started") {
           const json j = json::parse(e->json);
-          EpisodeInfo info;
-          info.episode_json = j["episode"].dump();
-          info.episode_id = j["episode"]["episode_id"];
-          info.scene_id = j["scene"];
-          info.agent = j["agent"];
-          info.mode = j["mode"];
-          info.seed = j["seed"];
-          open[e->flight] = {store_->begin(info), {}};
-        } else if (auto it = open.find(e->flight); it != open.end()) {
-          flush(it->second);
-          const std::string termination =
-              e->kind == "ended" ? json::parse(e->json).value("termination", "") : "error";
-          store_->finish(it->second.id, termination, e->json);
-          open.erase(it);
+          if (j.contains("record")) open[e->flight] = {j["record"].get<int64_t>(), {}};
+        } else if (!e->recorded) {
+          if (auto it = open.find(e->flight); it != open.end()) {
+            try {
+              flush(it->second);
+              const std::string termination =
+                  e->kind == "ended" ? json::parse(e->json).value("termination", "") : "error";
+              store_->finish(it->second.id, termination, e->json);
+            } catch (const std::exception& error) {
+              std::fprintf(stderr, "skytopia serve: recorder: %s\n", error.what());
+            }
+            open.erase(it);
+          }
+          FlightEvent done = *e;
+          done.recorded = true;
+          publish(std::move(done));  // now the browsers hear of it
         }
       } else if (const auto* t = std::get_if<Telemetry>(&m)) {
         if (auto it = open.find(t->flight); it != open.end()) {
@@ -373,17 +485,10 @@ void GroundStation::fan_out() {
     if (targets.empty()) continue;
     if (const auto* fr = std::get_if<Frame>(&m)) {
       // Flight ids are "f<number>"; the number goes into the frame header.
-      const uint32_t number =
-          static_cast<uint32_t>(std::strtoul(fr->flight.c_str() + 1, nullptr, 10));
-      auto bytes = std::make_shared<std::vector<uint8_t>>(12 + fr->jpeg->size());
-      std::memcpy(bytes->data(), "SKYF", 4);
-      const uint32_t step = static_cast<uint32_t>(fr->step);
-      for (int k = 0; k < 4; ++k) {
-        (*bytes)[4 + k] = static_cast<uint8_t>(number >> (8 * k));
-        (*bytes)[8 + k] = static_cast<uint8_t>(step >> (8 * k));
-      }
-      std::memcpy(bytes->data() + 12, fr->jpeg->data(), fr->jpeg->size());
-      std::shared_ptr<const std::vector<uint8_t>> shared = std::move(bytes);
+      const FrameHeader h{static_cast<uint32_t>(std::strtoul(fr->flight.c_str() + 1, nullptr, 10)),
+                          static_cast<uint32_t>(fr->step), fr->render_time_us};
+      std::shared_ptr<const std::vector<uint8_t>> shared =
+          std::make_shared<const std::vector<uint8_t>>(encode_frame_message(h, *fr->jpeg));
       for (auto& c : targets) c->send_binary(shared, true);
       continue;
     }
@@ -391,18 +496,25 @@ void GroundStation::fan_out() {
     bool droppable = false;
     if (const auto* t = std::get_if<Telemetry>(&m)) {
       const Eigen::Quaternionf& q = t->orientation;
-      j = {
-          {"op", "telemetry"},         {"flight", t->flight},
-          {"step", t->step},           {"t", t->time},
-          {"p", vec(t->position)},     {"q", {q.w(), q.x(), q.y(), q.z()}},
-          {"v", vec(t->velocity)},     {"cmd", {t->command_vx, t->command_vy, t->command_yaw_rate}},
-          {"clearance", t->clearance}, {"goal_distance", t->goal_distance}};
+      j = {{"op", "telemetry"},
+           {"flight", t->flight},
+           {"step", t->step},
+           {"t", t->time},
+           {"p", vec(t->position)},
+           {"q", {q.w(), q.x(), q.y(), q.z()}},
+           {"v", vec(t->velocity)},
+           {"vb", {t->v_forward, t->v_left}},
+           {"cmd", {t->command_vx, t->command_vy, t->command_yaw_rate}},
+           {"clearance", t->clearance},
+           {"goal_distance", t->goal_distance}};
       droppable = true;
     } else if (const auto* p = std::get_if<PlannedPath>(&m)) {
       json points = json::array();
       for (const Eigen::Vector3f& v : p->points) points.push_back(vec(v));
       j = {{"op", "path"}, {"flight", p->flight}, {"points", points}};
     } else if (const auto* e = std::get_if<FlightEvent>(&m)) {
+      // An end reaches the browsers once the recorder has stored it (its recorded copy).
+      if (e->kind != "started" && !e->recorded) continue;
       j = {{"op", "event"}, {"flight", e->flight}, {"kind", e->kind}};
       json detail = json::parse(e->json, nullptr, false);
       if (!detail.is_discarded()) j["detail"] = detail;
@@ -424,20 +536,65 @@ HttpResponse GroundStation::http(const HttpRequest& r) {
                        {"split", scene::split_name(e.split)}});
       return json_response(200, out);
     }
-    if (path == "/api/agents") return json_response(200, agent_names());
+    if (path.rfind("/api/scenes/", 0) == 0) {
+      std::stringstream rest(path.substr(std::strlen("/api/scenes/")));
+      std::string id, part;
+      std::getline(rest, id, '/');
+      std::getline(rest, part, '/');
+      return scene_route(id, part, r.target);
+    }
+    if (path == "/api/agents") {
+      json out = json::array();
+      for (const AgentInfo& a : agents())
+        out.push_back(
+            {{"name", a.name}, {"description", a.description}, {"privileged", a.privileged}});
+      return json_response(200, out);
+    }
     if (path == "/api/config")
-      return json_response(200, {{"default_scene", options_.default_scene},
+      return json_response(200, {{"version", options_.version},
+                                 {"default_scene", options_.default_scene},
                                  {"default_agent", options_.default_agent},
                                  {"modes", {"point", "image", "free"}},
-                                 {"control_rate_hz", 50},
+                                 {"control_rate_hz", protocol::kControlRateHz},
                                  {"frame_every", options_.frame_every}});
+    if (path == "/api/comparisons") {
+      json out = json::array();
+      if (store_)
+        for (const ComparisonRow& c : store_->comparisons())
+          out.push_back({{"comparison", c.comparison},
+                         {"scene", c.scene_id},
+                         {"mode", c.mode},
+                         {"agents", c.agents},
+                         {"started_at", c.started_at}});
+      return json_response(200, out);
+    }
+    if (path.rfind("/api/comparisons/", 0) == 0) {
+      const std::string cid = path.substr(std::strlen("/api/comparisons/"));
+      std::vector<EpisodeRow> rows;
+      if (store_ && !cid.empty()) rows = store_->list({.comparison = cid});
+      if (rows.empty()) return json_response(404, error_message("no comparison '" + cid + "'"));
+      std::reverse(rows.begin(), rows.end());  // the order the agents were asked for
+      json runs = json::array();
+      for (const EpisodeRow& e : rows)
+        runs.push_back({{"id", e.id},
+                        {"agent", e.info.agent},
+                        {"state", e.state},
+                        {"termination", e.termination},
+                        {"result", json::parse(e.result_json, nullptr, false)}});
+      return json_response(200,
+                           {{"comparison", cid},
+                            {"scene", rows[0].info.scene_id},
+                            {"mode", rows[0].info.mode},
+                            {"episode", json::parse(rows[0].info.episode_json, nullptr, false)},
+                            {"runs", runs}});
+    }
     if (path == "/api/episodes") {
       if (!store_) return json_response(200, json::array());
       const auto q = query(r.target);
       EpisodeFilter filter;
       const auto get = [&](const char* k) { return q.count(k) ? q.at(k) : std::string(); };
       filter.scene = get("scene"), filter.agent = get("agent"), filter.mode = get("mode");
-      filter.termination = get("termination");
+      filter.termination = get("termination"), filter.comparison = get("comparison");
       json out = json::array();
       for (const EpisodeRow& e : store_->list(filter))
         out.push_back({{"id", e.id},
@@ -449,7 +606,8 @@ HttpResponse GroundStation::http(const HttpRequest& r) {
                        {"termination", e.termination},
                        {"steps", e.steps},
                        {"frames", e.frames},
-                       {"started_at", e.started_at}});
+                       {"started_at", e.started_at},
+                       {"comparison", e.info.comparison}});
       return json_response(200, out);
     }
     if (path.rfind("/api/episodes/", 0) == 0 && store_) {
@@ -472,9 +630,17 @@ HttpResponse GroundStation::http(const HttpRequest& r) {
                 std::make_shared<const std::vector<uint8_t>>(std::move(*jpeg))};
       }
       json steps = json::array();
-      for (const StepRow& s : store_->steps(id))
-        steps.push_back({s.step, s.position[0], s.position[1], s.position[2], s.velocity[0],
-                         s.velocity[1], s.command[0], s.command[1], s.command[2]});
+      for (const StepRow& s : store_->steps(id)) {
+        physics::State state;
+        state.orientation = Eigen::Quaternionf(s.orientation[0], s.orientation[1], s.orientation[2],
+                                               s.orientation[3]);
+        const float h = state.heading();
+        const float vx = s.velocity[0], vy = s.velocity[1];
+        steps.push_back({s.step, s.position[0], s.position[1], s.position[2], vx, vy, s.command[0],
+                         s.command[1], s.command[2], state.yaw(),
+                         std::cos(h) * vx + std::sin(h) * vy,
+                         -std::sin(h) * vx + std::cos(h) * vy});
+      }
       json out = {{"id", row->id},
                   {"episode", json::parse(row->info.episode_json, nullptr, false)},
                   {"agent", row->info.agent},
@@ -482,6 +648,7 @@ HttpResponse GroundStation::http(const HttpRequest& r) {
                   {"state", row->state},
                   {"termination", row->termination},
                   {"result", json::parse(row->result_json, nullptr, false)},
+                  {"comparison", row->info.comparison},
                   {"steps", steps},
                   {"frame_steps", store_->frame_steps(id)}};
       return json_response(200, out);
@@ -490,6 +657,51 @@ HttpResponse GroundStation::http(const HttpRequest& r) {
     return json_response(400, error_message(e.what()));
   }
   return json_response(404, error_message("no route " + path));
+}
+
+HttpResponse GroundStation::scene_route(const std::string& id, const std::string& part,
+                                        const std::string& target) {
+  if (!scene::find_scene(id)) return json_response(404, error_message("no scene '" + id + "'"));
+  if (part != "map" && part != "map.jpg" && part != "points" && part != "view")
+    return json_response(404, error_message("no route /api/scenes/" + id + "/" + part));
+  std::shared_ptr<LoadedScene> s = scene(id);
+  const scene::SceneSpec& spec = s->scene.spec;
+  const auto q = query(target);
+  if (part == "points") {
+    size_t max = 30000;
+    if (q.count("max")) {
+      const double n = query_number(q, "max");
+      if (n < 1 || n > 200000) throw core::InputError("max", "must be 1..200000");
+      max = static_cast<size_t>(n);
+    }
+    const std::vector<float> points = decimated_points(s->scene, max);
+    const auto* bytes = reinterpret_cast<const uint8_t*>(points.data());
+    return {200, "application/octet-stream", "",
+            std::make_shared<const std::vector<uint8_t>>(bytes, bytes + 4 * points.size())};
+  }
+  std::lock_guard<std::mutex> lock(s->views);
+  if (part == "view") {
+    const Eigen::Vector3f p(static_cast<float>(query_number(q, "x")),
+                            static_cast<float>(query_number(q, "y")), nav::flight_altitude(spec));
+    const float yaw = static_cast<float>(query_number(q, "yaw"));
+    if (!spec.bounds.contains(p)) throw core::InputError("x, y", "outside the scene bounds");
+    if (!s->view_renderer) {
+      s->view_renderer =
+          render::make_renderer(render::parse_backend(options_.renderer), options_.render_threads);
+      s->view_renderer->set_cloud(s->scene.gaussians, spec.transform);
+    }
+    const render::Frame view = eval::render_goal_view(*s->view_renderer, {}, p, yaw);
+    return {200, "image/jpeg", "",
+            std::make_shared<const std::vector<uint8_t>>(
+                render::encode_jpeg(view, options_.jpeg_quality))};
+  }
+  if (!s->map_jpeg) {
+    const render::TopDownMap map = render::render_top_down(s->scene, map_options(spec));
+    s->map_jpeg = std::make_shared<const std::vector<uint8_t>>(render::encode_jpeg(map.image, 90));
+    s->map_json = map_json(spec, map, s->grid, "/api/scenes/" + id + "/map.jpg");
+  }
+  if (part == "map.jpg") return {200, "image/jpeg", "", s->map_jpeg};
+  return {200, "application/json", s->map_json, nullptr};
 }
 
 void GroundStation::ws_open(const std::shared_ptr<WsConnection>& c) {
@@ -532,7 +744,10 @@ std::string GroundStation::handle(const std::shared_ptr<WsConnection>& c, std::s
                    {"connection", c->id()}})
           .dump();
     }
-    if (op == "fly" || op == "stop" || op == "speed") {
+    const auto listed = [&](const auto& ops) {
+      return std::find(ops.begin(), ops.end(), op) != ops.end();
+    };
+    if (listed(protocol::kOperatorOps)) {
       bool is_operator = false;
       {
         std::lock_guard<std::mutex> lock(mutex_);
@@ -542,17 +757,35 @@ std::string GroundStation::handle(const std::shared_ptr<WsConnection>& c, std::s
         return error_message("'" + op + "' needs the operator token (send hello with it)", op)
             .dump();
       const core::JsonReader r(j, op);
-      if (op == "fly") {
+      if (op == "fly" || op == "compare") {
         FlightRequest req;
         if (j.contains("scene")) req.scene = r.str("scene");
         if (j.contains("agent")) req.agent = r.str("agent");
         if (j.contains("mode")) req.mode = r.str("mode");
-        req.goal = read_point(j, "goal");
+        const bool from = op == "compare" && j.contains("from");
+        if (from && !j.contains("mode")) req.mode = "";  // the recorded episode's
+        if (!from) req.goal = read_point(j, "goal");
+        if (j.contains("goal_yaw") && !j["goal_yaw"].is_null())
+          req.goal_yaw = static_cast<float>(r.num("goal_yaw"));
         if (j.contains("start") && !j["start"].is_null()) req.start = read_point(j, "start");
         if (j.contains("start_yaw")) req.start_yaw = static_cast<float>(r.num("start_yaw"));
         if (j.contains("seed")) req.seed = r.count("seed");
         if (j.contains("speed")) req.speed = r.num("speed");
-        return json({{"op", "flight"}, {"flight", fly(req)}}).dump();
+        if (op == "fly") return json({{"op", "flight"}, {"flight", fly(req)}}).dump();
+        CompareRequest c;
+        c.flight = req;
+        if (from) c.from = static_cast<int64_t>(r.count("from"));
+        if (!j.contains("agents") || !j["agents"].is_array())
+          throw core::InputError("agents", "missing: a list of agent names");
+        for (const json& a : j["agents"]) {
+          if (!a.is_string()) throw core::InputError("agents", "must be agent names");
+          c.agents.push_back(a.get<std::string>());
+        }
+        const Comparison cmp = compare(c);
+        json flights = json::array();
+        for (const auto& [agent, flight] : cmp.flights)
+          flights.push_back({{"agent", agent}, {"flight", flight}});
+        return json({{"op", "comparison"}, {"comparison", cmp.id}, {"flights", flights}}).dump();
       }
       const std::string flight = r.str("flight");
       const bool ok = op == "stop" ? stop(flight) : set_speed(flight, r.num("speed"));

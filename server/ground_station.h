@@ -13,11 +13,14 @@
 // them from there: the recorder (into the EpisodeStore) and the fan-out to WebSocket clients,
 // where telemetry and frames are droppable, so a slow browser loses them and nothing else.
 //
+// A comparison flies one episode with several agents, one after another, and records them as a
+// group that /api/comparisons lists.
+//
 // The WebSocket protocol (JSON text; server/PROTOCOL.md has every field):
-//   client: hello{token?} fly{scene, agent, mode, goal, start?, start_yaw?, seed?, speed?}
-//           stop{flight} speed{flight, speed} ping
-//   server: welcome{role, connection} flight{flight} telemetry path event{kind} error{message}
-//           pong, and binary frames: "SKYF", flight number and step (uint32 LE each), JPEG.
+//   client: hello{token?} fly{scene, agent, mode, goal, goal_yaw?, start?, start_yaw?, seed?,
+//           speed?} compare{...fly, agents | from, agents} stop{flight} speed{flight, speed} ping
+//   server: welcome{role, connection} flight{flight} comparison{comparison, flights} telemetry
+//           path event{kind} error{message} pong, and binary frames (server/frame_message.h).
 // Any number of viewers watch; control (fly, stop, speed) needs the operator token. Every bad
 // message gets an error to its sender only, and the station carries on.
 #pragma once
@@ -32,6 +35,7 @@
 #include <thread>
 #include <vector>
 
+#include "engine/eval/episode.h"
 #include "server/episode_store.h"
 #include "server/http_server.h"
 #include "server/topic_bus.h"
@@ -40,6 +44,7 @@ namespace skytopia::server {
 
 struct StationOptions {
   std::string token;                        ///< the operator token; empty: nobody may control
+  std::string version;                      ///< the build's, for /api/config
   std::string default_scene = "indoor-01";  ///< what the browser offers first (/api/config)
   std::string default_agent = "expert";
   std::string renderer = "auto";
@@ -53,10 +58,22 @@ struct FlightRequest {
   std::string agent = "expert";
   std::string mode = "point";
   Eigen::Vector3f goal = Eigen::Vector3f::Zero();  ///< z is ignored: flights use the band's middle
+  std::optional<float> goal_yaw;                   ///< heading of the goal view; none: the path's
   std::optional<Eigen::Vector3f> start;            ///< none: a random free start
   float start_yaw = 0.f;
   uint64_t seed = 0;
   double speed = 1.0;  ///< times real time; 0 runs as fast as possible
+};
+
+struct CompareRequest {
+  FlightRequest flight;             ///< its `agent` is ignored
+  std::vector<std::string> agents;  ///< 2..protocol::kMaxCompareAgents, flown in this order
+  std::optional<int64_t> from;      ///< a recorded episode to fly again instead of planning one
+};
+
+struct Comparison {
+  std::string id;  ///< "c<N>", unique in the episode store
+  std::vector<std::pair<std::string, std::string>> flights;  ///< (agent, flight id)
 };
 
 class GroundStation : public ServerHandler {
@@ -70,6 +87,9 @@ class GroundStation : public ServerHandler {
   /// Checks the request (scene, agent, mode, goal inside the bounds, in free space and reachable)
   /// and starts the flight. Throws core::InputError naming the field that is wrong.
   std::string fly(const FlightRequest& request);
+  /// Checks the request as fly() does (or finds the recorded episode `from`) and queues one
+  /// flight per agent on the same episode, with the same seed.
+  Comparison compare(const CompareRequest& request);
   /// Asks a flight to stop; false if there is no such flight running.
   bool stop(const std::string& flight);
   bool set_speed(const std::string& flight, double speed);
@@ -91,7 +111,16 @@ class GroundStation : public ServerHandler {
   };
 
   std::shared_ptr<LoadedScene> scene(const std::string& id);
+  eval::Episode plan(const FlightRequest& request, const LoadedScene& scene) const;
+  /// Registers one flight per agent and starts one thread that flies them in order.
+  std::vector<std::shared_ptr<Flight>> launch(std::shared_ptr<LoadedScene> scene,
+                                              const eval::Episode& episode,
+                                              const FlightRequest& request,
+                                              const std::vector<std::string>& agents,
+                                              const std::string& comparison);
   void run_flight(std::shared_ptr<Flight> flight);
+  HttpResponse scene_route(const std::string& id, const std::string& part,
+                           const std::string& target);
   void publish(Message m);  // counted, so wait_idle knows when the recorder has caught up
   void record();
   void fan_out();
@@ -105,6 +134,7 @@ class GroundStation : public ServerHandler {
   std::map<std::string, std::shared_ptr<Flight>> flights_;
   std::map<uint64_t, Client> clients_;
   int next_flight_ = 1;
+  int next_comparison_ = 1;
   std::atomic<bool> closing_{false};
   std::atomic<uint64_t> published_{0}, recorded_{0};  // for wait_idle
   Subscription recorder_sub_, fanout_sub_;

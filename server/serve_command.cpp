@@ -15,6 +15,7 @@
 #include "server/episode_store.h"
 #include "server/ground_station.h"
 #include "server/http_server.h"
+#include "server/protocol_constants.h"
 
 namespace skytopia::server {
 
@@ -31,6 +32,8 @@ struct ServeArgs {
   std::string renderer = "auto";
   std::string token;
   std::string web = SKYTOPIA_WEB_DIR;
+  int frame_every = 2;
+  int jpeg_quality = 80;
 };
 
 std::string default_db() {
@@ -68,19 +71,25 @@ void run_serve(ServeArgs a) {
   EpisodeStore store(a.db);
   StationOptions so;
   so.token = a.token;
+  so.version = SKYTOPIA_VERSION;
   so.renderer = a.renderer;
   so.default_scene = a.scene;
   so.default_agent = a.agent;
+  so.frame_every = a.frame_every;
+  so.jpeg_quality = a.jpeg_quality;
   auto station = std::make_unique<GroundStation>(so, &store);
   ServerOptions ho;
   ho.host = a.host;
   ho.port = a.port;
   ho.static_dir = a.web;
+  ho.max_message = protocol::kMaxMessageBytes;
   auto http = std::make_unique<HttpServer>(ho, station.get());
   http->start();
   std::printf("skytopia serve: http://%s:%d  (default scene %s, agent %s)\n", a.host.c_str(),
               http->port(), a.scene.c_str(), a.agent.c_str());
   std::printf("operator token: %s\n", a.token.c_str());
+  std::printf("open as operator: http://%s:%d/?token=%s\n", a.host.c_str(), http->port(),
+              a.token.c_str());
   std::printf("episodes: %s%s\n", a.db.c_str(),
               store.recovered_incomplete() ? (" (" + std::to_string(store.recovered_incomplete()) +
                                               " interrupted flight(s) marked incomplete)")
@@ -116,6 +125,13 @@ void add_serve_command(CLI::App& app) {
   s->add_option("--renderer", sa.renderer, "auto, cpu or gl")->capture_default_str();
   s->add_option("--token", sa.token, "Operator token (default: a random one, printed)");
   s->add_option("--web", sa.web, "Folder of the built web client")->capture_default_str();
+  s->add_option("--frame-every", sa.frame_every,
+                "Control steps (50 Hz) per streamed frame: 2 gives 25 fps at 1x")
+      ->check(CLI::Range(1, 50))
+      ->capture_default_str();
+  s->add_option("--jpeg-quality", sa.jpeg_quality, "Quality of the streamed and recorded frames")
+      ->check(CLI::Range(10, 100))
+      ->capture_default_str();
   s->callback([] { run_serve(sa); });
 }
 

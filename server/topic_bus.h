@@ -34,6 +34,7 @@ struct Frame {
   std::string flight;  ///< flight id
   int step = 0;        ///< control step the view was taken before
   int width = 0, height = 0;
+  uint64_t render_time_us = 0;  ///< wall clock (µs since the Unix epoch) when it was rendered
   std::shared_ptr<const std::vector<uint8_t>> jpeg;  ///< shared: one encoding for every consumer
 };
 
@@ -45,6 +46,7 @@ struct Telemetry {
   Eigen::Vector3f position = Eigen::Vector3f::Zero();
   Eigen::Quaternionf orientation = Eigen::Quaternionf::Identity();
   Eigen::Vector3f velocity = Eigen::Vector3f::Zero();  ///< world
+  float v_forward = 0.f, v_left = 0.f;                 ///< heading frame, as the command
   float command_vx = 0.f, command_vy = 0.f, command_yaw_rate = 0.f;
   float clearance = 0.f;      ///< SDF at the body centre, m
   float goal_distance = 0.f;  ///< m
@@ -61,6 +63,9 @@ struct FlightEvent {
   std::string flight;
   std::string kind;
   std::string json;
+  /// Set on the copy of an end event that the recorder publishes once the episode is stored, so
+  /// that a browser told of the end finds the episode complete.
+  bool recorded = false;
 };
 
 using Message = std::variant<Frame, Telemetry, PlannedPath, FlightEvent>;

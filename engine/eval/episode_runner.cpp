@@ -34,6 +34,12 @@ render::Frame EpisodeRunner::render_view(const Eigen::Vector3f& position,
   return renderer_->render(render::Camera::from_body(options_.camera, position, q, options_.mount));
 }
 
+render::Frame render_goal_view(render::Renderer& renderer, const RunnerOptions& options,
+                               const Eigen::Vector3f& position, float yaw) {
+  const Eigen::Quaternionf level(Eigen::AngleAxisf(yaw, Eigen::Vector3f::UnitZ()));
+  return renderer.render(render::Camera::from_body(options.camera, position, level, options.mount));
+}
+
 EpisodeResult EpisodeRunner::run(const Episode& episode, Agent& agent, GoalMode mode, uint64_t seed,
                                  const std::function<bool(const StepRecord&)>& on_step) {
   const std::string where = "episode " + episode.episode_id;
@@ -101,8 +107,8 @@ EpisodeResult EpisodeRunner::run(const Episode& episode, Agent& agent, GoalMode 
         ++subgoal;
       if (!goal_views[subgoal] && renderer_) {
         const Subgoal& g = episode.subgoals[subgoal];
-        goal_views[subgoal] = std::make_unique<render::Frame>(render_view(
-            g.position, Eigen::Quaternionf(Eigen::AngleAxisf(g.yaw, Eigen::Vector3f::UnitZ()))));
+        goal_views[subgoal] = std::make_unique<render::Frame>(
+            render_goal_view(*renderer_, options_, g.position, g.yaw));
       }
       goal_view = goal_views[subgoal].get();
     }

@@ -87,6 +87,11 @@ class EpisodeRunner {
   RunnerOptions options_;
 };
 
+/// The goal view of an image-goal flight: the camera of `options` at `position`, level, facing
+/// `yaw`. The runner renders its subgoals' views with it, and the ground station its goal previews.
+render::Frame render_goal_view(render::Renderer& renderer, const RunnerOptions& options,
+                               const Eigen::Vector3f& position, float yaw);
+
 /// Progress along a polyline: the arc length of the point on it nearest to p.
 float progress_along(const std::vector<Eigen::Vector3f>& path, const Eigen::Vector3f& p);
 

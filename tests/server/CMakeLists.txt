@@ -11,5 +11,7 @@ sky_test(topic_bus_test SOURCES topic_bus_test.cpp LIBS skytopia_server LABELS u
 sky_test(episode_store_test SOURCES episode_store_test.cpp LIBS skytopia_server LABELS unit)
 sky_test(http_server_test SOURCES http_server_test.cpp LIBS skytopia_server LABELS unit)
 sky_test(ground_station_test SOURCES ground_station_test.cpp LIBS skytopia_server LABELS integration)
+target_compile_definitions(ground_station_test PRIVATE
+  SKYTOPIA_PROTOCOL_JSON="${PROJECT_SOURCE_DIR}/server/protocol.json")
 sky_test(serve_cli_test SOURCES serve_cli_test.cpp LIBS skytopia_server LABELS integration)
 add_dependencies(serve_cli_test skytopia)

@@ -396,11 +396,55 @@ TEST_F(EpisodeStoreTest, RefusesAnotherProgramsDatabase) {
 
 TEST_F(EpisodeStoreTest, RefusesANewerSchema) {
   { EpisodeStore store(path_); }
-  raw_exec(path_, "PRAGMA user_version = 2");
+  raw_exec(path_, "PRAGMA user_version = 3");
   const std::optional<core::InputError> e = open_error(path_);
   ASSERT_TRUE(e);
   EXPECT_EQ(e->input(), path_);
-  EXPECT_NE(e->problem().find("version 2"), std::string::npos) << e->problem();
+  EXPECT_NE(e->problem().find("version 3"), std::string::npos) << e->problem();
+}
+
+TEST_F(EpisodeStoreTest, MigratesAVersion1File) {
+  {
+    EpisodeStore store(path_);
+    const int64_t id = store.begin(make_info("indoor-01", "expert", "point"));
+    store.finish(id, "success", "{}");
+  }
+  // What version 1 wrote: no comparison column.
+  raw_exec(path_,
+           "DROP INDEX episodes_comparison; ALTER TABLE episodes DROP COLUMN comparison; "
+           "PRAGMA user_version = 1");
+  EpisodeStore store(path_);
+  const std::vector<EpisodeRow> rows = store.list();
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].termination, "success");
+  EXPECT_EQ(rows[0].info.comparison, "");
+  EpisodeInfo info = make_info("indoor-01", "expert", "point");
+  info.comparison = "c1";
+  store.begin(info);
+  EXPECT_EQ(store.list({.comparison = "c1"}).size(), 1u);
+}
+
+TEST_F(EpisodeStoreTest, GroupsTheRunsOfAComparison) {
+  EpisodeStore store(path_);
+  const auto run = [&](const char* agent, const char* comparison) {
+    EpisodeInfo info = make_info("indoor-01", agent, "point");
+    info.comparison = comparison;
+    return store.begin(info);
+  };
+  const int64_t a = run("expert", "c1"), b = run("bc", "c1");
+  run("expert", "");
+  const int64_t c = run("skytopia", "c2");
+  const std::vector<ComparisonRow> groups = store.comparisons();
+  ASSERT_EQ(groups.size(), 2u);
+  EXPECT_EQ(groups[0].comparison, "c2");
+  EXPECT_EQ(groups[0].agents, std::vector<std::string>{"skytopia"});
+  EXPECT_EQ(groups[1].comparison, "c1");
+  EXPECT_EQ(groups[1].agents, (std::vector<std::string>{"expert", "bc"}));
+  EXPECT_EQ(groups[1].scene_id, "indoor-01");
+  EXPECT_EQ(ids(store.list({.comparison = "c1"})), (std::vector<int64_t>{b, a}));
+  EXPECT_EQ(ids(store.list({.comparison = "c2"})), (std::vector<int64_t>{c}));
+  EXPECT_EQ(store.comparisons(1).size(), 1u);
+  EXPECT_THROW(store.comparisons(-1), core::InputError);
 }
 
 TEST_F(EpisodeStoreTest, RefusesAMissingFolder) {

@@ -1,15 +1,19 @@
 // The ground station through its real HTTP/WebSocket edge: roles, a flight streamed to its end and
-// recorded, stopping a flight, and bad messages that get errors while the station carries on.
+// recorded, stopping a flight, comparisons, the scene views the browser draws, the ops that
+// protocol.json lists, and bad messages that get errors while the station carries on.
 #include "server/ground_station.h"
 
 #include <gtest/gtest.h>
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "engine/nav/episode_sampler.h"
 #include "engine/scene/scene_folder.h"
+#include "server/frame_message.h"
+#include "server/protocol_constants.h"
 #include "server/scene_args.h"
 #include "tests/server/ws_test_client.h"
 
@@ -124,15 +128,23 @@ TEST_F(Station, AFlightStreamsToItsEndAndIsRecorded) {
     bool binary = false;
     const std::string m = viewer->read(&binary);
     if (binary) {
-      ASSERT_GE(m.size(), 14u);
-      EXPECT_EQ(m.substr(0, 4), "SKYF");
-      EXPECT_EQ(static_cast<unsigned char>(m[12]), 0xFF);  // a JPEG follows the header
-      EXPECT_EQ(static_cast<unsigned char>(m[13]), 0xD8);
+      const std::span<const uint8_t> bytes(reinterpret_cast<const uint8_t*>(m.data()), m.size());
+      const std::optional<FrameHeader> h = decode_frame_header(bytes);
+      ASSERT_TRUE(h);
+      EXPECT_EQ("f" + std::to_string(h->flight), flight);
+      EXPECT_EQ(h->step % 2, 0u);
+      EXPECT_GT(h->render_time_us, 1'600'000'000'000'000u);  // a wall-clock time (after 2020)
+      ASSERT_GE(m.size(), protocol::kFrameHeaderBytes + 2);
+      EXPECT_EQ(bytes[protocol::kFrameHeaderBytes], 0xFF);  // a JPEG follows the header
+      EXPECT_EQ(bytes[protocol::kFrameHeaderBytes + 1], 0xD8);
       ++frames;
       continue;
     }
     const json j = json::parse(m);
-    if (j["op"] == "telemetry") ++telemetry;
+    if (j["op"] == "telemetry") {
+      ++telemetry;
+      EXPECT_EQ(j["vb"].size(), 2u);
+    }
     if (j["op"] == "path") path = j["points"].size() >= 2;
     if (j["op"] == "event" && j["kind"] == "ended") {
       ended = j;
@@ -145,6 +157,14 @@ TEST_F(Station, AFlightStreamsToItsEndAndIsRecorded) {
   EXPECT_EQ(ended["flight"], flight);
   EXPECT_EQ(ended["detail"]["termination"], "success");
   const int steps = ended["detail"]["steps"];
+  // The end arrives once the episode is stored: the browser can open it at once.
+  const json stored_now = json::parse(
+      testing::http_get(http_->port(),
+                        "/api/episodes/" + std::to_string(ended["detail"]["record"].get<int>()))
+          .body());
+  EXPECT_EQ(stored_now["state"], "complete");
+  EXPECT_EQ(stored_now["steps"].size(), static_cast<size_t>(steps));
+  EXPECT_EQ(stored_now["steps"][0].size(), 12u);  // step, x..cmd, yaw, v_forward, v_left
 
   station_->wait_idle();
   const std::vector<EpisodeRow> rows = store_->list();
@@ -168,6 +188,120 @@ TEST_F(Station, AFlightStreamsToItsEndAndIsRecorded) {
   EXPECT_EQ(frame[testing::http::field::content_type], "image/jpeg");
   EXPECT_EQ(testing::http_get(http_->port(), "/api/episodes/999").result_int(), 404);
   EXPECT_EQ(json::parse(testing::http_get(http_->port(), "/api/scenes").body()).size(), 94u);
+}
+
+TEST_F(Station, ServesTheViewsTheBrowserDraws) {
+  const int port = http_->port();
+  const json map = json::parse(testing::http_get(port, "/api/scenes/indoor-01/map").body());
+  const json& grid = map["grid"];
+  EXPECT_EQ(grid["free"].get<std::string>().size(),
+            grid["nx"].get<size_t>() * grid["ny"].get<size_t>());
+  // The episode's start is free on the grid the browser checks goals against.
+  const Eigen::Vector3f& start = episode_->start_position;
+  const int i = static_cast<int>(
+      std::lround((start.x() - grid["origin"][0].get<float>()) / grid["cell"].get<float>()));
+  const int j = static_cast<int>(
+      std::lround((start.y() - grid["origin"][1].get<float>()) / grid["cell"].get<float>()));
+  EXPECT_EQ(grid["free"].get<std::string>()[j * grid["nx"].get<int>() + i], '1');
+  const auto image = testing::http_get(port, map["image"]["url"]);
+  EXPECT_EQ(image.result_int(), 200);
+  EXPECT_EQ(image[testing::http::field::content_type], "image/jpeg");
+  EXPECT_GT(map["image"]["width"].get<int>(), 100);
+
+  const auto points = testing::http_get(port, "/api/scenes/indoor-01/points?max=1000");
+  EXPECT_EQ(points.result_int(), 200);
+  EXPECT_EQ(points.body().size() % 24, 0u);
+  EXPECT_GT(points.body().size(), 24u * 500);
+  EXPECT_LE(points.body().size(), 24u * 1000);
+  const auto view =
+      testing::http_get(port, "/api/scenes/indoor-01/view?x=" + std::to_string(start.x()) +
+                                  "&y=" + std::to_string(start.y()) + "&yaw=0.5");
+  EXPECT_EQ(view.result_int(), 200);
+  EXPECT_EQ(view[testing::http::field::content_type], "image/jpeg");
+
+  EXPECT_EQ(testing::http_get(port, "/api/scenes/atlantis-01/map").result_int(), 404);
+  EXPECT_EQ(testing::http_get(port, "/api/scenes/indoor-01/sky").result_int(), 404);
+  EXPECT_EQ(testing::http_get(port, "/api/scenes/indoor-01/view?x=1&y=nan&yaw=0").result_int(),
+            400);
+  EXPECT_EQ(testing::http_get(port, "/api/scenes/indoor-01/view?x=-50&y=1&yaw=0").result_int(),
+            400);
+  EXPECT_EQ(testing::http_get(port, "/api/scenes/indoor-01/points?max=0").result_int(), 400);
+  const json agents = json::parse(testing::http_get(port, "/api/agents").body());
+  ASSERT_GE(agents.size(), 2u);
+  EXPECT_EQ(agents[0]["name"], "expert");
+  EXPECT_TRUE(agents[0]["privileged"].get<bool>());
+}
+
+TEST_F(Station, AComparisonFliesEveryAgentOnOneEpisode) {
+  auto op = client(true);
+  json request = fly_request(0);
+  request["op"] = "compare";
+  request.erase("agent");
+  request["agents"] = {"expert", "goal-follower"};
+  request["seed"] = 3;
+  op->send(request.dump());
+  const json cmp = until(*op, "comparison");
+  ASSERT_EQ(cmp["flights"].size(), 2u);
+  EXPECT_EQ(cmp["flights"][1]["agent"], "goal-follower");
+  for (int k = 0; k < 2; ++k) {
+    const json ended = until(*op, "event", "ended");
+    EXPECT_EQ(ended["flight"], cmp["flights"][k]["flight"]);  // one after another, in order
+  }
+  const std::string id = cmp["comparison"];
+  const json listed = json::parse(testing::http_get(http_->port(), "/api/comparisons").body());
+  ASSERT_EQ(listed.size(), 1u);
+  EXPECT_EQ(listed[0]["comparison"], id);
+  EXPECT_EQ(listed[0]["agents"], json({"expert", "goal-follower"}));
+  const json detail =
+      json::parse(testing::http_get(http_->port(), "/api/comparisons/" + id).body());
+  ASSERT_EQ(detail["runs"].size(), 2u);
+  EXPECT_EQ(detail["runs"][0]["agent"], "expert");
+  EXPECT_EQ(detail["runs"][0]["termination"], "success");
+  EXPECT_EQ(detail["runs"][1]["state"], "complete");
+  EXPECT_GT(detail["runs"][1]["result"]["trajectory"].size(), 1u);
+
+  // Flying a recorded run again with other agents reuses its episode exactly.
+  const int64_t first = detail["runs"][0]["id"];
+  op->send(json({{"op", "compare"},
+                 {"from", first},
+                 {"agents", {"goal-follower", "expert"}},
+                 {"speed", 0}})
+               .dump());
+  const json again = until(*op, "comparison");
+  EXPECT_NE(again["comparison"], id);
+  for (int k = 0; k < 2; ++k) until(*op, "event", "ended");
+  const json redo = json::parse(
+      testing::http_get(http_->port(), "/api/comparisons/" + again["comparison"].get<std::string>())
+          .body());
+  EXPECT_EQ(redo["episode"]["start_position"], detail["episode"]["start_position"]);
+  EXPECT_EQ(redo["episode"]["goals"], detail["episode"]["goals"]);
+  EXPECT_EQ(redo["runs"][1]["termination"], "success");  // the expert again
+  EXPECT_EQ(redo["runs"][1]["result"]["steps"], detail["runs"][0]["result"]["steps"]);
+  EXPECT_EQ(testing::http_get(http_->port(), "/api/comparisons/c99").result_int(), 404);
+  EXPECT_EQ(store_->list({.comparison = id}).size(), 2u);
+}
+
+TEST_F(Station, AnswersEveryOpThatProtocolJsonLists) {
+  std::ifstream in(SKYTOPIA_PROTOCOL_JSON);
+  const json protocol = json::parse(in);
+  const std::vector<std::string> client_ops = protocol["client_ops"];
+  ASSERT_EQ(client_ops.size(), protocol::kClientOps.size());  // the header is up to date
+  auto viewer = client(false);
+  for (const std::string& op : client_ops) {
+    viewer->send(json({{"op", op}}).dump());
+    const json reply = json::parse(viewer->read());
+    const std::string message = reply.value("message", "");
+    EXPECT_EQ(message.find("unknown op"), std::string::npos) << op;
+    const bool operator_op =
+        std::find(protocol["operator_ops"].begin(), protocol["operator_ops"].end(), op) !=
+        protocol["operator_ops"].end();
+    if (operator_op) {
+      EXPECT_NE(message.find("operator token"), std::string::npos) << op;
+    } else {
+      const std::vector<std::string> server_ops = protocol["server_ops"];
+      EXPECT_NE(std::find(server_ops.begin(), server_ops.end(), reply["op"]), server_ops.end());
+    }
+  }
 }
 
 TEST_F(Station, TheOperatorCanStopAFlight) {
@@ -205,6 +339,10 @@ TEST_F(Station, BadMessagesGetAnErrorAndTheStationCarriesOn) {
       {bad_goal.dump(), "goal"},
       {bad_speed.dump(), "speed"},
       {R"({"op":"stop","flight":"f99"})", "no running flight"},
+      {R"({"op":"compare","agents":["expert"],"goal":[1,1,1]})", "agents"},
+      {R"({"op":"compare","agents":["expert","pilot"],"goal":[1,1,1]})", "unknown agent"},
+      {R"({"op":"compare","from":999,"agents":["expert","expert"]})", "no recorded episode"},
+      {R"({"op":"compare","from":1})", "agents"},
       {std::string(1100000, ' '), "over the"},
   };
   for (const auto& [message, expected] : cases) {
