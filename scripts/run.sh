@@ -5,6 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
+bash scripts/build_web.sh
 cmake --workflow --preset release
 bin=build/bin/skytopia
 "$bin" --version

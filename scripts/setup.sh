@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs every Debian package the project needs. Safe to run twice.
-# Usage: scripts/setup.sh        (as root, or with sudo available)
+# Usage: scripts/setup.sh [--test]   (as root, or with sudo available)
+#   --test also installs what the test suite needs beyond the build: Chromium for the browser tests.
 set -euo pipefail
 
 packages=(
@@ -17,6 +18,13 @@ packages=(
   libegl-mesa0 libgl1-mesa-dri       # Mesa's EGL and llvmpipe: GL without a GPU (CI)
   libopencv-imgcodecs-dev libopencv-imgproc-dev  # PNG and JPEG images
 )
+# The web client is built with Node.js and npm; a machine that has them already keeps its own.
+if ! command -v node > /dev/null || ! command -v npm > /dev/null; then
+  packages+=(nodejs npm)
+fi
+if [ "${1:-}" = "--test" ]; then
+  packages+=(chromium)  # /usr/bin/chromium, driven by playwright-core in the browser tests
+fi
 
 run_root() {
   if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi

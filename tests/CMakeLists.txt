@@ -22,3 +22,4 @@ endfunction()
 
 add_subdirectory(engine)
 add_subdirectory(server)
+add_subdirectory(web)
