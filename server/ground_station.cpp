@@ -46,6 +46,13 @@ Eigen::Vector3f read_point(const json& j, const std::string& field) {
   return core::JsonReader(j, field).to_vec<3>(j[field], field);
 }
 
+// A stored JSON text as a value: null while it is still empty (an episode in flight has no
+// result yet), never nlohmann's "discarded", which would dump as invalid JSON.
+json stored_json(const std::string& text) {
+  json j = json::parse(text, nullptr, false);
+  return j.is_discarded() ? json(nullptr) : j;
+}
+
 HttpResponse json_response(int status, const json& body) {
   return {status, "application/json", body.dump(), nullptr};
 }
@@ -580,13 +587,12 @@ HttpResponse GroundStation::http(const HttpRequest& r) {
                         {"agent", e.info.agent},
                         {"state", e.state},
                         {"termination", e.termination},
-                        {"result", json::parse(e.result_json, nullptr, false)}});
-      return json_response(200,
-                           {{"comparison", cid},
-                            {"scene", rows[0].info.scene_id},
-                            {"mode", rows[0].info.mode},
-                            {"episode", json::parse(rows[0].info.episode_json, nullptr, false)},
-                            {"runs", runs}});
+                        {"result", stored_json(e.result_json)}});
+      return json_response(200, {{"comparison", cid},
+                                 {"scene", rows[0].info.scene_id},
+                                 {"mode", rows[0].info.mode},
+                                 {"episode", stored_json(rows[0].info.episode_json)},
+                                 {"runs", runs}});
     }
     if (path == "/api/episodes") {
       if (!store_) return json_response(200, json::array());
@@ -642,12 +648,12 @@ HttpResponse GroundStation::http(const HttpRequest& r) {
                          -std::sin(h) * vx + std::cos(h) * vy});
       }
       json out = {{"id", row->id},
-                  {"episode", json::parse(row->info.episode_json, nullptr, false)},
+                  {"episode", stored_json(row->info.episode_json)},
                   {"agent", row->info.agent},
                   {"mode", row->info.mode},
                   {"state", row->state},
                   {"termination", row->termination},
-                  {"result", json::parse(row->result_json, nullptr, false)},
+                  {"result", stored_json(row->result_json)},
                   {"comparison", row->info.comparison},
                   {"steps", steps},
                   {"frame_steps", store_->frame_steps(id)}};

@@ -308,6 +308,12 @@ TEST_F(Station, TheOperatorCanStopAFlight) {
   auto op = client(true);
   op->send(fly_request(1.0).dump());  // real time: long enough to stop
   const std::string flight = until(*op, "flight")["flight"];
+  // While it flies, its row is valid JSON with no result yet.
+  const int record = until(*op, "event", "started")["detail"]["record"];
+  const json live = json::parse(
+      testing::http_get(http_->port(), "/api/episodes/" + std::to_string(record)).body());
+  EXPECT_EQ(live["state"], "in_flight");
+  EXPECT_TRUE(live["result"].is_null());
   op->send(json({{"op", "stop"}, {"flight", flight}}).dump());
   const json ended = until(*op, "event", "ended");
   EXPECT_EQ(ended["detail"]["termination"], "stopped");
