@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/nav/episode_sampler.h"
+#include "engine/nav/planner.h"
 
 namespace skytopia::server {
 
@@ -20,10 +21,6 @@ std::string map_json(const scene::SceneSpec& spec, const render::TopDownMap& map
                      const nav::OccupancyGrid& grid, const std::string& image_url) {
   using nlohmann::json;
   const auto v3 = [](const Eigen::Vector3f& v) { return json::array({v.x(), v.y(), v.z()}); };
-  std::string free(static_cast<size_t>(grid.nx()) * grid.ny(), '0');
-  for (int j = 0; j < grid.ny(); ++j)
-    for (int i = 0; i < grid.nx(); ++i)
-      if (grid.free(i, j)) free[grid.index(i, j)] = '1';
   const json j = {{"scene", spec.id},
                   {"bounds", {{"min", v3(spec.bounds.min)}, {"max", v3(spec.bounds.max)}}},
                   {"altitude", nav::flight_altitude(spec)},
@@ -38,7 +35,7 @@ std::string map_json(const scene::SceneSpec& spec, const render::TopDownMap& map
                     {"cell", grid.cell()},
                     {"nx", grid.nx()},
                     {"ny", grid.ny()},
-                    {"free", free}}}};
+                    {"region", nav::connected_regions(grid)}}}};
   return j.dump();
 }
 

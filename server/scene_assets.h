@@ -23,7 +23,7 @@ inline constexpr int kMapMaxPixels = 1024;
 render::MapOptions map_options(const scene::SceneSpec& spec);
 
 /// The /api/scenes/{id}/map answer (PROTOCOL.md): bounds, altitude, the image's placement and
-/// the grid's free cells as a '0'/'1' string, x fastest.
+/// the grid's connected regions per cell (nav::connected_regions, -1 blocked, x fastest).
 std::string map_json(const scene::SceneSpec& spec, const render::TopDownMap& map,
                      const nav::OccupancyGrid& grid, const std::string& image_url);
 

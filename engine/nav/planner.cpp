@@ -205,4 +205,31 @@ float polyline_length(const std::vector<Eigen::Vector2f>& points) {
   return static_cast<float>(length);
 }
 
+std::vector<int32_t> connected_regions(const OccupancyGrid& grid) {
+  std::vector<int32_t> label(static_cast<size_t>(grid.nx()) * grid.ny(), -1);
+  std::vector<Eigen::Vector2i> stack;
+  int32_t next = 0;
+  for (int j = 0; j < grid.ny(); ++j)
+    for (int i = 0; i < grid.nx(); ++i) {
+      if (!grid.free(i, j) || label[grid.index(i, j)] >= 0) continue;
+      // Flood fill with the search's moves; they are symmetric, so regions are well defined.
+      label[grid.index(i, j)] = next;
+      stack.assign(1, {i, j});
+      while (!stack.empty()) {
+        const Eigen::Vector2i c = stack.back();
+        stack.pop_back();
+        for (const Move& m : kMoves) {
+          if (!can_move(grid, c.x(), c.y(), m)) continue;
+          int32_t& l = label[grid.index(c.x() + m.di, c.y() + m.dj)];
+          if (l < 0) {
+            l = next;
+            stack.emplace_back(c.x() + m.di, c.y() + m.dj);
+          }
+        }
+      }
+      ++next;
+    }
+  return label;
+}
+
 }  // namespace skytopia::nav

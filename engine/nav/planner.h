@@ -4,9 +4,11 @@
 //   std::optional<nav::Path> p = nav::plan_path(grid, start_xy, goal_xy);
 //   if (p) float geodesic = p->length;
 //   nav::DistanceField d = nav::distance_field(grid, start_cell);  // every reachable cell at once
+//   std::vector<int32_t> region = nav::connected_regions(grid);    // reachability, for the browser
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <optional>
 #include <vector>
 
@@ -35,6 +37,10 @@ struct DistanceField {
   float at(int i, int j) const { return distance[static_cast<size_t>(j) * nx + i]; }
 };
 DistanceField distance_field(const OccupancyGrid& grid, const Eigen::Vector2i& start);
+
+/// A label per cell ([ny][nx]): -1 where blocked, else the number of its connected region, so
+/// two free cells share a label exactly when astar finds a path between them (same moves).
+std::vector<int32_t> connected_regions(const OccupancyGrid& grid);
 
 /// A polyline in world xy.
 struct Path {

@@ -194,15 +194,24 @@ TEST_F(Station, ServesTheViewsTheBrowserDraws) {
   const int port = http_->port();
   const json map = json::parse(testing::http_get(port, "/api/scenes/indoor-01/map").body());
   const json& grid = map["grid"];
-  EXPECT_EQ(grid["free"].get<std::string>().size(),
-            grid["nx"].get<size_t>() * grid["ny"].get<size_t>());
+  const std::vector<int> region = grid["region"];
+  EXPECT_EQ(region.size(), grid["nx"].get<size_t>() * grid["ny"].get<size_t>());
   // The episode's start is free on the grid the browser checks goals against.
   const Eigen::Vector3f& start = episode_->start_position;
   const int i = static_cast<int>(
       std::lround((start.x() - grid["origin"][0].get<float>()) / grid["cell"].get<float>()));
   const int j = static_cast<int>(
       std::lround((start.y() - grid["origin"][1].get<float>()) / grid["cell"].get<float>()));
-  EXPECT_EQ(grid["free"].get<std::string>()[j * grid["nx"].get<int>() + i], '1');
+  // Start and goal share a region, and blocked cells exist.
+  const Eigen::Vector3f& goal = episode_->goal_position;
+  const int gi = static_cast<int>(
+      std::lround((goal.x() - grid["origin"][0].get<float>()) / grid["cell"].get<float>()));
+  const int gj = static_cast<int>(
+      std::lround((goal.y() - grid["origin"][1].get<float>()) / grid["cell"].get<float>()));
+  const int nx = grid["nx"];
+  EXPECT_GE(region[j * nx + i], 0);
+  EXPECT_EQ(region[j * nx + i], region[gj * nx + gi]);
+  EXPECT_NE(std::find(region.begin(), region.end(), -1), region.end());
   const auto image = testing::http_get(port, map["image"]["url"]);
   EXPECT_EQ(image.result_int(), 200);
   EXPECT_EQ(image[testing::http::field::content_type], "image/jpeg");

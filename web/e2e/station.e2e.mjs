@@ -95,12 +95,11 @@ async function stopServer(server) {
  * cell at that distance. Far enough that a 4× flight lasts over the 1.2 s sampling window.
  */
 function chooseStartGoal(map) {
-  const { nx, ny, cell, origin, free } = map.grid;
-  const isFree = (i, j) => i >= 0 && j >= 0 && i < nx && j < ny && free[j * nx + i] === '1';
+  const { nx, ny, cell, origin, region } = map.grid;
   // Clearance in cells: multi-source BFS from the blocked cells (8-neighbour, Chebyshev metric).
   const clearance = new Int32Array(nx * ny).fill(-1);
   let queue = [];
-  for (let c = 0; c < nx * ny; ++c) if (free[c] !== '1') (clearance[c] = 0), queue.push(c);
+  for (let c = 0; c < nx * ny; ++c) if (region[c] < 0) (clearance[c] = 0), queue.push(c);
   while (queue.length) {
     const next = [];
     for (const c of queue) {
@@ -119,19 +118,8 @@ function chooseStartGoal(map) {
     const i = c % nx, j = (c - i) / nx;
     clearance[c] = Math.min(clearance[c], i + 1, j + 1, nx - i, ny - j);
   }
-  // The start's 8-connected region.
   let start = 0;
   for (let c = 0; c < nx * ny; ++c) if (clearance[c] > clearance[start]) start = c;
-  const region = new Uint8Array(nx * ny);
-  region[start] = 1;
-  for (let stack = [start]; stack.length;) {
-    const c = stack.pop();
-    const i = c % nx, j = (c - i) / nx;
-    for (let dj = -1; dj <= 1; ++dj) for (let di = -1; di <= 1; ++di) {
-      const n = (j + dj) * nx + (i + di);
-      if (isFree(i + di, j + dj) && !region[n]) (region[n] = 1), stack.push(n);
-    }
-  }
   const centre = (c) => [origin[0] + cell * (c % nx), origin[1] + cell * Math.floor(c / nx)];
   const s = centre(start);
   let goal = -1;
@@ -139,7 +127,7 @@ function chooseStartGoal(map) {
     for (let c = 0; c < nx * ny; ++c) {
       const g = centre(c);
       const d = Math.hypot(g[0] - s[0], g[1] - s[1]);
-      if (region[c] && d >= near && d <= far && (goal < 0 || clearance[c] > clearance[goal])) goal = c;
+      if (region[c] === region[start] && d >= near && d <= far && (goal < 0 || clearance[c] > clearance[goal])) goal = c;
     }
     if (goal >= 0) break;
   }
@@ -147,7 +135,7 @@ function chooseStartGoal(map) {
   // The blocked cell nearest to the start, for the refusal check.
   let obstacle = -1;
   for (let c = 0; c < nx * ny; ++c) {
-    if (free[c] === '1') continue;
+    if (region[c] >= 0) continue;
     const d = Math.hypot(centre(c)[0] - s[0], centre(c)[1] - s[1]);
     if (obstacle < 0 || d < Math.hypot(centre(obstacle)[0] - s[0], centre(obstacle)[1] - s[1])) obstacle = c;
   }

@@ -1,7 +1,8 @@
 /**
- * Pure geometry of the client: world ↔ map-image pixels, quaternion angles, and the free-space
- * grid of a scene map that decides whether a start or goal may be set (the server's own rule:
- * a free cell, and start and goal in one 8-connected free region).
+ * Pure geometry of the client: world ↔ map-image pixels, quaternion angles, and the lookup in a
+ * scene map's grid that decides whether a start or goal may be set. The server labels the grid's
+ * connected regions with its planner's own moves; the client only reads the labels: a free cell,
+ * and a goal in the start's region.
  */
 import type { Quat, SceneMap, Vec2 } from './protocol';
 
@@ -37,15 +38,11 @@ export const degrees = (radians: number) => (radians * 180) / Math.PI;
 /** Why a point cannot be a start or goal. */
 export type Refusal = 'out of bounds' | 'inside an obstacle' | 'unreachable from the start';
 
-/** The free-space grid of a scene map, with its 8-connected free regions labelled once. */
+/** The grid of a scene map with its regions, as the server labelled them. */
 export class FreeGrid {
-  private readonly labels: Int32Array;
+  constructor(private readonly map: SceneMap) {}
 
-  constructor(private readonly map: SceneMap) {
-    this.labels = labelRegions(map.grid.free, map.grid.nx, map.grid.ny);
-  }
-
-  /** The cell index of a world point, or -1 outside the bounds or the grid. */
+  /** The cell index of a world point (its nearest cell), or -1 outside the bounds or the grid. */
   cellAt(x: number, y: number): number {
     const { bounds, grid } = this.map;
     if (x < bounds.min[0] || x > bounds.max[0] || y < bounds.min[1] || y > bounds.max[1]) return -1;
@@ -59,44 +56,12 @@ export class FreeGrid {
   refuse(x: number, y: number, from: Vec2 | null): Refusal | null {
     const cell = this.cellAt(x, y);
     if (cell < 0) return 'out of bounds';
-    if (this.labels[cell] < 0) return 'inside an obstacle';
+    const region = this.map.grid.region;
+    if (region[cell] < 0) return 'inside an obstacle';
     if (from) {
       const other = this.cellAt(from[0], from[1]);
-      if (other < 0 || this.labels[other] !== this.labels[cell]) return 'unreachable from the start';
+      if (other < 0 || region[other] !== region[cell]) return 'unreachable from the start';
     }
     return null;
   }
-}
-
-/** Region label per cell (-1 blocked), 8-neighbour connectivity, by breadth-first search. */
-export function labelRegions(free: string, nx: number, ny: number): Int32Array {
-  const labels = new Int32Array(nx * ny).fill(-1);
-  const queue = new Int32Array(nx * ny);
-  let region = 0;
-  for (let seed = 0; seed < nx * ny; ++seed) {
-    if (free.charCodeAt(seed) !== 49 /* '1' */ || labels[seed] >= 0) continue;
-    let head = 0;
-    let tail = 0;
-    queue[tail++] = seed;
-    labels[seed] = region;
-    while (head < tail) {
-      const c = queue[head++];
-      const i = c % nx;
-      const j = (c - i) / nx;
-      for (let dj = -1; dj <= 1; ++dj) {
-        for (let di = -1; di <= 1; ++di) {
-          const a = i + di;
-          const b = j + dj;
-          if (a < 0 || b < 0 || a >= nx || b >= ny) continue;
-          const n = b * nx + a;
-          if (labels[n] < 0 && free.charCodeAt(n) === 49) {
-            labels[n] = region;
-            queue[tail++] = n;
-          }
-        }
-      }
-    }
-    ++region;
-  }
-  return labels;
 }

@@ -40,8 +40,9 @@ export interface SceneMap {
   altitude: number;
   /** Pixel (u, v) is world (north_west.x + u·mpp, north_west.y − v·mpp). */
   image: { url: string; width: number; height: number; north_west: Vec2; metres_per_pixel: number };
-  /** free: nx·ny characters, '1' free, row-major from cell (0, 0), x fastest. */
-  grid: { origin: Vec2; cell: number; nx: number; ny: number; free: string };
+  /** region: nx·ny labels, row-major from cell (0, 0), x fastest; -1 blocked, else the
+   * connected region (the planner's moves), so a goal must share its start's label. */
+  grid: { origin: Vec2; cell: number; nx: number; ny: number; region: number[] };
 }
 
 export interface AgentInfo {

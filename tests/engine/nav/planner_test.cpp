@@ -90,6 +90,27 @@ TEST(Planner, AStarMatchesDijkstraOnRandomGrids) {
   EXPECT_GT(unreachable, 100);
 }
 
+TEST(Planner, ConnectedRegionsAgreeWithAStar) {
+  core::Rng rng(99);
+  int same = 0, apart = 0;
+  for (int trial = 0; trial < 100; ++trial) {
+    const OccupancyGrid grid = random_grid(&rng);
+    const std::vector<int32_t> region = connected_regions(grid);
+    ASSERT_EQ(region.size(), static_cast<size_t>(grid.nx()) * grid.ny());
+    for (int pair = 0; pair < 10; ++pair) {
+      const Eigen::Vector2i s(rng.integer(0, grid.nx() - 1), rng.integer(0, grid.ny() - 1));
+      const Eigen::Vector2i g(rng.integer(0, grid.nx() - 1), rng.integer(0, grid.ny() - 1));
+      const int32_t rs = region[grid.index(s.x(), s.y())], rg = region[grid.index(g.x(), g.y())];
+      EXPECT_EQ(rs < 0, !grid.free(s.x(), s.y()));
+      const bool joined = rs >= 0 && rs == rg;
+      ASSERT_EQ(joined, astar(grid, s, g).has_value()) << "trial " << trial;
+      ++(joined ? same : apart);
+    }
+  }
+  EXPECT_GT(same, 100);
+  EXPECT_GT(apart, 100);
+}
+
 TEST(Planner, StraightCorridorCostsItsLength) {
   const OccupancyGrid grid = grid_from({
       "##########",
