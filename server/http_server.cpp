@@ -320,6 +320,10 @@ struct HttpServer::Impl {
   void accept() {
     acceptor.async_accept(net::make_strand(ioc), [this](beast::error_code ec, tcp::socket s) {
       if (ec) return;  // the acceptor was closed
+      // Frames and telemetry are small writes that must leave at once: without this, Nagle's
+      // algorithm holds one back until the previous one is acknowledged.
+      beast::error_code ignored;
+      s.set_option(tcp::no_delay(true), ignored);
       std::make_shared<HttpSession>(std::move(s), options, handler, &ids, port)->read();
       accept();
     });
