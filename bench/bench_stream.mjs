@@ -6,8 +6,9 @@
 // Starts `skytopia serve` and has the expert fly long episodes of indoor-01 at 1x real time
 // while N viewers watch. `--painters` of them are pages of the built web client (?bench=1: no 3D
 // view or plots) in Debian's Chromium that decode and paint every frame they can; the others are
-// bare WebSockets (opened in one more page) that read every frame and telemetry message and
-// drop them, as far-away browsers would load the server without loading this machine's 2 cores. Each frame carries its render time (µs since the epoch,
+// bare WebSockets in one Node.js process that read every frame and telemetry message and drop
+// them: they load the server as far-away browsers would, without their decoding and painting
+// taking this machine's 2 cores from the server. Each frame carries its render time (µs since the epoch,
 // PROTOCOL.md), and each page records paint time minus render time in a requestAnimationFrame
 // callback after drawing it, on this machine's one clock; apart, it also records render time to
 // the canvas draw and to the frame's arrival in the page. Each viewer has a browser context (a
@@ -112,20 +113,19 @@ async function measure(a, browser, url, server, episode, viewers) {
     pages.push(page);
   }
   // The bare viewers: sockets that say hello and read everything.
+  let bare = null;
   if (viewers > painters) {
-    const context = await browser.newContext();
-    contexts.push(context);
-    const page = await context.newPage();
-    await page.goto(`${url}/api/config`);
-    await page.evaluate((n) => {
-      window.bare = { frames: 0, texts: 0 };
-      for (let i = 0; i < n; ++i) {
-        const ws = new WebSocket(location.origin.replace('http', 'ws') + '/ws');
+    const script = `
+      let open = 0;
+      for (let i = 0; i < ${viewers - painters}; ++i) {
+        const ws = new WebSocket('${url.replace('http', 'ws')}/ws');
         ws.binaryType = 'arraybuffer';
-        ws.onopen = () => ws.send(JSON.stringify({ op: 'hello' }));
-        ws.onmessage = (m) => { if (typeof m.data === 'string') ++window.bare.texts; else ++window.bare.frames; };
-      }
-    }, viewers - painters);
+        ws.onopen = () => { ws.send(JSON.stringify({ op: 'hello' })); ++open; };
+        ws.onmessage = () => {};
+        ws.onerror = (e) => { console.error('bare viewer: ' + e.message); process.exit(1); };
+      }`;
+    bare = spawn(process.execPath, ['--experimental-websocket', '--no-warnings', '-e', script],
+                 { stdio: ['ignore', 'inherit', 'inherit'] });
   }
   // The operator's own socket, opened inside the first page: it keeps flying the episode there
   // and back until the window closes.
@@ -167,6 +167,7 @@ async function measure(a, browser, url, server, episode, viewers) {
     before[i])));
   await pages[0].evaluate(() => { window.benchDone = true; window.benchSocket.close(); });
   for (const c of contexts) await c.close();
+  if (bare) bare.kill();
   const latencies = after.flatMap((x) => x.latencies).sort((x, y) => x - y);
   const arrivals = after.flatMap((x) => x.arrivals).sort((x, y) => x - y);
   const draws = after.flatMap((x) => x.draws).sort((x, y) => x - y);

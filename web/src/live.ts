@@ -127,7 +127,7 @@ export class LiveView {
   frame(f: Frame) {
     if (!this.follow(`f${f.flight}`)) return;
     addArrival(f.renderUs);
-    this.fpv.show(new Blob([f.jpeg], { type: 'image/jpeg' }), f.renderUs);
+    this.fpv.show(f.jpeg, f.renderUs);
   }
 
   /** True if `flight` is the followed flight, switching to it when it is newer. */
