@@ -6,12 +6,15 @@ foreach(t scene_cli_test eval_cli_test collect_cli_test)
   add_dependencies(${t} skytopia)
 endforeach()
 
-# Ground-station pieces, linked directly.
+# Ground-station pieces, linked directly. The Beast test clients are compiled once.
+add_library(sky_ws_test_client STATIC ws_test_client.cpp)
+target_include_directories(sky_ws_test_client PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(sky_ws_test_client PUBLIC Threads::Threads)
 sky_test(topic_bus_test SOURCES topic_bus_test.cpp LIBS skytopia_server LABELS unit)
 sky_test(episode_store_test SOURCES episode_store_test.cpp LIBS skytopia_server LABELS unit)
-sky_test(http_server_test SOURCES http_server_test.cpp LIBS skytopia_server LABELS unit)
-sky_test(ground_station_test SOURCES ground_station_test.cpp LIBS skytopia_server LABELS integration)
+sky_test(http_server_test SOURCES http_server_test.cpp LIBS skytopia_server sky_ws_test_client LABELS unit)
+sky_test(ground_station_test SOURCES ground_station_test.cpp LIBS skytopia_server sky_ws_test_client LABELS integration)
 target_compile_definitions(ground_station_test PRIVATE
   SKYTOPIA_PROTOCOL_JSON="${PROJECT_SOURCE_DIR}/server/protocol.json")
-sky_test(serve_cli_test SOURCES serve_cli_test.cpp LIBS skytopia_server LABELS integration)
+sky_test(serve_cli_test SOURCES serve_cli_test.cpp LIBS skytopia_server sky_ws_test_client LABELS integration)
 add_dependencies(serve_cli_test skytopia)

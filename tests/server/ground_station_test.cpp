@@ -185,7 +185,7 @@ TEST_F(Station, AFlightStreamsToItsEndAndIsRecorded) {
   const auto frame =
       testing::http_get(http_->port(), "/api/episodes/" + std::to_string(rows[0].id) + "/frames/0");
   EXPECT_EQ(frame.result_int(), 200);
-  EXPECT_EQ(frame[testing::http::field::content_type], "image/jpeg");
+  EXPECT_EQ(frame.content_type, "image/jpeg");
   EXPECT_EQ(testing::http_get(http_->port(), "/api/episodes/999").result_int(), 404);
   EXPECT_EQ(json::parse(testing::http_get(http_->port(), "/api/scenes").body()).size(), 94u);
 }
@@ -214,7 +214,7 @@ TEST_F(Station, ServesTheViewsTheBrowserDraws) {
   EXPECT_NE(std::find(region.begin(), region.end(), -1), region.end());
   const auto image = testing::http_get(port, map["image"]["url"]);
   EXPECT_EQ(image.result_int(), 200);
-  EXPECT_EQ(image[testing::http::field::content_type], "image/jpeg");
+  EXPECT_EQ(image.content_type, "image/jpeg");
   EXPECT_GT(map["image"]["width"].get<int>(), 100);
 
   const auto points = testing::http_get(port, "/api/scenes/indoor-01/points?max=1000");
@@ -226,7 +226,7 @@ TEST_F(Station, ServesTheViewsTheBrowserDraws) {
       testing::http_get(port, "/api/scenes/indoor-01/view?x=" + std::to_string(start.x()) +
                                   "&y=" + std::to_string(start.y()) + "&yaw=0.5");
   EXPECT_EQ(view.result_int(), 200);
-  EXPECT_EQ(view[testing::http::field::content_type], "image/jpeg");
+  EXPECT_EQ(view.content_type, "image/jpeg");
 
   EXPECT_EQ(testing::http_get(port, "/api/scenes/atlantis-01/map").result_int(), 404);
   EXPECT_EQ(testing::http_get(port, "/api/scenes/indoor-01/sky").result_int(), 404);

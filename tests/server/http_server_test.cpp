@@ -16,9 +16,6 @@
 namespace skytopia::server {
 namespace {
 
-namespace beast = boost::beast;
-namespace http = beast::http;
-namespace net = boost::asio;
 namespace fs = std::filesystem;
 
 // Echoes text back, answers /api/ping, and keeps the last connection.
@@ -65,7 +62,7 @@ class HttpServerTest : public ::testing::Test {
   }
   void TearDown() override { server_->stop(); }
 
-  http::response<http::string_body> get(const std::string& target) {
+  testing::HttpReply get(const std::string& target) {
     return testing::http_get(server_->port(), target);
   }
   std::unique_ptr<testing::WsClient> connect(const std::string& origin = "") {
@@ -81,8 +78,8 @@ TEST_F(HttpServerTest, ServesFilesAndTheApiAndNothingOutsideTheRoot) {
   auto index = get("/");
   EXPECT_EQ(index.result_int(), 200);
   EXPECT_EQ(index.body(), "<html>skytopia</html>");
-  EXPECT_EQ(index[http::field::content_type], "text/html; charset=utf-8");
-  EXPECT_EQ(get("/app.js")[http::field::content_type], "text/javascript");
+  EXPECT_EQ(index.content_type, "text/html; charset=utf-8");
+  EXPECT_EQ(get("/app.js").content_type, "text/javascript");
   EXPECT_EQ(get("/api/ping").body(), R"({"pong":true})");
   EXPECT_EQ(get("/api/nothing").result_int(), 404);
   EXPECT_EQ(get("/missing.css").result_int(), 404);
@@ -99,7 +96,7 @@ TEST_F(HttpServerTest, WebSocketEchoesText) {
 }
 
 TEST_F(HttpServerTest, AForeignOriginIsRefused) {
-  EXPECT_THROW(connect("http://evil.example"), boost::system::system_error);
+  EXPECT_THROW(connect("http://evil.example"), std::runtime_error);  // the handshake fails
   EXPECT_EQ(handler_.opened.load(), 0);
   EXPECT_TRUE(origin_allowed("http://localhost:8080", "127.0.0.1", 8080, {}));
   EXPECT_FALSE(origin_allowed("http://localhost:8081", "127.0.0.1", 8080, {}));
@@ -121,7 +118,7 @@ TEST_F(HttpServerTest, AnOversizedMessageGetsAnErrorAndTheClientStays) {
         ws->send(std::string(10000, 'b'));
         ws->read();
       },
-      boost::system::system_error);
+      std::runtime_error);  // the connection is gone
   auto other = connect();
   other->send("next");
   EXPECT_EQ(other->read(), "echo:next");
