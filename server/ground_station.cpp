@@ -72,6 +72,12 @@ double query_number(const std::map<std::string, std::string>& q, const std::stri
   return v;
 }
 
+// A world-frame horizontal velocity in the heading frame (forward, left): the frame of commands.
+Eigen::Vector2f in_heading_frame(float heading, float vx, float vy) {
+  const float c = std::cos(heading), s = std::sin(heading);
+  return {c * vx + s * vy, -s * vx + c * vy};
+}
+
 uint64_t now_us() {
   return static_cast<uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
                                    std::chrono::system_clock::now().time_since_epoch())
@@ -239,10 +245,11 @@ std::vector<std::shared_ptr<GroundStation::Flight>> GroundStation::launch(
       flights_[f->id] = f;
       flights.push_back(std::move(f));
     }
+    // Under the lock, so that wait_idle cannot find the first run done before it holds its thread.
+    flights.front()->thread = std::thread([this, flights] {
+      for (const std::shared_ptr<Flight>& f : flights) run_flight(f);
+    });
   }
-  flights.front()->thread = std::thread([this, flights] {
-    for (const std::shared_ptr<Flight>& f : flights) run_flight(f);
-  });
   return flights;
 }
 
@@ -330,9 +337,9 @@ void GroundStation::run_flight(std::shared_ptr<Flight> f) {
           t.position = rec.state.position;
           t.orientation = rec.state.orientation;
           t.velocity = rec.state.velocity;
-          const float h = rec.state.heading();
-          t.v_forward = std::cos(h) * t.velocity.x() + std::sin(h) * t.velocity.y();
-          t.v_left = -std::sin(h) * t.velocity.x() + std::cos(h) * t.velocity.y();
+          const Eigen::Vector2f vh =
+              in_heading_frame(rec.state.heading(), t.velocity.x(), t.velocity.y());
+          t.v_forward = vh.x(), t.v_left = vh.y();
           t.command_vx = rec.command.vx;
           t.command_vy = rec.command.vy;
           t.command_yaw_rate = rec.command.yaw_rate;
@@ -640,12 +647,10 @@ HttpResponse GroundStation::http(const HttpRequest& r) {
         physics::State state;
         state.orientation = Eigen::Quaternionf(s.orientation[0], s.orientation[1], s.orientation[2],
                                                s.orientation[3]);
-        const float h = state.heading();
-        const float vx = s.velocity[0], vy = s.velocity[1];
-        steps.push_back({s.step, s.position[0], s.position[1], s.position[2], vx, vy, s.command[0],
-                         s.command[1], s.command[2], state.yaw(),
-                         std::cos(h) * vx + std::sin(h) * vy,
-                         -std::sin(h) * vx + std::cos(h) * vy});
+        const Eigen::Vector2f vh = in_heading_frame(state.heading(), s.velocity[0], s.velocity[1]);
+        steps.push_back({s.step, s.position[0], s.position[1], s.position[2], s.velocity[0],
+                         s.velocity[1], s.command[0], s.command[1], s.command[2], state.yaw(),
+                         vh.x(), vh.y()});
       }
       json out = {{"id", row->id},
                   {"episode", stored_json(row->info.episode_json)},
