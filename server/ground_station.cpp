@@ -57,8 +57,17 @@ HttpResponse json_response(int status, const json& body) {
   return {status, "application/json", body.dump(), nullptr};
 }
 
-bool known_speed(double speed) {
-  return speed == 0.0 || (speed >= protocol::kMinSpeed && speed <= protocol::kMaxSpeed);
+// InputError naming "speed" unless it is 0 (as fast as possible) or within the protocol's range.
+void check_speed(double speed) {
+  if (!(speed == 0.0 || (speed >= protocol::kMinSpeed && speed <= protocol::kMaxSpeed)))
+    throw core::InputError("speed", "must be 0 (as fast as possible) or 0.25..64");
+}
+
+// The checks every flight request gets, planned or flown again from a record.
+void check_mode_and_speed(const FlightRequest& r) {
+  if (!eval::parse_goal_mode(r.mode))
+    throw core::InputError("mode", "'" + r.mode + "' is not point, image or free");
+  check_speed(r.speed);
 }
 
 // A finite number from a query parameter; InputError naming it otherwise.
@@ -172,10 +181,7 @@ std::shared_ptr<GroundStation::LoadedScene> GroundStation::scene(const std::stri
 }
 
 eval::Episode GroundStation::plan(const FlightRequest& r, const LoadedScene& s) const {
-  if (!eval::parse_goal_mode(r.mode))
-    throw core::InputError("mode", "'" + r.mode + "' is not point, image or free");
-  if (!known_speed(r.speed))
-    throw core::InputError("speed", "must be 0 (as fast as possible) or 0.25..64");
+  check_mode_and_speed(r);
   const scene::SceneSpec& spec = s.scene.spec;
   const float z = nav::flight_altitude(spec);
   const auto check = [&](const Eigen::Vector3f& p, const std::string& what) {
@@ -277,10 +283,7 @@ Comparison GroundStation::compare(const CompareRequest& c) {
     r.scene = row->info.scene_id;
     r.seed = row->info.seed;
     if (r.mode.empty()) r.mode = row->info.mode;
-    if (!eval::parse_goal_mode(r.mode))
-      throw core::InputError("mode", "'" + r.mode + "' is not point, image or free");
-    if (!known_speed(r.speed))
-      throw core::InputError("speed", "must be 0 (as fast as possible) or 0.25..64");
+    check_mode_and_speed(r);
     s = scene(r.scene);
   } else {
     s = scene(r.scene);
@@ -390,8 +393,7 @@ bool GroundStation::stop(const std::string& flight) {
 }
 
 bool GroundStation::set_speed(const std::string& flight, double speed) {
-  if (!known_speed(speed))
-    throw core::InputError("speed", "must be 0 (as fast as possible) or 0.25..64");
+  check_speed(speed);
   std::lock_guard<std::mutex> lock(mutex_);
   auto it = flights_.find(flight);
   if (it == flights_.end() || it->second->done) return false;
