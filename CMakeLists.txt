@@ -25,8 +25,10 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(Torch REQUIRED)  # policy/ only; its imported targets must be visible to every linker of it
 
 add_subdirectory(engine)
+add_subdirectory(policy)
 add_subdirectory(server)
 
 if(SKYTOPIA_BUILD_TESTS)

@@ -17,6 +17,8 @@ packages=(
   libegl-dev libopengl-dev           # EGL + OpenGL 4.5 for the GL renderer
   libegl-mesa0 libgl1-mesa-dri       # Mesa's EGL and llvmpipe: GL without a GPU (CI)
   libopencv-imgcodecs-dev libopencv-imgproc-dev  # PNG and JPEG images
+  libtorch-dev       # the policies (policy/): libtorch 1.13
+  libopenblas0-openmp  # BLAS for libtorch: about 10x the reference BLAS on its layers
 )
 # The web client is built with Node.js and npm; a machine that has them already keeps its own.
 if ! command -v node > /dev/null || ! command -v npm > /dev/null; then

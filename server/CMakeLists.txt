@@ -9,6 +9,8 @@ add_library(skytopia_server STATIC
   agents.cpp
   eval_commands.cpp
   collect_command.cpp
+  train_command.cpp
+  bench_command.cpp
   # ground station
   topic_bus.cpp
   episode_store.cpp
@@ -18,6 +20,11 @@ add_library(skytopia_server STATIC
   ground_station.cpp
   serve_command.cpp
 )
+# Where the bundled policies and the shipped configs are.
+set_source_files_properties(agents.cpp PROPERTIES COMPILE_DEFINITIONS
+  "SKYTOPIA_ASSETS_DIR=\"${PROJECT_SOURCE_DIR}/assets\"")
+set_source_files_properties(train_command.cpp bench_command.cpp PROPERTIES COMPILE_DEFINITIONS
+  "SKYTOPIA_POLICY_CONFIGS=\"${PROJECT_SOURCE_DIR}/policy/configs\"")
 # The built web client `serve` offers by default.
 set_source_files_properties(serve_command.cpp PROPERTIES COMPILE_DEFINITIONS
   "SKYTOPIA_WEB_DIR=\"${PROJECT_SOURCE_DIR}/web/dist\";SKYTOPIA_VERSION=\"${PROJECT_VERSION}\"")
@@ -43,7 +50,7 @@ configure_file(protocol_constants.h.in
   ${CMAKE_CURRENT_BINARY_DIR}/generated/server/protocol_constants.h @ONLY)
 target_include_directories(skytopia_server PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(skytopia_server
-  PUBLIC skytopia_scene skytopia_render skytopia_physics skytopia_eval skytopia_nav
+  PUBLIC skytopia_scene skytopia_render skytopia_physics skytopia_eval skytopia_nav skytopia_policy
          CLI11::CLI11 nlohmann_json::nlohmann_json SQLite::SQLite3 Threads::Threads)
 
 add_executable(skytopia main.cpp)

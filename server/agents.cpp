@@ -1,17 +1,62 @@
 #include "server/agents.h"
 
+#include <algorithm>
+#include <filesystem>
+
 #include "engine/core/error.h"
+#include "engine/core/json_reader.h"
 #include "engine/eval/goal_follower.h"
 #include "engine/nav/expert_agent.h"
+#include "policy/skytopia_agent.h"
 
 namespace skytopia::server {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr const char* kPolicyAgent = "skytopia";
+
+// assets/policy/NAME.pt, each described by the "description" of its sidecar NAME.json.
+std::vector<AgentInfo> installed_policies() {
+  std::vector<AgentInfo> out;
+  const fs::path dir = fs::path(SKYTOPIA_ASSETS_DIR) / "policy";
+  std::error_code ec;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
+    if (e.path().extension() != ".pt") continue;
+    AgentInfo a{.name = e.path().stem().string(), .checkpoint = e.path().string()};
+    a.description = "learned policy " + a.name;
+    fs::path sidecar = e.path();
+    sidecar.replace_extension(".json");
+    try {
+      const nlohmann::json j = core::parse_json(core::read_text_file(sidecar.string()), sidecar);
+      if (j.is_object() && j.contains("description") && j["description"].is_string())
+        a.description = j["description"].get<std::string>();
+    } catch (const core::InputError&) {
+      // A missing or broken sidecar only loses the description.
+    }
+    out.push_back(a);
+  }
+  std::sort(out.begin(), out.end(), [](const AgentInfo& a, const AgentInfo& b) {
+    return (a.name != kPolicyAgent) < (b.name != kPolicyAgent) ||
+           ((a.name != kPolicyAgent) == (b.name != kPolicyAgent) && a.name < b.name);
+  });
+  return out;
+}
+
+}  // namespace
 
 const std::vector<AgentInfo>& agents() {
-  static const std::vector<AgentInfo> all = {
-      {"expert", "the privileged A* expert: true state and map, the demonstrations' pilot", true},
-      {"goal-follower", "turns to the goal vector and flies straight at it (no map, no images)",
-       false},
-  };
+  static const std::vector<AgentInfo> all = [] {
+    std::vector<AgentInfo> a = installed_policies();
+    const bool bundled = !a.empty() && a.front().name == kPolicyAgent;
+    std::vector<AgentInfo> builtin = {
+        {"expert", "the privileged A* expert: true state and map, the demonstrations' pilot", true},
+        {"goal-follower", "turns to the goal vector and flies straight at it (no map, no images)",
+         false},
+    };
+    // The bundled policy first, as the default; other learned policies after the built-ins.
+    a.insert(a.begin() + (bundled ? 1 : 0), builtin.begin(), builtin.end());
+    return a;
+  }();
   return all;
 }
 
@@ -21,18 +66,37 @@ std::vector<std::string> agent_names() {
   return names;
 }
 
+std::string default_agent() { return agents().front().name; }
+
 void check_agent_name(const std::string& name) {
   for (const std::string& n : agent_names())
     if (n == name) return;
+  if (name == kPolicyAgent)
+    throw core::InputError("--agent", std::string("'skytopia' has no checkpoint: ") +
+                                          SKYTOPIA_ASSETS_DIR + "/policy/skytopia.pt is missing; "
+                                          "pass --checkpoint RUN/deployed.pt");
   std::string known;
   for (const std::string& n : agent_names()) known += (known.empty() ? "" : ", ") + n;
   throw core::InputError("--agent", "unknown agent '" + name + "' (known: " + known + ")");
 }
 
-std::unique_ptr<eval::Agent> make_agent(const std::string& name, const scene::Scene& scene) {
+std::unique_ptr<eval::Agent> make_agent(const std::string& name, const scene::Scene& scene,
+                                        const AgentOverrides& overrides) {
+  if (!overrides.checkpoint.empty()) {
+    if (name != kPolicyAgent)
+      throw core::InputError("--checkpoint", "only the learned policy (--agent skytopia) takes "
+                                             "a checkpoint, not '" + name + "'");
+    return std::make_unique<policy::SkytopiaAgent>(policy::SkytopiaAgentOptions{
+        .checkpoint = overrides.checkpoint, .rtc_frozen = overrides.rtc_frozen});
+  }
   check_agent_name(name);
+  if (name == "expert") return std::make_unique<nav::ExpertAgent>(&scene.sdf);
   if (name == "goal-follower") return std::make_unique<eval::GoalFollowerAgent>();
-  return std::make_unique<nav::ExpertAgent>(&scene.sdf);
+  for (const AgentInfo& a : agents())
+    if (a.name == name)
+      return std::make_unique<policy::SkytopiaAgent>(policy::SkytopiaAgentOptions{
+          .checkpoint = a.checkpoint, .rtc_frozen = overrides.rtc_frozen});
+  throw core::InternalError("agent '" + name + "' is listed but cannot be made");
 }
 
 }  // namespace skytopia::server

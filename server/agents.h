@@ -1,7 +1,12 @@
 // The agents the command line and the server can fly, by name.
 //
 //   std::unique_ptr<eval::Agent> a = server::make_agent("expert", scene);
+//   auto p = server::make_agent("skytopia", scene, {.checkpoint = "runs/x/deployed.pt"});
 //   for (const server::AgentInfo& a : server::agents()) ...
+//
+// Built in: the privileged expert and the goal follower. Every trained policy under
+// assets/policy/ (NAME.pt, with its sidecar NAME.json) is an agent named NAME; the bundled
+// Skytopia policy, assets/policy/skytopia.pt, is the default agent when it is there.
 #pragma once
 
 #include <memory>
@@ -17,17 +22,26 @@ struct AgentInfo {
   std::string name;
   std::string description;  ///< one line, for --help and the browser
   bool privileged = false;  ///< reads the true state and the map (the expert)
+  std::string checkpoint;   ///< a learned policy's weights; empty for the built-in agents
 };
 
 /// Every agent make_agent knows, the default first.
 const std::vector<AgentInfo>& agents();
 std::vector<std::string> agent_names();
+/// The first of agents(): the bundled policy when it is installed, else the expert.
+std::string default_agent();
 
 /// Throws core::InputError naming --agent unless `name` is in agent_names().
 void check_agent_name(const std::string& name);
 
+struct AgentOverrides {
+  std::string checkpoint;  ///< fly these weights under the name "skytopia" (eval --checkpoint)
+  int rtc_frozen = 0;      ///< real-time chunking for learned policies (eval --rtc)
+};
+
 /// A fresh agent for `scene` (which must outlive it). Throws core::InputError naming --agent for
-/// an unknown name.
-std::unique_ptr<eval::Agent> make_agent(const std::string& name, const scene::Scene& scene);
+/// an unknown name, or naming the checkpoint when it cannot be read.
+std::unique_ptr<eval::Agent> make_agent(const std::string& name, const scene::Scene& scene,
+                                        const AgentOverrides& overrides = {});
 
 }  // namespace skytopia::server

@@ -57,7 +57,9 @@ void run_sample(const SampleArgs& a) {
 }
 
 struct EvalArgs {
-  std::string agent = "expert";
+  std::string agent = default_agent();
+  std::string checkpoint;
+  int rtc = 0;
   std::vector<std::string> episodes;
   std::string modes = "point,image,free";
   std::string seeds = "0,1,2";
@@ -107,7 +109,7 @@ void run_eval(const EvalArgs& a) {
     options.limits = physics::CommandLimits::deployment();
   else if (a.limits != "expert")
     throw core::InputError("--limits", "'" + a.limits + "' is not expert or deployment");
-  check_agent_name(a.agent);  // before any scene is loaded
+  if (a.checkpoint.empty()) check_agent_name(a.agent);  // before any scene is loaded
 
   // Episodes, leniently: a malformed episode is reported and skipped.
   int errors = 0;
@@ -143,7 +145,8 @@ void run_eval(const EvalArgs& a) {
       for (size_t k = 0; k < modes.size() * seeds.size(); ++k) bar.step(episode.episode_id);
       continue;
     }
-    std::unique_ptr<eval::Agent> agent = make_agent(a.agent, loaded->scene);
+    std::unique_ptr<eval::Agent> agent =
+        make_agent(a.agent, loaded->scene, {.checkpoint = a.checkpoint, .rtc_frozen = a.rtc});
     if (agent->uses_images()) {
       if (!renderer) renderer = render::make_renderer(render::parse_backend(a.renderer), a.threads);
       if (!loaded->cloud_set) {
@@ -157,7 +160,7 @@ void run_eval(const EvalArgs& a) {
       for (uint64_t seed : seeds) {
         try {
           eval::EpisodeResult r = runner.run(episode, *agent, mode, seed);
-          const fs::path dir = fs::path(a.out) / "episodes" / a.agent /
+          const fs::path dir = fs::path(a.out) / "episodes" / agent->name() /
                                std::string(eval::goal_mode_name(mode)) /
                                ("seed" + std::to_string(seed));
           fs::create_directories(dir);
@@ -210,7 +213,14 @@ void add_eval_commands(CLI::App& app) {
   static EvalArgs ea;
   CLI::App* e = app.add_subcommand(
       "eval", "Fly an agent through episode files with the paper's protocol; print Table 1");
-  e->add_option("--agent", ea.agent, "Agent name (expert, goal-follower)")->capture_default_str();
+  std::string names;
+  for (const std::string& n : agent_names()) names += (names.empty() ? "" : ", ") + n;
+  e->add_option("--agent", ea.agent, "Agent name (" + names + ")")->capture_default_str();
+  e->add_option("--checkpoint", ea.checkpoint,
+                "Fly these policy weights (a run's deployed.pt or checkpoint.pt) as --agent skytopia");
+  e->add_option("--rtc", ea.rtc, "Real-time chunking: commands a learned policy holds back (0-3)")
+      ->check(CLI::Range(0, 3))
+      ->capture_default_str();
   e->add_option("--episodes", ea.episodes, "Episode file(s) (JSON)")->required()->delimiter(',');
   e->add_option("--modes", ea.modes, "Goal modes: point,image,free")->capture_default_str();
   e->add_option("--seeds", ea.seeds, "Seeds, comma-separated")->capture_default_str();

@@ -7,9 +7,11 @@
 #include <iostream>
 
 #include "engine/core/error.h"
+#include "server/bench_command.h"
 #include "server/eval_commands.h"
 #include "server/scene_commands.h"
 #include "server/serve_command.h"
+#include "server/train_command.h"
 
 int main(int argc, char** argv) {
   using namespace skytopia;
@@ -20,6 +22,8 @@ int main(int argc, char** argv) {
   server::add_scene_commands(app);
   server::add_eval_commands(app);
   server::add_serve_command(app);
+  server::add_train_command(app);
+  server::add_bench_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

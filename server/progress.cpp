@@ -6,10 +6,11 @@
 
 namespace skytopia::server {
 
-Progress::Progress(std::string label, size_t total)
+Progress::Progress(std::string label, size_t total, double log_every_s)
     : label_(std::move(label)),
       total_(total),
       tty_(isatty(fileno(stderr)) != 0),
+      log_every_s_(log_every_s),
       start_(std::chrono::steady_clock::now()) {}
 
 void Progress::step(const std::string& detail) {
@@ -21,6 +22,8 @@ void Progress::draw(const std::string& detail) {
   const double frac = total_ ? static_cast<double>(done_) / static_cast<double>(total_) : 1.0;
   const double elapsed =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  if (!tty_ && done_ < total_ && elapsed - last_log_s_ < log_every_s_) return;
+  last_log_s_ = elapsed;
   const double eta =
       done_ ? elapsed / static_cast<double>(done_) * static_cast<double>(total_ - done_) : 0;
   constexpr int kWidth = 30;

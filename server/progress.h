@@ -4,7 +4,8 @@
 //   for (...) { work(); bar.step(id); }
 //   bar.finish();
 //
-// On a terminal it redraws one line; elsewhere (CI logs) it prints one line per step.
+// On a terminal it redraws one line; elsewhere (CI logs) it prints one line per step, or at most
+// one every `log_every_s` seconds (and the last) when that is given.
 #pragma once
 
 #include <chrono>
@@ -14,7 +15,7 @@ namespace skytopia::server {
 
 class Progress {
  public:
-  Progress(std::string label, size_t total);
+  Progress(std::string label, size_t total, double log_every_s = 0);
   /// Marks one more unit done; `detail` names it.
   void step(const std::string& detail = "");
   void finish();
@@ -25,7 +26,9 @@ class Progress {
   size_t total_;
   size_t done_ = 0;
   bool tty_;
+  double log_every_s_;
   std::chrono::steady_clock::time_point start_;
+  double last_log_s_ = -1e9;
 };
 
 }  // namespace skytopia::server

@@ -27,7 +27,7 @@ struct ServeArgs {
   std::string host = "127.0.0.1";
   int port = 8080;
   std::string scene = "indoor-01";
-  std::string agent = "expert";
+  std::string agent = default_agent();
   std::string db;
   std::string renderer = "auto";
   std::string token;

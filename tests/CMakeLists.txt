@@ -21,5 +21,6 @@ function(sky_test name)
 endfunction()
 
 add_subdirectory(engine)
+add_subdirectory(policy)
 add_subdirectory(server)
 add_subdirectory(web)

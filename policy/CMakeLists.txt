@@ -1,0 +1,23 @@
+# skytopia::policy: the Skytopia policy in libtorch (model, objective, training, deployed inference)
+# and its data pipeline. Only the model's own sources include torch headers; configs, datasets and
+# the Agent's header are plain C++, so the command line compiles without them.
+add_library(skytopia_policy STATIC
+  config.cpp
+  dataset.cpp
+  flops.cpp
+  # torch
+  model.cpp
+  flow_matching.cpp
+  objective.cpp
+  checkpoint.cpp
+  deployed.cpp
+  trainer.cpp
+  skytopia_agent.cpp
+  policy_bench.cpp
+)
+target_link_libraries(skytopia_policy
+  PUBLIC skytopia_core skytopia_eval skytopia_render nlohmann_json::nlohmann_json
+         ${TORCH_LIBRARIES})
+# Torch's flags carry -D_GLIBCXX_USE_CXX11_ABI; keep its include path as a system one so its
+# headers do not trip our warnings.
+target_include_directories(skytopia_policy SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})

@@ -1,0 +1,127 @@
+#include "policy/checkpoint.h"
+
+#include <filesystem>
+
+#include "engine/core/error.h"
+#include "engine/core/json_reader.h"
+
+namespace skytopia::policy {
+namespace {
+
+constexpr const char* kFormat = "skytopia-policy-1";
+
+nlohmann::json meta_json(const CheckpointMeta& m) {
+  return {{"format", kFormat},
+          {"config", config_json(m.config)},
+          {"normalizer", normalizer_json(m.normalizer)},
+          {"step", m.step},
+          {"deployed", m.deployed},
+          {"provenance", m.provenance}};
+}
+
+void write_module(torch::serialize::OutputArchive* out, const std::string& key,
+                  const torch::nn::Module& module) {
+  torch::serialize::OutputArchive nested;
+  module.save(nested);
+  out->write(key, nested);
+}
+
+void save(const std::string& path, torch::serialize::OutputArchive& archive) {
+  const std::string tmp = path + ".tmp";
+  try {
+    archive.save_to(tmp);
+  } catch (const c10::Error& e) {
+    throw core::InputError(path, std::string("cannot write: ") + e.what_without_backtrace());
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+torch::serialize::InputArchive open(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) throw core::InputError(path, "no such checkpoint");
+  torch::serialize::InputArchive archive;
+  try {
+    archive.load_from(path);
+  } catch (const c10::Error&) {
+    throw core::InputError(path, "not a libtorch archive");
+  }
+  return archive;
+}
+
+void read_module(torch::serialize::InputArchive& archive, const std::string& path,
+                 const std::string& key, torch::nn::Module* module) {
+  torch::serialize::InputArchive nested;
+  try {
+    if (!archive.try_read(key, nested)) throw core::InputError(path, "has no '" + key + "'");
+    module->load(nested);
+  } catch (const c10::Error& e) {
+    throw core::InputError(path, "'" + key + "' does not match its config: " +
+                                     e.what_without_backtrace());
+  }
+}
+
+}  // namespace
+
+void save_checkpoint(const std::string& path, SkytopiaModel& model, const CheckpointMeta& meta) {
+  torch::serialize::OutputArchive archive;
+  archive.write("meta", c10::IValue(meta_json(meta).dump()));
+  write_module(&archive, "backbone", *model->backbone);
+  write_module(&archive, "head", *model->head);
+  archive.write("prediction_queries", model->prediction_queries);
+  write_module(&archive, "encoder", *model->encoder);
+  write_module(&archive, "forward_head", *model->forward_head);
+  write_module(&archive, "inverse_head", *model->inverse_head);
+  save(path, archive);
+}
+
+void save_deployed(const std::string& path, SkytopiaModel& model, CheckpointMeta meta) {
+  meta.deployed = true;
+  torch::serialize::OutputArchive archive;
+  archive.write("meta", c10::IValue(meta_json(meta).dump()));
+  write_module(&archive, "backbone", *model->backbone);
+  write_module(&archive, "head", *model->head);
+  save(path, archive);
+}
+
+CheckpointMeta read_meta(const std::string& path) {
+  torch::serialize::InputArchive archive = open(path);
+  c10::IValue text;
+  if (!archive.try_read("meta", text) || !text.isString())
+    throw core::InputError(path, "not a Skytopia checkpoint (no meta)");
+  const nlohmann::json j = core::parse_json(text.toStringRef(), path + " meta");
+  if (!j.is_object() || j.value("format", "") != kFormat)
+    throw core::InputError(path, std::string("meta format is not ") + kFormat);
+  CheckpointMeta m;
+  if (!j.contains("config") || !j.contains("normalizer"))
+    throw core::InputError(path, "meta lacks config or normalizer");
+  m.config = parse_config(j["config"], path + " config");
+  m.normalizer = parse_normalizer(j["normalizer"], path);
+  m.step = j.value("step", int64_t{0});
+  m.deployed = j.value("deployed", false);
+  if (j.contains("provenance")) m.provenance = j["provenance"];
+  return m;
+}
+
+void load_checkpoint(const std::string& path, SkytopiaModel& model) {
+  torch::serialize::InputArchive archive = open(path);
+  torch::NoGradGuard no_grad;
+  read_module(archive, path, "backbone", model->backbone.get());
+  read_module(archive, path, "head", model->head.get());
+  torch::Tensor queries;
+  if (!archive.try_read("prediction_queries", queries))
+    throw core::InputError(path, "is a deployed checkpoint; training needs a full one");
+  if (!queries.sizes().equals(model->prediction_queries.sizes()))
+    throw core::InputError(path, "'prediction_queries' does not match its config");
+  model->prediction_queries.copy_(queries);
+  read_module(archive, path, "encoder", model->encoder.get());
+  read_module(archive, path, "forward_head", model->forward_head.get());
+  read_module(archive, path, "inverse_head", model->inverse_head.get());
+}
+
+void load_control_path(const std::string& path, Backbone& backbone, ActionHead& head) {
+  torch::serialize::InputArchive archive = open(path);
+  torch::NoGradGuard no_grad;
+  read_module(archive, path, "backbone", backbone.get());
+  read_module(archive, path, "head", head.get());
+}
+
+}  // namespace skytopia::policy

@@ -1,0 +1,41 @@
+// Checkpoints: the model's weights with the config, the normalisation and the step they belong to.
+//
+//   policy::save_checkpoint("run/checkpoint.pt", model, meta);    // every module, for resume
+//   policy::save_deployed("run/deployed.pt", model, meta);        // backbone and action head only
+//   policy::CheckpointMeta meta = policy::read_meta("run/checkpoint.pt");
+//   policy::SkytopiaModel m(meta.config.model);
+//   policy::load_checkpoint("run/checkpoint.pt", m);
+//
+// A file is a libtorch archive with "meta" (JSON text) and one nested archive per module:
+// "backbone", "head", and in full checkpoints also "prediction_queries", "encoder",
+// "forward_head" and "inverse_head". Writes go through a temporary file and a rename, so a crash
+// never leaves a half-written checkpoint in place of a good one.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "policy/dataset.h"
+#include "policy/model.h"
+
+namespace skytopia::policy {
+
+struct CheckpointMeta {
+  Config config;
+  Normalizer normalizer;
+  int64_t step = 0;           ///< optimizer steps taken
+  bool deployed = false;      ///< holds only the backbone's control pathway and the head
+  nlohmann::json provenance;  ///< free-form: data, command, commit, metrics
+};
+
+void save_checkpoint(const std::string& path, SkytopiaModel& model, const CheckpointMeta& meta);
+void save_deployed(const std::string& path, SkytopiaModel& model, CheckpointMeta meta);
+/// Throws core::InputError naming `path` if it is not a Skytopia checkpoint.
+CheckpointMeta read_meta(const std::string& path);
+/// Loads every module of a full checkpoint into `model`, which must match its config.
+void load_checkpoint(const std::string& path, SkytopiaModel& model);
+/// Loads the backbone and the action head from a full or deployed checkpoint. The prediction
+/// queries, f_φ, P_ψ and Q_ξ are never read.
+void load_control_path(const std::string& path, Backbone& backbone, ActionHead& head);
+
+}  // namespace skytopia::policy

@@ -1,0 +1,99 @@
+// What a Skytopia policy is and how it trains: one JSON file (policy/configs/NAME.json).
+//
+//   policy::Config c = policy::read_config("policy/configs/skytopia.json");
+//   c.model.image_size;                 // the backbone's input, resized from the 256² render
+//   c.train.lambda_inv = 0;             // an ablation is only a switch
+//   std::string text = policy::config_json(c).dump(2);   // stored in every checkpoint
+//
+// Every key is optional: a missing one keeps the default below, which is the bundled model's. An
+// unknown key, a wrong type or a value out of range is a core::InputError naming the file and key,
+// so a typo never trains the wrong model silently.
+#pragma once
+
+#include <array>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace skytopia::policy {
+
+/// How the action head turns z^c into a chunk.
+enum class HeadKind { kFlow, kRegression };
+
+struct ModelConfig {
+  // Backbone B_θ: a transformer over view tokens, the state token and two groups of queries.
+  int image_size = 64;        ///< backbone input, px (resized from the render)
+  int patch = 8;              ///< px per view token side: (image_size / patch)² tokens per view
+  int width = 128;            ///< token width of the backbone and of the heads' inputs
+  int layers = 4;             ///< backbone transformer blocks
+  int heads = 4;              ///< attention heads in every transformer
+  int queries_per_transition = 8;  ///< z^p_k
+  int control_queries = 32;        ///< z^c
+  bool pooled_goal = false;        ///< w/ PG: the goal view as one mean-pooled token
+
+  // Frozen video encoder f_φ: tubelet-2 patches of an 8-frame clip, a small transformer.
+  int encoder_patch = 8;    ///< px per latent token side
+  int encoder_width = 128;  ///< latent width d_h
+  int encoder_layers = 2;
+
+  // Forward head P_ψ and inverse head Q_ξ.
+  int forward_layers = 2;
+  int inverse_hidden = 256;
+
+  // Action head v_ω: a DiT over the chunk's N tokens, cross-attending to z^c.
+  HeadKind head = HeadKind::kFlow;
+  int head_width = 128;
+  int head_layers = 4;
+  int flow_steps = 4;  ///< Euler steps at inference
+
+  // Fixed by the paper's temporal alignment (Appendix, Fig. "Temporal alignment").
+  static constexpr int kChunk = 7;        ///< N commands per query
+  static constexpr int kActionDims = 3;   ///< d_a: vx, vy, yaw rate (body frame)
+  static constexpr int kStateDims = 13;   ///< d_s
+  static constexpr int kClipFrames = 8;   ///< frames per f_φ clip
+  static constexpr int kTubelet = 2;      ///< frames per latent state
+  static constexpr int kStates = kClipFrames / kTubelet;  ///< h_0..h_3
+  static constexpr int kTransitions = kStates - 1;         ///< K = 3
+
+  int view_tokens() const { return (image_size / patch) * (image_size / patch); }
+  int latent_tokens() const { return (image_size / encoder_patch) * (image_size / encoder_patch); }
+};
+
+struct TrainConfig {
+  int steps = 3000;
+  int batch = 32;
+  int warmup = 300;
+  double lr_backbone = 3e-4;  ///< B_θ and the query embeddings
+  double lr_action = 3e-4;    ///< v_ω
+  double lr_dynamics = 3e-4;  ///< P_ψ and Q_ξ
+  double lr_min = 1e-6;       ///< the cosine schedule's floor
+  double weight_decay = 1e-8;
+  double clip = 1.0;          ///< gradient norm
+  double lambda_fwd = 0.1;    ///< 0 drops P_ψ's loss (an ablation)
+  double lambda_inv = 0.1;    ///< 0 drops Q_ξ's loss (an ablation)
+  double state_dropout = 0.3; ///< probability that h_k is zeroed before Q_ξ
+  int noise_samples = 8;      ///< flow-matching samples per example
+  double beta_alpha = 1.5, beta_beta = 1.0, tau_scale = 0.999;  ///< τ = s·(1 − u), u ~ Beta
+  double jitter = 0.3;        ///< photometric jitter strength on both views
+  /// P(m^p, m^g) for (0,0), (1,0), (0,1), (1,1).
+  std::array<double, 4> goal_modes = {0.2, 0.3, 0.4, 0.1};
+  double goal_ahead_min_s = 0.5, goal_ahead_max_s = 4.0;  ///< Δ of the goal view
+  int checkpoint_every = 250;  ///< steps
+  int threads = 0;             ///< torch threads; 0 = all cores
+  uint64_t seed = 1;
+};
+
+struct Config {
+  std::string name = "skytopia";
+  std::string description;
+  ModelConfig model;
+  TrainConfig train;
+};
+
+/// Parses and checks a config; `source` names it in errors.
+Config parse_config(const nlohmann::json& j, const std::string& source);
+/// Reads a config file.
+Config read_config(const std::string& path);
+/// Every field, so a checkpoint records exactly what was trained.
+nlohmann::json config_json(const Config& c);
+
+}  // namespace skytopia::policy

@@ -1,0 +1,82 @@
+#include "policy/objective.h"
+
+#include "policy/flow_matching.h"
+
+namespace skytopia::policy {
+namespace {
+
+constexpr int kK = ModelConfig::kTransitions;
+constexpr int kA = ModelConfig::kActionDims;
+
+torch::Tensor from(const std::vector<float>& v, std::vector<int64_t> shape) {
+  return torch::from_blob(const_cast<float*>(v.data()), shape, torch::kFloat).clone();
+}
+
+}  // namespace
+
+BatchTensors to_tensors(const Batch& b) {
+  const int64_t n = b.size, s = b.image_size;
+  BatchTensors t;
+  t.view = from(b.view, {n, 3, s, s});
+  t.clip = from(b.clip, {n, ModelConfig::kClipFrames, 3, s, s});
+  t.state = from(b.state, {n, ModelConfig::kStateDims});
+  t.modes = from(b.modes, {n, 2});
+  t.actions = from(b.actions, {n, ModelConfig::kChunk, kA});
+  if (t.modes.select(1, 1).sum().item<float>() > 0) t.goal_view = from(b.goal_view, {n, 3, s, s});
+  return t;
+}
+
+torch::Tensor action_loss(ActionHead& head, const torch::Tensor& control, const BatchTensors& batch,
+                          const TrainConfig& t) {
+  const int64_t n = batch.actions.size(0);
+  if (head->config.head == HeadKind::kRegression) {
+    const torch::Tensor predicted = head->forward(torch::zeros_like(batch.actions),
+                                                  torch::zeros({n}), control, batch.state,
+                                                  batch.modes);
+    return (predicted - batch.actions).pow(2).mean();
+  }
+  // noise_samples draws per example; the head conditions each example's draws once.
+  const int m = t.noise_samples;
+  const torch::Tensor a = batch.actions.repeat_interleave(m, 0);
+  const VelocityField v = [&](const torch::Tensor& x, const torch::Tensor& tau) {
+    return head->forward(x, tau, control, batch.state, batch.modes);
+  };
+  return flow_matching_loss(v, a, sample_tau(n * m, t.beta_alpha, t.beta_beta, t.tau_scale),
+                            torch::randn_like(a));
+}
+
+LossTerms skytopia_losses(SkytopiaModel& model, const BatchTensors& batch, const TrainConfig& t) {
+  const bool dynamics = t.lambda_fwd > 0 || t.lambda_inv > 0;
+  const BackboneOutput z =
+      model->backbone(batch.view, batch.goal_view, batch.state, batch.modes,
+                      dynamics ? model->prediction_queries : torch::Tensor());
+  LossTerms l;
+  l.act = action_loss(model->head, z.control, batch, t);
+  l.fwd = torch::zeros({});
+  l.inv = torch::zeros({});
+  l.total = l.act;
+  if (!dynamics) return l;
+
+  torch::Tensor h;
+  {
+    torch::NoGradGuard frozen;  // sg[f_φ(o)]
+    h = model->encoder(batch.clip);  // [B, 4, L, Dh]
+  }
+  const torch::Tensor h_now = h.slice(1, 0, kK);
+  const torch::Tensor h_next = h.slice(1, 1, kK + 1);
+  const torch::Tensor predicted = model->forward_head(h_now, z.prediction);
+  if (t.lambda_fwd > 0) {
+    l.fwd = (predicted - h_next).abs().mean();
+    l.total = l.total + t.lambda_fwd * l.fwd;
+  }
+  if (t.lambda_inv > 0) {
+    const torch::Tensor keep =
+        (torch::rand({h_now.size(0), kK, 1, 1}) >= t.state_dropout).to(torch::kFloat);
+    const torch::Tensor recovered = model->inverse_head(h_now * keep, predicted);  // [B, 2K, 3]
+    l.inv = (recovered - batch.actions.slice(1, 0, 2 * kK)).abs().mean();
+    l.total = l.total + t.lambda_inv * l.inv;
+  }
+  return l;
+}
+
+}  // namespace skytopia::policy

@@ -1,0 +1,36 @@
+// The training objective L = L_act + λ_fwd·L_fwd + λ_inv·L_inv (paper, Eq. "total").
+//
+//   policy::BatchTensors t = policy::to_tensors(batch);
+//   policy::LossTerms l = policy::skytopia_losses(model, t, config.train);
+//   l.total.backward();
+//
+// L_act: flow matching on the normalised chunk (8 noise samples per example), or mean squared error
+// for the regression head. L_fwd: mean absolute error of ĥ_{1..K} against the frozen encoder's
+// h_{1..K}. L_inv: mean absolute error of Q_ξ(h_k, ĥ_{k+1}) against the first 2K commands, with h_k
+// zeroed with probability state_dropout. A zero λ skips its head entirely (the ablations), and
+// with both zero neither f_φ nor P_ψ runs.
+#pragma once
+
+#include "policy/dataset.h"
+#include "policy/model.h"
+
+namespace skytopia::policy {
+
+struct BatchTensors {
+  torch::Tensor view, goal_view, clip, state, modes, actions;  ///< shapes as in Batch
+};
+/// Copies a Batch into tensors; goal_view is left undefined when no example has m^g = 1.
+BatchTensors to_tensors(const Batch& b);
+
+struct LossTerms {
+  torch::Tensor total, act, fwd, inv;  ///< fwd and inv are 0 when their λ is 0
+};
+
+LossTerms skytopia_losses(SkytopiaModel& model, const BatchTensors& batch, const TrainConfig& t);
+
+/// The flow-matching (or regression) loss alone, from given z^c: shared with the deployed model's
+/// tests and the probes.
+torch::Tensor action_loss(ActionHead& head, const torch::Tensor& control, const BatchTensors& batch,
+                          const TrainConfig& t);
+
+}  // namespace skytopia::policy

@@ -1,0 +1,232 @@
+#include "policy/trainer.h"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "engine/core/error.h"
+#include "engine/core/json_reader.h"
+#include "engine/eval/demonstrations.h"
+#include "policy/checkpoint.h"
+#include "policy/objective.h"
+
+namespace skytopia::policy {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr int kValExamples = 64;
+constexpr int kValGoalAheadSteps = 100;  // 2 s, the middle of U[0.5, 4]
+constexpr const char* kCsvHeader = "kind,step,lr,loss,act,fwd,inv,grad_norm,seconds";
+
+// The config as it bears on the weights: a longer or shorter run may resume the same RUN.
+nlohmann::json identity(const Config& c) {
+  nlohmann::json j = config_json(c);
+  j["train"].erase("steps");
+  j["train"].erase("checkpoint_every");
+  j["train"].erase("threads");
+  j.erase("description");
+  return j;
+}
+
+// Keeps loss.csv's header and rows up to `step`: rows a crash wrote after the last checkpoint
+// would otherwise be repeated when the run resumes.
+void truncate_log(const std::string& path, int step) {
+  std::ifstream in(path);
+  std::string line, kept;
+  bool header = true;
+  while (std::getline(in, line)) {
+    if (header) {
+      header = false;
+      continue;
+    }
+    std::stringstream cells(line);
+    std::string kind, at;
+    std::getline(cells, kind, ',');
+    std::getline(cells, at, ',');
+    if (!at.empty() && std::stoi(at) <= step) kept += line + "\n";
+  }
+  core::write_text_atomic(path, std::string(kCsvHeader) + "\n" + kept);
+}
+
+// The same examples every time, every goal mode in turn.
+BatchTensors validation_batch(const DemoDataset& data, const Normalizer& norm) {
+  Batch b;
+  const size_t n = std::min<size_t>(kValExamples, data.examples());
+  for (size_t i = 0; i < n; ++i)
+    data.fill(i * data.examples() / n, i % 4 == 1 || i % 4 == 3, i % 4 >= 2, kValGoalAheadSteps,
+              norm, &b);
+  return to_tensors(b);
+}
+
+}  // namespace
+
+double scheduled_lr(double peak, double floor, int warmup, int steps, int step) {
+  if (step < warmup) return peak * (step + 1) / warmup;
+  const double progress = steps > warmup ? double(step - warmup) / (steps - warmup) : 1.0;
+  return floor + 0.5 * (peak - floor) * (1 + std::cos(M_PI * std::min(1.0, progress)));
+}
+
+TrainSummary train(const Config& config, const TrainOptions& options,
+                   const std::function<void(const TrainProgress&)>& on_progress) {
+  const auto started = std::chrono::steady_clock::now();
+  const TrainConfig& t = config.train;
+  const int steps = options.steps > 0 ? options.steps : t.steps;
+  const fs::path out(options.out_dir);
+  fs::create_directories(out);
+  const std::string config_path = (out / "config.json").string();
+  const std::string checkpoint = (out / "checkpoint.pt").string();
+  const std::string optimizer_path = (out / "optimizer.pt").string();
+  const std::string log_path = (out / "loss.csv").string();
+  const bool resume = !options.fresh && fs::exists(checkpoint);
+  if (resume) {
+    const CheckpointMeta old = read_meta(checkpoint);
+    if (identity(old.config) != identity(config))
+      throw core::InputError(options.out_dir, "holds a run of another config ('" + old.config.name +
+                                                  "'); pass --fresh or another --out");
+  }
+  core::write_text_atomic(config_path, config_json(config).dump(2) + "\n");
+
+  // Data: every holdout_every-th flight is kept for validation.
+  const std::vector<eval::FlightInfo> all = eval::list_flights(options.data_dir);
+  if (all.empty()) throw core::InputError(options.data_dir, "holds no demonstrations");
+  std::vector<eval::FlightInfo> train_flights, val_flights;
+  for (size_t i = 0; i < all.size(); ++i) {
+    const bool hold = options.holdout_every > 0 && all.size() >= 2u * options.holdout_every &&
+                      i % options.holdout_every == static_cast<size_t>(options.holdout_every - 1);
+    (hold ? val_flights : train_flights).push_back(all[i]);
+  }
+  int loaded = 0;
+  auto on_flight = [&](const eval::FlightInfo&) {
+    if (on_progress) on_progress({.step = ++loaded, .steps = int(all.size()), .loading = true});
+  };
+  const int size = config.model.image_size;
+  const DemoDataset train_set(train_flights, size, on_flight);
+  std::unique_ptr<DemoDataset> val_set;
+  if (!val_flights.empty()) val_set = std::make_unique<DemoDataset>(val_flights, size, on_flight);
+
+  torch::set_num_threads(t.threads > 0 ? t.threads
+                                       : int(std::max(1u, std::thread::hardware_concurrency())));
+  torch::manual_seed(t.seed);
+  SkytopiaModel model(config.model);
+  CheckpointMeta meta;
+  meta.config = config;
+  meta.normalizer = train_set.fit_normalizer();
+  int start = 0;
+  if (resume) {
+    const CheckpointMeta old = read_meta(checkpoint);
+    load_checkpoint(checkpoint, model);
+    meta.normalizer = old.normalizer;
+    start = static_cast<int>(old.step);
+  }
+  meta.provenance = {{"data", options.data_dir},
+                     {"train_flights", train_flights.size()},
+                     {"val_flights", val_flights.size()},
+                     {"train_examples", train_set.examples()},
+                     {"command", options.command}};
+
+  // One group per learning rate, in this order.
+  std::vector<torch::Tensor> backbone_params = model->backbone->parameters();
+  backbone_params.push_back(model->prediction_queries);
+  std::vector<torch::Tensor> dynamics_params = model->forward_head->parameters();
+  for (const torch::Tensor& p : model->inverse_head->parameters()) dynamics_params.push_back(p);
+  const std::vector<double> peaks = {t.lr_backbone, t.lr_action, t.lr_dynamics};
+  std::vector<torch::optim::OptimizerParamGroup> groups;
+  groups.emplace_back(backbone_params);
+  groups.emplace_back(model->head->parameters());
+  groups.emplace_back(dynamics_params);
+  torch::optim::AdamW optimizer(
+      std::move(groups),
+      torch::optim::AdamWOptions(t.lr_backbone).betas({0.9, 0.95}).eps(1e-8).weight_decay(
+          t.weight_decay));
+  if (resume && fs::exists(optimizer_path)) torch::load(optimizer, optimizer_path);
+  std::vector<torch::Tensor> trained;
+  for (auto& g : optimizer.param_groups())
+    for (const torch::Tensor& p : g.params()) trained.push_back(p);
+
+  if (resume && fs::exists(log_path)) {
+    truncate_log(log_path, start);
+  } else {
+    core::write_text_atomic(log_path, std::string(kCsvHeader) + "\n");
+  }
+  std::ofstream log(log_path, std::ios::app);
+  const BatchTensors val = val_set ? validation_batch(*val_set, meta.normalizer) : BatchTensors{};
+
+  TrainSummary summary;
+  summary.resumed_from = start;
+  summary.train_flights = static_cast<int>(train_flights.size());
+  summary.val_flights = static_cast<int>(val_flights.size());
+  summary.train_examples = train_set.examples();
+  summary.checkpoint = checkpoint;
+  summary.deployed = (out / "deployed.pt").string();
+  auto seconds = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  };
+  auto save = [&](int done) {
+    meta.step = done;
+    meta.provenance["val"] = {{"act", summary.val_act},
+                              {"fwd", summary.val_fwd},
+                              {"inv", summary.val_inv}};
+    save_checkpoint(checkpoint, model, meta);
+    torch::save(optimizer, optimizer_path + ".tmp");
+    fs::rename(optimizer_path + ".tmp", optimizer_path);
+    save_deployed(summary.deployed, model, meta);
+  };
+  auto validate = [&](int done, double lr) {
+    if (!val_set) return;
+    torch::NoGradGuard no_grad;
+    torch::manual_seed(t.seed ^ 0x7a1);  // the same τ and noise at every validation
+    model->eval();
+    const LossTerms l = skytopia_losses(model, val, t);
+    summary.val_act = l.act.item<double>();
+    summary.val_fwd = l.fwd.item<double>();
+    summary.val_inv = l.inv.item<double>();
+    log << "val," << done << ',' << lr << ',' << l.total.item<double>() << ',' << summary.val_act
+        << ',' << summary.val_fwd << ',' << summary.val_inv << ",0," << seconds() << '\n'
+        << std::flush;
+  };
+
+  const int end = options.stop_after > 0 ? std::min(steps, start + options.stop_after) : steps;
+  for (int step = start; step < end; ++step) {
+    for (size_t g = 0; g < peaks.size(); ++g)
+      optimizer.param_groups()[g].options().set_lr(
+          scheduled_lr(peaks[g], t.lr_min, t.warmup, steps, step));
+    core::Rng rng = core::Rng(t.seed).fork(static_cast<uint64_t>(step));
+    torch::manual_seed(t.seed * 1000003ull + static_cast<uint64_t>(step));
+    const BatchTensors batch = to_tensors(train_set.sample(t.batch, t, meta.normalizer, &rng));
+    model->train();
+    const LossTerms l = skytopia_losses(model, batch, t);
+    optimizer.zero_grad();
+    l.total.backward();
+    const double grad_norm = torch::nn::utils::clip_grad_norm_(trained, t.clip);
+    optimizer.step();
+
+    const double lr = optimizer.param_groups()[0].options().get_lr();
+    TrainProgress p{.step = step + 1,
+                    .steps = steps,
+                    .loss = l.total.item<double>(),
+                    .act = l.act.item<double>(),
+                    .fwd = l.fwd.item<double>(),
+                    .inv = l.inv.item<double>(),
+                    .lr = lr};
+    if (!std::isfinite(p.loss))
+      throw core::InternalError("training diverged at step " + std::to_string(step + 1) +
+                                " (loss " + std::to_string(p.loss) + ")");
+    log << "train," << p.step << ',' << lr << ',' << p.loss << ',' << p.act << ',' << p.fwd << ','
+        << p.inv << ',' << grad_norm << ',' << seconds() << '\n';
+    const bool last = p.step == end;
+    if (p.step % options.eval_every == 0 || last) validate(p.step, lr);
+    if (p.step % t.checkpoint_every == 0 || last) {
+      log << std::flush;
+      save(p.step);
+    }
+    if (on_progress) on_progress(p);
+  }
+  summary.steps = std::max(start, end);
+  summary.seconds = seconds();
+  return summary;
+}
+
+}  // namespace skytopia::policy

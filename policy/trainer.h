@@ -1,0 +1,63 @@
+// `skytopia train`: the Skytopia policy (or an ablation) on collected demonstrations.
+//
+//   policy::TrainOptions o{.data_dir = "data/train", .out_dir = "runs/skytopia"};
+//   policy::TrainSummary s = policy::train(policy::read_config("policy/configs/skytopia.json"), o,
+//                                          on_progress);
+//
+// RUN/ receives config.json, loss.csv (one row per step, a validation row every eval_every steps),
+// checkpoint.pt and optimizer.pt (every checkpoint_every steps and at the end) and deployed.pt
+// (the backbone and the action head only). Run it again with the same RUN to resume from the last
+// checkpoint; a RUN trained with another config is refused unless `fresh`. Every step's data and
+// noise are drawn from (seed, step), so a resumed run continues the same sequence.
+//
+// Optimisation: AdamW β = (0.9, 0.95), ε = 1e-8, one learning rate per parameter group (backbone
+// with both query groups; action head; P_ψ and Q_ξ), linear warm-up then a cosine decay to lr_min,
+// gradient norm clipped. f_φ is never in the optimizer.
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include "policy/config.h"
+
+namespace skytopia::policy {
+
+struct TrainOptions {
+  std::string data_dir{};
+  std::string out_dir{};
+  int steps = 0;          ///< overrides config.train.steps when positive
+  bool fresh = false;     ///< start over even if RUN holds a checkpoint
+  /// Stop (with a checkpoint) after this many steps of this invocation, when positive; the
+  /// schedule still spans all steps, so a run can be trained in pieces.
+  int stop_after = 0;
+  int eval_every = 250;   ///< validation losses on held-out flights
+  int holdout_every = 10; ///< every Nth flight is held out for validation (0: none)
+  std::string command{};  ///< recorded in the checkpoint's provenance
+};
+
+struct TrainProgress {
+  int step = 0;  ///< steps done
+  int steps = 0;
+  double loss = 0, act = 0, fwd = 0, inv = 0;
+  double lr = 0;  ///< the backbone group's
+  bool loading = false;  ///< still decoding the demonstrations (step counts flights then)
+};
+
+struct TrainSummary {
+  int steps = 0;
+  int resumed_from = 0;
+  int train_flights = 0, val_flights = 0;
+  size_t train_examples = 0;
+  double seconds = 0;
+  double val_act = 0, val_fwd = 0, val_inv = 0;  ///< at the end
+  std::string checkpoint, deployed;
+};
+
+TrainSummary train(const Config& config, const TrainOptions& options,
+                   const std::function<void(const TrainProgress&)>& on_progress = {});
+
+/// The learning rate at `step` of `steps`: linear warm-up from 0 to `peak` over `warmup` steps,
+/// then cosine decay to `floor`.
+double scheduled_lr(double peak, double floor, int warmup, int steps, int step);
+
+}  // namespace skytopia::policy

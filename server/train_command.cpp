@@ -1,0 +1,92 @@
+#include "server/train_command.h"
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "policy/config.h"
+#include "policy/trainer.h"
+#include "server/progress.h"
+
+namespace skytopia::server {
+namespace {
+
+struct TrainArgs {
+  std::string config = std::string(SKYTOPIA_POLICY_CONFIGS) + "/skytopia.json";
+  std::string data;
+  std::string out;
+  int steps = 0;
+  int threads = 0;
+  int eval_every = 250;
+  int stop_after = 0;
+  bool fresh = false;
+};
+
+void run_train(const TrainArgs& a, const std::string& command) {
+  policy::Config config = policy::read_config(a.config);
+  if (a.threads > 0) config.train.threads = a.threads;
+  policy::TrainOptions o{.data_dir = a.data,
+                         .out_dir = a.out,
+                         .steps = a.steps,
+                         .fresh = a.fresh,
+                         .stop_after = a.stop_after,
+                         .eval_every = a.eval_every,
+                         .command = command};
+  std::unique_ptr<Progress> loading, training;
+  char detail[160];
+  const policy::TrainSummary s = policy::train(config, o, [&](const policy::TrainProgress& p) {
+    if (p.loading) {
+      if (!loading) loading = std::make_unique<Progress>("loading", p.steps, 5.0);
+      loading->step();
+      return;
+    }
+    if (!training) {
+      if (loading) loading->finish();
+      training = std::make_unique<Progress>("train " + config.name, p.steps - p.step + 1, 10.0);
+    }
+    std::snprintf(detail, sizeof detail, "step %d loss %.4f act %.4f fwd %.4f inv %.4f lr %.2e",
+                  p.step, p.loss, p.act, p.fwd, p.inv, p.lr);
+    training->step(detail);
+  });
+  if (training) training->finish();
+  std::printf("trained %s: %d steps (resumed at %d) on %zu examples from %d flights, %.0f s\n",
+              config.name.c_str(), s.steps, s.resumed_from, s.train_examples, s.train_flights,
+              s.seconds);
+  if (s.val_flights > 0)
+    std::printf("validation on %d held-out flights: act %.4f fwd %.4f inv %.4f\n", s.val_flights,
+                s.val_act, s.val_fwd, s.val_inv);
+  std::printf("checkpoint %s\ndeployed   %s\n", s.checkpoint.c_str(), s.deployed.c_str());
+}
+
+}  // namespace
+
+void add_train_command(CLI::App& app) {
+  static TrainArgs ta;
+  CLI::App* t = app.add_subcommand(
+      "train", "Train the Skytopia policy (or an ablation) on demonstrations; resumable");
+  t->add_option("--config", ta.config, "Policy config (policy/configs/NAME.json)")
+      ->capture_default_str();
+  t->add_option("--data", ta.data, "Demonstration folder from `skytopia collect`")->required();
+  t->add_option("--out", ta.out, "Run folder: checkpoints, loss.csv; resumed if it has one")
+      ->required();
+  t->add_option("--steps", ta.steps, "Optimizer steps (default: the config's)")
+      ->check(CLI::Range(0, 10'000'000));
+  t->add_option("--threads", ta.threads, "Torch threads (default: the config's; 0 = all cores)")
+      ->check(CLI::Range(0, 256));
+  t->add_option("--eval-every", ta.eval_every, "Validation losses every N steps")
+      ->check(CLI::Range(1, 10'000'000))
+      ->capture_default_str();
+  t->add_option("--stop-after", ta.stop_after,
+                "Stop after N steps of this invocation (the schedule still spans --steps)")
+      ->check(CLI::Range(0, 10'000'000));
+  t->add_flag("--fresh", ta.fresh, "Start over even if --out holds a checkpoint");
+  t->callback([] {
+    std::string command = "skytopia train --config " + ta.config + " --data " + ta.data +
+                          " --out " + ta.out;
+    if (ta.steps > 0) command += " --steps " + std::to_string(ta.steps);
+    run_train(ta, command);
+  });
+}
+
+}  // namespace skytopia::server

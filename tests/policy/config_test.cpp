@@ -1,0 +1,84 @@
+// Policy configs: defaults, the shipped files, strict keys and ranges, and the JSON round trip.
+#include "policy/config.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "engine/core/error.h"
+
+namespace skytopia::policy {
+namespace {
+
+Config parse(const std::string& text) { return parse_config(nlohmann::json::parse(text), "c.json"); }
+
+std::string error_of(const std::string& text) {
+  try {
+    parse(text);
+  } catch (const core::InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(PolicyConfig, DefaultsFollowThePaperWhereTheyCan) {
+  const Config c = parse("{}");
+  EXPECT_EQ(c.model.queries_per_transition, 8);
+  EXPECT_EQ(c.model.control_queries, 32);
+  EXPECT_EQ(c.model.flow_steps, 4);
+  EXPECT_EQ(ModelConfig::kTransitions, 3);
+  EXPECT_DOUBLE_EQ(c.train.lambda_fwd, 0.1);
+  EXPECT_DOUBLE_EQ(c.train.lambda_inv, 0.1);
+  EXPECT_DOUBLE_EQ(c.train.state_dropout, 0.3);
+  EXPECT_EQ(c.train.noise_samples, 8);
+  EXPECT_DOUBLE_EQ(c.train.goal_modes[2], 0.4);
+  EXPECT_EQ(c.model.view_tokens(), 64);
+}
+
+TEST(PolicyConfig, RoundTripsThroughJson) {
+  Config c = parse(R"({"name": "x", "model": {"head": "regression", "pooled_goal": true,
+                       "width": 64}, "train": {"lambda_inv": 0, "goal_modes": [0, 0, 0, 1]}})");
+  const Config back = parse_config(config_json(c), "again");
+  EXPECT_EQ(config_json(back), config_json(c));
+  EXPECT_EQ(back.model.head, HeadKind::kRegression);
+  EXPECT_TRUE(back.model.pooled_goal);
+  EXPECT_EQ(back.train.lambda_inv, 0);
+}
+
+TEST(PolicyConfig, RefusesTyposAndOutOfRangeValues) {
+  EXPECT_NE(error_of(R"({"model": {"widht": 64}})").find("unknown key 'model.widht'"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"train": {"batch": 0}})").find("'train.batch'"), std::string::npos);
+  EXPECT_NE(error_of(R"({"model": {"patch": 7}})").find("must divide"), std::string::npos);
+  EXPECT_NE(error_of(R"({"model": {"head": "diffusion"}})").find("model.head"), std::string::npos);
+  EXPECT_NE(error_of(R"({"train": {"goal_modes": [0.5, 0.5, 0.5, 0]}})").find("summing to 1"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"train": {"lr_action": "fast"}})").find("'train.lr_action'"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"([1, 2])").find("must be an object"), std::string::npos);
+}
+
+TEST(PolicyConfig, TheShippedConfigsParseAndDifferOnlyInTheirSwitch) {
+  const std::string dir = SKYTOPIA_POLICY_CONFIGS;
+  const Config full = read_config(dir + "/skytopia.json");
+  const Config wo_both = read_config(dir + "/skytopia_wo_fwd_inv.json");
+  const Config wo_inv = read_config(dir + "/skytopia_wo_inv.json");
+  const Config wo_fwd = read_config(dir + "/skytopia_wo_fwd.json");
+  const Config pg = read_config(dir + "/skytopia_pg.json");
+  const Config rh = read_config(dir + "/skytopia_rh.json");
+  EXPECT_EQ(wo_both.train.lambda_fwd + wo_both.train.lambda_inv, 0);
+  EXPECT_EQ(wo_inv.train.lambda_inv, 0);
+  EXPECT_GT(wo_inv.train.lambda_fwd, 0);
+  EXPECT_EQ(wo_fwd.train.lambda_fwd, 0);
+  EXPECT_GT(wo_fwd.train.lambda_inv, 0);
+  EXPECT_TRUE(pg.model.pooled_goal);
+  EXPECT_EQ(rh.model.head, HeadKind::kRegression);
+  for (const Config* c : {&wo_both, &wo_inv, &wo_fwd, &pg, &rh}) {
+    EXPECT_NE(c->name, full.name);
+    EXPECT_EQ(c->model.width, full.model.width);
+    EXPECT_EQ(c->train.steps, full.train.steps);
+  }
+}
+
+}  // namespace
+}  // namespace skytopia::policy

@@ -1,0 +1,157 @@
+// Training examples from demonstrations: resizing, state masking, normalisation and the sampler.
+#include "policy/dataset.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "engine/core/error.h"
+#include "tests/policy/demo_fixture.h"
+
+namespace skytopia::policy {
+namespace {
+
+std::string demo_dir(const std::string& name, int flights, int steps) {
+  const std::string dir = ::testing::TempDir() + "/" + name;
+  testing::write_demonstrations(dir, flights, steps);
+  return dir;
+}
+
+TEST(ResizeToUnit, AveragesEachBlock) {
+  render::Frame f = render::Frame::sized(4, 4, false, false);
+  for (int i = 0; i < 16; ++i) f.rgb[i * 3] = f.rgb[i * 3 + 1] = f.rgb[i * 3 + 2] = i * 10;
+  float out[12];
+  resize_to_unit(f, 2, out);
+  // Top-left block holds pixels 0, 1, 4, 5 → (0 + 10 + 40 + 50) / 4 = 25.
+  EXPECT_NEAR(out[0], 25 / 255.f, 1e-6);
+  EXPECT_NEAR(out[3], 125 / 255.f, 1e-6);  // bottom-right: 10, 11, 14, 15
+  EXPECT_FLOAT_EQ(out[4], out[0]);         // green plane, same values
+}
+
+TEST(PolicyState, NormalisesAndMasksTheGoalVector) {
+  Normalizer n;
+  n.state_mean.fill(1.f);
+  n.state_std.fill(2.f);
+  std::array<float, 13> raw;
+  raw.fill(5.f);
+  const auto with = policy_state(n, raw, true);
+  const auto without = policy_state(n, raw, false);
+  EXPECT_FLOAT_EQ(with[0], 2.f);
+  EXPECT_FLOAT_EQ(with[7], 2.f);
+  for (int d : {6, 7, 8}) EXPECT_EQ(without[d], 0.f);
+  EXPECT_FLOAT_EQ(without[9], 2.f);
+}
+
+TEST(Normalizer, RoundTripsActionsAndJson) {
+  Normalizer n;
+  n.action_min = {-2.5f, -1.f, -1.f};
+  n.action_max = {2.5f, 1.f, 0.5f};
+  n.state_mean[3] = 0.25f;
+  EXPECT_FLOAT_EQ(n.action_to_unit(0, 2.5f), 1.f);
+  EXPECT_FLOAT_EQ(n.action_to_unit(2, -1.f), -1.f);
+  EXPECT_NEAR(n.action_from_unit(2, n.action_to_unit(2, 0.1f)), 0.1f, 1e-6);
+  const Normalizer back = parse_normalizer(normalizer_json(n), "n");
+  EXPECT_EQ(back.action_max, n.action_max);
+  EXPECT_EQ(back.state_mean, n.state_mean);
+  nlohmann::json bad = normalizer_json(n);
+  bad["action_max"][1] = -1;
+  EXPECT_THROW(parse_normalizer(bad, "n"), core::InputError);
+  bad.erase("state_std");
+  EXPECT_THROW(parse_normalizer(bad, "n"), core::InputError);
+}
+
+TEST(DemoDataset, CutsExamplesWithAClipAndAChunkAhead) {
+  const std::string dir = demo_dir("ds_cut", 3, 30);
+  const DemoDataset data(eval::list_flights(dir), 16);
+  EXPECT_EQ(data.flights(), 3);
+  EXPECT_EQ(data.examples(), 3u * (30 - 8 + 1));
+  const Normalizer norm = data.fit_normalizer();
+  EXPECT_LT(norm.action_min[0], norm.action_max[0]);
+
+  TrainConfig t;
+  core::Rng rng(3);
+  const Batch b = data.sample(40, t, norm, &rng);
+  EXPECT_EQ(b.size, 40);
+  EXPECT_EQ(b.view.size(), 40u * 3 * 16 * 16);
+  EXPECT_EQ(b.clip.size(), 40u * 8 * 3 * 16 * 16);
+  EXPECT_EQ(b.state.size(), 40u * 13);
+  EXPECT_EQ(b.actions.size(), 40u * 7 * 3);
+  for (float a : b.actions) {
+    EXPECT_GE(a, -1.f - 1e-5f);
+    EXPECT_LE(a, 1.f + 1e-5f);
+  }
+  for (int i = 0; i < b.size; ++i) {
+    const bool point = b.modes[2 * i] > 0.5f;
+    if (!point) {
+      EXPECT_EQ(b.state[i * 13 + 6], 0.f);
+    }
+    if (b.modes[2 * i + 1] < 0.5f) {
+      EXPECT_EQ(b.goal_view[i * 768 + 100], 0.f);
+    }
+  }
+}
+
+TEST(DemoDataset, GoalModesFollowTheConfiguredCategorical) {
+  const std::string dir = demo_dir("ds_modes", 2, 20);
+  const DemoDataset data(eval::list_flights(dir), 16);
+  TrainConfig t;
+  t.goal_modes = {0, 0, 0, 1};  // always both goals
+  core::Rng rng(1);
+  const Batch b = data.sample(16, t, data.fit_normalizer(), &rng);
+  for (int i = 0; i < 16; ++i) {
+    EXPECT_EQ(b.modes[2 * i], 1.f);
+    EXPECT_EQ(b.modes[2 * i + 1], 1.f);
+  }
+}
+
+TEST(DemoDataset, TheGoalViewIsTheFrameAheadOrTheFlightsGoal) {
+  const std::string dir = demo_dir("ds_goal", 1, 20);
+  const DemoDataset data(eval::list_flights(dir), 16);
+  const Normalizer norm = data.fit_normalizer();
+  Batch ahead, past_end, frame5;
+  data.fill(0, false, true, 5, norm, &ahead);
+  data.fill(5, false, false, 0, norm, &frame5);
+  data.fill(0, false, true, 500, norm, &past_end);
+  EXPECT_EQ(ahead.goal_view, frame5.view);  // no jitter in fill
+  render::Frame goal = render::decode_image(
+      [&] {
+        std::ifstream in(eval::list_flights(dir)[0].dir + "/goal.jpg", std::ios::binary);
+        return std::vector<uint8_t>(std::istreambuf_iterator<char>(in), {});
+      }(),
+      "goal.jpg");
+  std::vector<float> expected(3 * 16 * 16);
+  resize_to_unit(goal, 16, expected.data());
+  EXPECT_EQ(past_end.goal_view, expected);
+}
+
+TEST(DemoDataset, NamesABrokenFlight) {
+  const std::string dir = demo_dir("ds_broken", 1, 12);
+  const std::vector<eval::FlightInfo> flights = eval::list_flights(dir);
+  std::filesystem::resize_file(flights[0].dir + "/steps.f32", 13);
+  try {
+    DemoDataset data(flights, 16);
+    FAIL() << "a truncated steps.f32 was accepted";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("steps.f32"), std::string::npos) << e.what();
+  }
+}
+
+TEST(JitterColors, StaysInRangeAndChangesTheImage) {
+  std::vector<float> image(3 * 8 * 8);
+  for (size_t i = 0; i < image.size(); ++i) image[i] = (i % 17) / 16.f;
+  std::vector<float> jittered = image;
+  core::Rng rng(9);
+  jitter_colors(jittered.data(), 8, 0.3f, &rng);
+  EXPECT_NE(jittered, image);
+  for (float v : jittered) {
+    EXPECT_GE(v, 0.f);
+    EXPECT_LE(v, 1.f);
+  }
+  std::vector<float> untouched = image;
+  jitter_colors(untouched.data(), 8, 0.f, &rng);
+  EXPECT_EQ(untouched, image);
+}
+
+}  // namespace
+}  // namespace skytopia::policy

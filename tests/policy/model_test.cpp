@@ -1,0 +1,184 @@
+// The policy's modules: shapes, the masks that make deployment exact, and checkpoints.
+#include "policy/model.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "engine/core/error.h"
+#include "policy/checkpoint.h"
+#include "policy/deployed.h"
+#include "tests/policy/tiny_config.h"
+
+namespace skytopia::policy {
+namespace {
+
+constexpr int kB = 3;
+
+struct Inputs {
+  torch::Tensor view = torch::rand({kB, 3, 16, 16});
+  torch::Tensor goal = torch::rand({kB, 3, 16, 16});
+  torch::Tensor state = torch::randn({kB, 13});
+  torch::Tensor modes = torch::tensor({1.f, 1.f, 0.f, 1.f, 1.f, 0.f}).view({kB, 2});
+  torch::Tensor clip = torch::rand({kB, 8, 3, 16, 16});
+};
+
+// Every parameter nudged, so zero-initialised output layers do not make outputs trivially equal.
+void randomise(torch::nn::Module& m) {
+  torch::NoGradGuard no_grad;
+  for (torch::Tensor& p : m.parameters()) p.add_(torch::randn_like(p) * 0.2);
+}
+
+TEST(SkytopiaModel, TensorShapes) {
+  torch::manual_seed(0);
+  const Config c = testing::tiny_config();
+  SkytopiaModel m(c.model);
+  Inputs in;
+  const BackboneOutput z = m->backbone(in.view, in.goal, in.state, in.modes, m->prediction_queries);
+  EXPECT_EQ(z.control.sizes(), (std::vector<int64_t>{kB, 4, 32}));
+  EXPECT_EQ(z.prediction.sizes(), (std::vector<int64_t>{kB, 3 * 2, 32}));
+  const torch::Tensor h = m->encoder(in.clip);
+  EXPECT_EQ(h.sizes(), (std::vector<int64_t>{kB, 4, 4, 16}));
+  const torch::Tensor next = m->forward_head(h.slice(1, 0, 3), z.prediction);
+  EXPECT_EQ(next.sizes(), (std::vector<int64_t>{kB, 3, 4, 16}));
+  EXPECT_EQ(m->inverse_head(h.slice(1, 0, 3), next).sizes(), (std::vector<int64_t>{kB, 6, 3}));
+  const torch::Tensor v =
+      m->head(torch::randn({kB, 7, 3}), torch::rand({kB}), z.control, in.state, in.modes);
+  EXPECT_EQ(v.sizes(), (std::vector<int64_t>{kB, 7, 3}));
+  for (const torch::Tensor& p : m->encoder->parameters()) EXPECT_FALSE(p.requires_grad());
+}
+
+TEST(ForwardHead, AFutureWindowNeverChangesEarlierPredictions) {
+  torch::manual_seed(1);
+  const Config c = testing::tiny_config();
+  ForwardHead f(c.model);
+  randomise(*f);
+  const torch::Tensor h = torch::randn({kB, 3, 4, 16});
+  const torch::Tensor z = torch::randn({kB, 6, 32});
+  const torch::Tensor base = f(h, z);
+  torch::Tensor h2 = h.clone(), z2 = z.clone();
+  h2.select(1, 2).add_(3.0);       // window 2's state
+  z2.slice(1, 4, 6).add_(3.0);     // and its prediction tokens
+  const torch::Tensor changed = f(h2, z2);
+  EXPECT_TRUE(torch::allclose(changed.slice(1, 0, 2), base.slice(1, 0, 2), 1e-5, 1e-6));
+  EXPECT_FALSE(torch::allclose(changed.select(1, 2), base.select(1, 2), 1e-3, 1e-3));
+  // A change in window 0 does reach the later windows: the mask is causal, not block-diagonal.
+  torch::Tensor h3 = h.clone();
+  h3.select(1, 0).add_(3.0);
+  EXPECT_FALSE(torch::allclose(f(h3, z).select(1, 2), base.select(1, 2), 1e-3, 1e-3));
+}
+
+TEST(Backbone, ControlTokensIgnoreThePredictionQueriesAndAMaskedGoal) {
+  torch::manual_seed(2);
+  const Config c = testing::tiny_config();
+  SkytopiaModel m(c.model);
+  randomise(*m);
+  Inputs in;
+  const torch::Tensor with = m->backbone(in.view, in.goal, in.state, in.modes,
+                                         m->prediction_queries).control;
+  const torch::Tensor without = m->backbone(in.view, in.goal, in.state, in.modes).control;
+  EXPECT_TRUE(torch::allclose(with, without, 1e-5, 1e-6));
+  // Example 2 has m^g = 0: its control tokens equal a pass with no goal view at all.
+  const torch::Tensor no_goal = m->backbone(in.view.slice(0, 2, 3), torch::Tensor(), in.state.slice(0, 2, 3),
+                                            in.modes.slice(0, 2, 3)).control;
+  EXPECT_TRUE(torch::allclose(with.slice(0, 2, 3), no_goal, 1e-5, 1e-6));
+  // …and the goal view does matter where m^g = 1.
+  const torch::Tensor other_goal =
+      m->backbone(in.view, torch::rand({kB, 3, 16, 16}), in.state, in.modes).control;
+  EXPECT_FALSE(torch::allclose(other_goal.slice(0, 0, 1), with.slice(0, 0, 1), 1e-3, 1e-3));
+}
+
+TEST(Backbone, APooledGoalIsOneToken) {
+  torch::manual_seed(3);
+  Config c = testing::tiny_config();
+  c.model.pooled_goal = true;
+  Backbone b(c.model);
+  randomise(*b);
+  Inputs in;
+  const torch::Tensor z = b(in.view, in.goal, in.state, in.modes).control;
+  // Shuffling the goal's pixels between patches changes nothing pooled over every patch.
+  const torch::Tensor flipped = torch::cat({in.goal.slice(2, 8, 16), in.goal.slice(2, 0, 8)}, 2);
+  EXPECT_TRUE(torch::allclose(b(in.view, flipped, in.state, in.modes).control, z, 1e-4, 1e-5));
+}
+
+class CheckpointTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    torch::manual_seed(4);
+    meta.config = testing::tiny_config();
+    meta.normalizer.action_min = {-2, -1, -0.5f};
+    meta.normalizer.action_max = {2, 1, 0.5f};
+    meta.normalizer.state_mean[0] = 0.3f;
+    meta.step = 17;
+    meta.provenance = {{"data", "synthetic"}};
+    model = SkytopiaModel(meta.config.model);
+    randomise(*model);
+  }
+  std::string path(const std::string& name) { return ::testing::TempDir() + "/" + name; }
+  CheckpointMeta meta;
+  SkytopiaModel model{nullptr};
+};
+
+TEST_F(CheckpointTest, RoundTripsWeightsAndMeta) {
+  save_checkpoint(path("full.pt"), model, meta);
+  const CheckpointMeta back = read_meta(path("full.pt"));
+  EXPECT_EQ(back.step, 17);
+  EXPECT_FALSE(back.deployed);
+  EXPECT_EQ(back.normalizer.action_min, meta.normalizer.action_min);
+  EXPECT_EQ(back.normalizer.state_mean, meta.normalizer.state_mean);
+  EXPECT_EQ(config_json(back.config), config_json(meta.config));
+  EXPECT_EQ(back.provenance["data"], "synthetic");
+  torch::manual_seed(99);
+  SkytopiaModel other(meta.config.model);
+  load_checkpoint(path("full.pt"), other);
+  const auto a = model->named_parameters(), b = other->named_parameters();
+  ASSERT_EQ(a.size(), b.size());
+  for (const auto& p : a) EXPECT_TRUE(torch::equal(p.value(), b[p.key()])) << p.key();
+}
+
+TEST_F(CheckpointTest, TheDeployedModelActsAsTheFullModelsControlPath) {
+  save_checkpoint(path("full2.pt"), model, meta);
+  save_deployed(path("deployed.pt"), model, meta);
+  EXPECT_TRUE(read_meta(path("deployed.pt")).deployed);
+  DeployedPolicy from_full = DeployedPolicy::load(path("full2.pt"));
+  DeployedPolicy deployed = DeployedPolicy::load(path("deployed.pt"));
+  EXPECT_LT(deployed.backbone()->parameters().size() + deployed.head()->parameters().size(),
+            model->parameters().size());
+  torch::NoGradGuard no_grad;
+  Inputs in;
+  const torch::Tensor noise = torch::randn({kB, 7, 3});
+  const torch::Tensor full = control_chunk(model, in.view, in.goal, in.state, in.modes, noise);
+  EXPECT_GT(full.abs().max().item<float>(), 1e-3);
+  EXPECT_TRUE(torch::allclose(deployed.chunk(in.view, in.goal, in.state, in.modes, noise), full,
+                              1e-5, 1e-6));
+  EXPECT_TRUE(torch::allclose(from_full.chunk(in.view, in.goal, in.state, in.modes, noise), full,
+                              1e-5, 1e-6));
+  // A point-goal query without a goal view, as the agent makes it.
+  const torch::Tensor modes = torch::tensor({1.f, 0.f}).view({1, 2});
+  EXPECT_TRUE(torch::allclose(
+      deployed.chunk(in.view.slice(0, 0, 1), torch::Tensor(), in.state.slice(0, 0, 1), modes,
+                     noise.slice(0, 0, 1)),
+      control_chunk(model, in.view.slice(0, 0, 1), in.goal.slice(0, 0, 1),
+                    in.state.slice(0, 0, 1), modes, noise.slice(0, 0, 1)),
+      1e-5, 1e-6));
+}
+
+TEST_F(CheckpointTest, RefusesWhatIsNotACheckpoint) {
+  save_deployed(path("deployed2.pt"), model, meta);
+  SkytopiaModel other(meta.config.model);
+  EXPECT_THROW(load_checkpoint(path("deployed2.pt"), other), core::InputError);
+  {
+    std::ofstream junk(path("junk.pt"));
+    junk << "not a checkpoint";
+  }
+  EXPECT_THROW(read_meta(path("junk.pt")), core::InputError);
+  EXPECT_THROW(read_meta(path("missing.pt")), core::InputError);
+  Config wider = meta.config;
+  wider.model.width = 64;
+  SkytopiaModel mismatched(wider.model);
+  save_checkpoint(path("full3.pt"), model, meta);
+  EXPECT_THROW(load_checkpoint(path("full3.pt"), mismatched), core::InputError);
+}
+
+}  // namespace
+}  // namespace skytopia::policy

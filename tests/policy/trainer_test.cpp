@@ -1,0 +1,158 @@
+// Training end to end on a tiny synthetic set: each loss goes down, a run resumes exactly where
+// it stopped, and the learning-rate schedule has its shape.
+#include "policy/trainer.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "engine/core/error.h"
+#include "policy/checkpoint.h"
+#include "tests/policy/demo_fixture.h"
+#include "tests/policy/tiny_config.h"
+
+namespace skytopia::policy {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Row {
+  std::string kind;
+  int step;
+  double loss, act, fwd, inv;
+};
+
+std::vector<Row> read_log(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "kind,step,lr,loss,act,fwd,inv,grad_norm,seconds");
+  std::vector<Row> rows;
+  while (std::getline(in, line)) {
+    std::stringstream cells(line);
+    std::string c[9];
+    for (std::string& cell : c) std::getline(cells, cell, ',');
+    rows.push_back({c[0], std::stoi(c[1]), std::stod(c[3]), std::stod(c[4]), std::stod(c[5]),
+                    std::stod(c[6])});
+  }
+  return rows;
+}
+
+const std::string& demo_dir() {
+  static const std::string dir = [] {
+    const std::string d = ::testing::TempDir() + "/trainer_demos";
+    testing::write_demonstrations(d, 2, 40);
+    return d;
+  }();
+  return dir;
+}
+
+std::string run_dir(const std::string& name) {
+  const std::string d = ::testing::TempDir() + "/" + name;
+  fs::remove_all(d);
+  return d;
+}
+
+TEST(Train, ATinyOverfitRunDrivesEveryLossDown) {
+  const Config c = testing::tiny_config();
+  const std::string out = run_dir("overfit");
+  const TrainSummary s =
+      train(c, {.data_dir = demo_dir(), .out_dir = out, .steps = 300, .holdout_every = 0});
+  EXPECT_EQ(s.steps, 300);
+  const std::vector<Row> rows = read_log(out + "/loss.csv");
+  ASSERT_EQ(rows.size(), 300u);
+  auto mean = [&](int from, int to, double Row::*field) {
+    double sum = 0;
+    for (int i = from; i < to; ++i) sum += rows[i].*field;
+    return sum / (to - from);
+  };
+  const std::pair<const char*, double Row::*> losses[] = {
+      {"act", &Row::act}, {"fwd", &Row::fwd}, {"inv", &Row::inv}};
+  for (const auto& [name, f] : losses) {
+    const double first = mean(0, 10, f), last = mean(290, 300, f);
+    EXPECT_LT(last, 0.7 * first) << name << ": first " << first << " last " << last;
+  }
+  EXPECT_TRUE(fs::exists(out + "/deployed.pt"));
+  EXPECT_EQ(read_meta(out + "/checkpoint.pt").step, 300);
+}
+
+TEST(Train, AnAblationSwitchesItsHeadOff) {
+  Config c = testing::tiny_config();
+  c.train.lambda_fwd = 0;
+  c.train.lambda_inv = 0;
+  const std::string out = run_dir("ablation");
+  train(c, {.data_dir = demo_dir(), .out_dir = out, .steps = 5, .holdout_every = 0});
+  for (const Row& r : read_log(out + "/loss.csv")) {
+    EXPECT_EQ(r.fwd, 0);
+    EXPECT_EQ(r.inv, 0);
+    EXPECT_DOUBLE_EQ(r.loss, r.act);
+  }
+}
+
+TEST(Train, AResumedRunEqualsAnUninterruptedOne) {
+  const Config c = testing::tiny_config();
+  const std::string whole = run_dir("whole"), pieces = run_dir("pieces");
+  train(c, {.data_dir = demo_dir(), .out_dir = whole, .steps = 30, .holdout_every = 0});
+  train(c, {.data_dir = demo_dir(), .out_dir = pieces, .steps = 30, .stop_after = 20,
+            .holdout_every = 0});
+  EXPECT_EQ(read_meta(pieces + "/checkpoint.pt").step, 20);
+  const TrainSummary s =
+      train(c, {.data_dir = demo_dir(), .out_dir = pieces, .steps = 30, .holdout_every = 0});
+  EXPECT_EQ(s.resumed_from, 20);
+
+  SkytopiaModel a(c.model), b(c.model);
+  load_checkpoint(whole + "/checkpoint.pt", a);
+  load_checkpoint(pieces + "/checkpoint.pt", b);
+  for (const auto& p : a->named_parameters())
+    EXPECT_TRUE(torch::allclose(p.value(), b->named_parameters()[p.key()], 1e-5, 1e-6)) << p.key();
+  const std::vector<Row> rows = read_log(pieces + "/loss.csv");
+  ASSERT_EQ(rows.size(), 30u);
+  for (int i = 0; i < 30; ++i) EXPECT_EQ(rows[i].step, i + 1);
+}
+
+TEST(Train, KeepsValidationFlightsApartAndLogsThem) {
+  const std::string dir = ::testing::TempDir() + "/trainer_val_demos";
+  testing::write_demonstrations(dir, 4, 20);
+  const std::string out = run_dir("val");
+  const TrainSummary s = train(testing::tiny_config(),
+                               {.data_dir = dir, .out_dir = out, .steps = 4, .eval_every = 2,
+                                .holdout_every = 2});
+  EXPECT_EQ(s.train_flights, 2);
+  EXPECT_EQ(s.val_flights, 2);
+  int val_rows = 0;
+  for (const Row& r : read_log(out + "/loss.csv")) val_rows += r.kind == "val";
+  EXPECT_EQ(val_rows, 2);
+  EXPECT_GT(s.val_act, 0);
+}
+
+TEST(Train, RefusesARunOfAnotherConfigAndMissingData) {
+  const std::string out = run_dir("other");
+  train(testing::tiny_config(), {.data_dir = demo_dir(), .out_dir = out, .steps = 2,
+                                 .holdout_every = 0});
+  Config wider = testing::tiny_config();
+  wider.model.width = 64;
+  EXPECT_THROW(train(wider, {.data_dir = demo_dir(), .out_dir = out, .steps = 2}),
+               core::InputError);
+  EXPECT_NO_THROW(train(wider, {.data_dir = demo_dir(), .out_dir = out, .steps = 2, .fresh = true,
+                                .holdout_every = 0}));
+  EXPECT_THROW(train(wider, {.data_dir = run_dir("empty"), .out_dir = run_dir("x"), .steps = 2}),
+               core::InputError);
+}
+
+TEST(ScheduledLr, WarmsUpThenDecaysToTheFloor) {
+  EXPECT_DOUBLE_EQ(scheduled_lr(1e-3, 1e-6, 10, 100, 0), 1e-4);
+  EXPECT_DOUBLE_EQ(scheduled_lr(1e-3, 1e-6, 10, 100, 9), 1e-3);
+  EXPECT_DOUBLE_EQ(scheduled_lr(1e-3, 1e-6, 10, 100, 10), 1e-3);
+  EXPECT_NEAR(scheduled_lr(1e-3, 1e-6, 10, 100, 100), 1e-6, 1e-12);
+  double previous = 1;
+  for (int s = 10; s <= 100; ++s) {
+    const double lr = scheduled_lr(1e-3, 1e-6, 10, 100, s);
+    EXPECT_LE(lr, previous);
+    previous = lr;
+  }
+}
+
+}  // namespace
+}  // namespace skytopia::policy
