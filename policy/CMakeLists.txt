@@ -14,6 +14,8 @@ add_library(skytopia_policy STATIC
   trainer.cpp
   skytopia_agent.cpp
   policy_bench.cpp
+  probes.cpp
+  encoder_pretraining.cpp
 )
 target_link_libraries(skytopia_policy
   PUBLIC skytopia_core skytopia_eval skytopia_render nlohmann_json::nlohmann_json

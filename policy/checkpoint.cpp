@@ -124,4 +124,37 @@ void load_control_path(const std::string& path, Backbone& backbone, ActionHead& 
   read_module(archive, path, "head", head.get());
 }
 
+namespace {
+constexpr const char* kEncoderFormat = "skytopia-encoder-1";
+nlohmann::json encoder_shape(const ModelConfig& m) {
+  return {{"format", kEncoderFormat},
+          {"image_size", m.image_size},
+          {"encoder_patch", m.encoder_patch},
+          {"encoder_width", m.encoder_width},
+          {"encoder_layers", m.encoder_layers},
+          {"heads", m.heads}};
+}
+}  // namespace
+
+void save_encoder(const std::string& path, VideoEncoder& encoder, const ModelConfig& model) {
+  torch::serialize::OutputArchive archive;
+  archive.write("meta", c10::IValue(encoder_shape(model).dump()));
+  write_module(&archive, "encoder", *encoder);
+  save(path, archive);
+}
+
+void load_encoder(const std::string& path, VideoEncoder& encoder) {
+  torch::serialize::InputArchive archive = open(path);
+  c10::IValue text;
+  if (!archive.try_read("meta", text) || !text.isString())
+    throw core::InputError(path, "not an encoder file (no meta)");
+  const nlohmann::json j = core::parse_json(text.toStringRef(), path + " meta");
+  if (j != encoder_shape(encoder->config))
+    throw core::InputError(path, "was pretrained for another encoder shape: " + j.dump() +
+                                     ", this config needs " +
+                                     encoder_shape(encoder->config).dump());
+  torch::NoGradGuard no_grad;
+  read_module(archive, path, "encoder", encoder.get());
+}
+
 }  // namespace skytopia::policy

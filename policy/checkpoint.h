@@ -38,4 +38,10 @@ void load_checkpoint(const std::string& path, SkytopiaModel& model);
 /// queries, f_φ, P_ψ and Q_ξ are never read.
 void load_control_path(const std::string& path, Backbone& backbone, ActionHead& head);
 
+/// A pretrained f_φ alone (policy/encoder_pretraining.h), with the model fields that shape it.
+void save_encoder(const std::string& path, VideoEncoder& encoder, const ModelConfig& model);
+/// Throws core::InputError naming `path` when it is not an encoder file or was made for another
+/// image size, patch, width or depth.
+void load_encoder(const std::string& path, VideoEncoder& encoder);
+
 }  // namespace skytopia::policy

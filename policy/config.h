@@ -59,7 +59,7 @@ struct ModelConfig {
 };
 
 struct TrainConfig {
-  int steps = 3000;
+  int steps = 2000;
   int batch = 32;
   int warmup = 300;
   double lr_backbone = 3e-4;  ///< B_θ and the query embeddings

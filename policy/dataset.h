@@ -80,6 +80,12 @@ class DemoDataset {
   size_t examples() const { return examples_.size(); }
   int image_size() const { return size_; }
 
+  /// Which flight and step example `index` is, and that flight's recorded rows (for probes).
+  std::pair<int, int> example_at(size_t index) const {
+    return {examples_[index].flight, examples_[index].step};
+  }
+  const eval::FlightSteps& flight_steps(int flight) const { return flights_[flight].steps; }
+
   /// Action extrema and state moments over every step.
   Normalizer fit_normalizer() const;
   /// `batch` random examples.

@@ -115,17 +115,22 @@ TrainSummary train(const Config& config, const TrainOptions& options,
   meta.config = config;
   meta.normalizer = train_set.fit_normalizer();
   int start = 0;
+  nlohmann::json resumed_encoder;
+  if (!resume && !options.encoder.empty()) load_encoder(options.encoder, model->encoder);
   if (resume) {
     const CheckpointMeta old = read_meta(checkpoint);
     load_checkpoint(checkpoint, model);
     meta.normalizer = old.normalizer;
     start = static_cast<int>(old.step);
+    if (old.provenance.contains("encoder")) resumed_encoder = old.provenance["encoder"];
   }
   meta.provenance = {{"data", options.data_dir},
                      {"train_flights", train_flights.size()},
                      {"val_flights", val_flights.size()},
                      {"train_examples", train_set.examples()},
-                     {"command", options.command}};
+                     {"command", options.command},
+                     {"encoder", options.encoder.empty() ? "random, frozen" : options.encoder}};
+  if (!resumed_encoder.is_null()) meta.provenance["encoder"] = resumed_encoder;
 
   // One group per learning rate, in this order.
   std::vector<torch::Tensor> backbone_params = model->backbone->parameters();

@@ -33,6 +33,9 @@ struct TrainOptions {
   int eval_every = 250;   ///< validation losses on held-out flights
   int holdout_every = 10; ///< every Nth flight is held out for validation (0: none)
   std::string command{};  ///< recorded in the checkpoint's provenance
+  /// A pretrained f_φ (skytopia pretrain-encoder) for a fresh run; empty keeps the seeded random
+  /// one. A resumed run keeps the encoder its checkpoint holds.
+  std::string encoder{};
 };
 
 struct TrainProgress {

@@ -11,6 +11,7 @@ add_library(skytopia_server STATIC
   collect_command.cpp
   train_command.cpp
   bench_command.cpp
+  probe_command.cpp
   # ground station
   topic_bus.cpp
   episode_store.cpp

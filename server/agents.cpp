@@ -80,16 +80,20 @@ void check_agent_name(const std::string& name) {
   throw core::InputError("--agent", "unknown agent '" + name + "' (known: " + known + ")");
 }
 
+void check_agent(const std::string& name, const AgentOverrides& overrides) {
+  if (overrides.checkpoint.empty()) return check_agent_name(name);
+  if (name != kPolicyAgent)
+    throw core::InputError("--checkpoint", "only the learned policy (--agent skytopia) takes "
+                                           "a checkpoint, not '" + name + "'");
+}
+
 std::unique_ptr<eval::Agent> make_agent(const std::string& name, const scene::Scene& scene,
                                         const AgentOverrides& overrides) {
+  check_agent(name, overrides);
   if (!overrides.checkpoint.empty()) {
-    if (name != kPolicyAgent)
-      throw core::InputError("--checkpoint", "only the learned policy (--agent skytopia) takes "
-                                             "a checkpoint, not '" + name + "'");
     return std::make_unique<policy::SkytopiaAgent>(policy::SkytopiaAgentOptions{
         .checkpoint = overrides.checkpoint, .rtc_frozen = overrides.rtc_frozen});
   }
-  check_agent_name(name);
   if (name == "expert") return std::make_unique<nav::ExpertAgent>(&scene.sdf);
   if (name == "goal-follower") return std::make_unique<eval::GoalFollowerAgent>();
   for (const AgentInfo& a : agents())

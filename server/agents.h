@@ -19,10 +19,10 @@
 namespace skytopia::server {
 
 struct AgentInfo {
-  std::string name;
-  std::string description;  ///< one line, for --help and the browser
+  std::string name{};
+  std::string description{};  ///< one line, for --help and the browser
   bool privileged = false;  ///< reads the true state and the map (the expert)
-  std::string checkpoint;   ///< a learned policy's weights; empty for the built-in agents
+  std::string checkpoint{};   ///< a learned policy's weights; empty for the built-in agents
 };
 
 /// Every agent make_agent knows, the default first.
@@ -38,6 +38,9 @@ struct AgentOverrides {
   std::string checkpoint;  ///< fly these weights under the name "skytopia" (eval --checkpoint)
   int rtc_frozen = 0;      ///< real-time chunking for learned policies (eval --rtc)
 };
+
+/// check_agent_name, and that a checkpoint override goes with the learned policy's name.
+void check_agent(const std::string& name, const AgentOverrides& overrides);
 
 /// A fresh agent for `scene` (which must outlive it). Throws core::InputError naming --agent for
 /// an unknown name, or naming the checkpoint when it cannot be read.

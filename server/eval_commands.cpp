@@ -109,7 +109,8 @@ void run_eval(const EvalArgs& a) {
     options.limits = physics::CommandLimits::deployment();
   else if (a.limits != "expert")
     throw core::InputError("--limits", "'" + a.limits + "' is not expert or deployment");
-  if (a.checkpoint.empty()) check_agent_name(a.agent);  // before any scene is loaded
+  const AgentOverrides overrides{.checkpoint = a.checkpoint, .rtc_frozen = a.rtc};
+  check_agent(a.agent, overrides);  // before any scene is loaded
 
   // Episodes, leniently: a malformed episode is reported and skipped.
   int errors = 0;
@@ -146,7 +147,7 @@ void run_eval(const EvalArgs& a) {
       continue;
     }
     std::unique_ptr<eval::Agent> agent =
-        make_agent(a.agent, loaded->scene, {.checkpoint = a.checkpoint, .rtc_frozen = a.rtc});
+        make_agent(a.agent, loaded->scene, overrides);
     if (agent->uses_images()) {
       if (!renderer) renderer = render::make_renderer(render::parse_backend(a.renderer), a.threads);
       if (!loaded->cloud_set) {

@@ -9,6 +9,7 @@
 #include "engine/core/error.h"
 #include "server/bench_command.h"
 #include "server/eval_commands.h"
+#include "server/probe_command.h"
 #include "server/scene_commands.h"
 #include "server/serve_command.h"
 #include "server/train_command.h"
@@ -24,6 +25,7 @@ int main(int argc, char** argv) {
   server::add_serve_command(app);
   server::add_train_command(app);
   server::add_bench_command(app);
+  server::add_probe_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

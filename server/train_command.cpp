@@ -5,7 +5,11 @@
 #include <memory>
 #include <string>
 
+#include "engine/core/error.h"
+#include "engine/eval/demonstrations.h"
 #include "policy/config.h"
+#include "policy/dataset.h"
+#include "policy/encoder_pretraining.h"
 #include "policy/trainer.h"
 #include "server/progress.h"
 
@@ -21,7 +25,37 @@ struct TrainArgs {
   int eval_every = 250;
   int stop_after = 0;
   bool fresh = false;
+  std::string encoder;
 };
+
+struct PretrainArgs {
+  std::string config = std::string(SKYTOPIA_POLICY_CONFIGS) + "/skytopia.json";
+  std::string data;
+  std::string out;
+  int steps = 800;
+  int threads = 0;
+};
+
+void run_pretrain(const PretrainArgs& a) {
+  const policy::Config config = policy::read_config(a.config);
+  const std::vector<eval::FlightInfo> flights = eval::list_flights(a.data);
+  if (flights.empty()) throw core::InputError(a.data, "holds no demonstrations");
+  Progress loading("loading", flights.size(), 5.0);
+  const policy::DemoDataset data(flights, config.model.image_size,
+                                 [&](const eval::FlightInfo& f) { loading.step(f.episode_id); });
+  loading.finish();
+  Progress bar("pretrain f_phi", a.steps, 10.0);
+  char detail[64];
+  const policy::EncoderPretrainSummary s = policy::pretrain_encoder(
+      config.model, data, {.out = a.out, .steps = a.steps, .threads = a.threads},
+      [&](int, int, double loss) {
+        std::snprintf(detail, sizeof detail, "loss %.5f", loss);
+        bar.step(detail);
+      });
+  bar.finish();
+  std::printf("pretrained f_phi: %d steps, loss %.5f -> %.5f (predicting no motion: %.5f)\n%s\n",
+              s.steps, s.first_loss, s.last_loss, s.copy_loss, a.out.c_str());
+}
 
 void run_train(const TrainArgs& a, const std::string& command) {
   policy::Config config = policy::read_config(a.config);
@@ -32,7 +66,8 @@ void run_train(const TrainArgs& a, const std::string& command) {
                          .fresh = a.fresh,
                          .stop_after = a.stop_after,
                          .eval_every = a.eval_every,
-                         .command = command};
+                         .command = command,
+                         .encoder = a.encoder};
   std::unique_ptr<Progress> loading, training;
   char detail[160];
   const policy::TrainSummary s = policy::train(config, o, [&](const policy::TrainProgress& p) {
@@ -81,12 +116,29 @@ void add_train_command(CLI::App& app) {
                 "Stop after N steps of this invocation (the schedule still spans --steps)")
       ->check(CLI::Range(0, 10'000'000));
   t->add_flag("--fresh", ta.fresh, "Start over even if --out holds a checkpoint");
+  t->add_option("--encoder", ta.encoder,
+                "Pretrained f_phi for a fresh run (skytopia pretrain-encoder); default: random");
   t->callback([] {
     std::string command = "skytopia train --config " + ta.config + " --data " + ta.data +
                           " --out " + ta.out;
     if (ta.steps > 0) command += " --steps " + std::to_string(ta.steps);
+    if (!ta.encoder.empty()) command += " --encoder " + ta.encoder;
     run_train(ta, command);
   });
+
+  static PretrainArgs pa;
+  CLI::App* p = app.add_subcommand(
+      "pretrain-encoder",
+      "Pretrain the video encoder f_phi self-supervised on demonstration video, to freeze it");
+  p->add_option("--config", pa.config, "Policy config (its model shapes f_phi)")
+      ->capture_default_str();
+  p->add_option("--data", pa.data, "Demonstration folder")->required();
+  p->add_option("--out", pa.out, "Encoder file to write (pass it to train --encoder)")->required();
+  p->add_option("--steps", pa.steps, "Optimizer steps")
+      ->check(CLI::Range(1, 10'000'000))
+      ->capture_default_str();
+  p->add_option("--threads", pa.threads, "Torch threads (0 = all cores)")->check(CLI::Range(0, 256));
+  p->callback([] { run_pretrain(pa); });
 }
 
 }  // namespace skytopia::server

@@ -10,6 +10,7 @@
 
 #include "engine/core/error.h"
 #include "policy/checkpoint.h"
+#include "policy/encoder_pretraining.h"
 #include "tests/policy/demo_fixture.h"
 #include "tests/policy/tiny_config.h"
 
@@ -139,6 +140,33 @@ TEST(Train, RefusesARunOfAnotherConfigAndMissingData) {
                                 .holdout_every = 0}));
   EXPECT_THROW(train(wider, {.data_dir = run_dir("empty"), .out_dir = run_dir("x"), .steps = 2}),
                core::InputError);
+}
+
+TEST(PretrainEncoder, LowersItsLossAndTheTrainerKeepsItFrozen) {
+  const Config c = testing::tiny_config();
+  const DemoDataset data(eval::list_flights(demo_dir()), c.model.image_size);
+  const std::string file = ::testing::TempDir() + "/encoder.pt";
+  const EncoderPretrainSummary s =
+      pretrain_encoder(c.model, data, {.out = file, .steps = 80, .batch = 8, .threads = 1});
+  EXPECT_GT(s.copy_loss, 0);
+  EXPECT_LT(s.last_loss, s.first_loss);
+  EXPECT_LT(s.last_loss, s.copy_loss);  // better than predicting no motion
+
+  const std::string out = run_dir("with_encoder");
+  train(c, {.data_dir = demo_dir(), .out_dir = out, .steps = 3, .holdout_every = 0,
+            .encoder = file});
+  VideoEncoder pretrained(c.model);
+  load_encoder(file, pretrained);
+  SkytopiaModel trained(c.model);
+  load_checkpoint(out + "/checkpoint.pt", trained);
+  for (const auto& p : pretrained->named_parameters())
+    EXPECT_TRUE(torch::equal(p.value(), trained->encoder->named_parameters()[p.key()])) << p.key();
+  EXPECT_NE(read_meta(out + "/checkpoint.pt").provenance["encoder"], "random, frozen");
+
+  Config other = c;
+  other.model.encoder_width = 32;
+  VideoEncoder mismatched(other.model);
+  EXPECT_THROW(load_encoder(file, mismatched), core::InputError);
 }
 
 TEST(ScheduledLr, WarmsUpThenDecaysToTheFloor) {

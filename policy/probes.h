@@ -1,0 +1,45 @@
+// Representation probes (paper, Table 3 and "Geometry in the learned representation").
+//
+//   policy::ProbeReport r = policy::run_probes("runs/skytopia/checkpoint.pt", data, {});
+//
+// Shortcut probe: a 2-layer MLP recovers the two commands of a transition from the frozen
+// encoder's pooled states, given the aligned pair (h_k, h_{k+1}), h_k alone (h_{k+1} zeroed, the
+// same input size) or h_k with the next state of an unrelated window. A random frozen f_φ is
+// acceptable only if the aligned pair beats h_k alone: then its latents carry the motion.
+//
+// Displacement probe: a linear (ridge) probe from the frozen backbone's pooled control tokens to
+// the camera's displacement over the next 0.5 s in the body frame (forward, left, yaw). The state
+// input is zeroed so that the probe reads what the features take from the image, not the
+// velocities in the state.
+//
+// Scores are 1 − ℓ1/ℓ1_mean on held-out flights (every fifth), where ℓ1_mean is the error of
+// predicting the training mean: 0 is no better than the mean, 1 is exact.
+#pragma once
+
+#include <string>
+
+#include "policy/dataset.h"
+
+namespace skytopia::policy {
+
+struct ProbeOptions {
+  int windows = 3000;     ///< examples drawn (each gives K transitions to the shortcut probe)
+  int mlp_steps = 400;    ///< Adam steps of the shortcut probe's MLP
+  double ridge = 1e-2;    ///< the displacement probe's L2 weight (features standardised)
+  uint64_t seed = 0;
+  std::string encoder{};  ///< probe this pretrained f_φ instead of the checkpoint's
+};
+
+struct ProbeReport {
+  int train_windows = 0, test_windows = 0;
+  double aligned = 0, alone = 0, unrelated = 0;  ///< shortcut probe
+  double displacement = 0;                       ///< mean over forward, left, yaw
+  double displacement_axes[3] = {0, 0, 0};
+};
+
+/// `data` must be at the checkpoint's image size. Throws core::InputError when the checkpoint is a
+/// deployed one (it has no encoder) or the data has fewer than 10 flights.
+ProbeReport run_probes(const std::string& checkpoint, const DemoDataset& data,
+                       const ProbeOptions& options);
+
+}  // namespace skytopia::policy

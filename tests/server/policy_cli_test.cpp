@@ -1,0 +1,108 @@
+// The policy verbs as a user runs them: train (and resume), pretrain-encoder, probe, bench policy,
+// and eval flying the trained weights through a real scene.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "tests/policy/demo_fixture.h"
+#include "tests/server/cli_test_util.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using skytopia::testing::Result;
+using skytopia::testing::slurp;
+
+constexpr const char* kTinyConfig = R"({
+  "name": "tiny",
+  "model": {"image_size": 16, "patch": 4, "width": 32, "layers": 1, "heads": 2,
+            "queries_per_transition": 2, "control_queries": 4, "encoder_patch": 8,
+            "encoder_width": 16, "encoder_layers": 1, "forward_layers": 1, "inverse_hidden": 16,
+            "head_width": 32, "head_layers": 1},
+  "train": {"batch": 4, "noise_samples": 2, "warmup": 2, "threads": 1, "checkpoint_every": 4}
+})";
+
+class PolicyCli : public skytopia::testing::CliTest {
+ protected:
+  void SetUp() override {
+    CliTest::SetUp();
+    config_ = write("tiny.json", kTinyConfig);
+    demos_ = dir_ / "demos";
+    skytopia::policy::testing::write_demonstrations(demos_.string(), 10, 40);
+  }
+  std::string train_args(int steps) {
+    return "train --config '" + config_.string() + "' --data '" + demos_.string() + "' --out '" +
+           (dir_ / "run").string() + "' --steps " + std::to_string(steps);
+  }
+  fs::path config_, demos_;
+};
+
+TEST_F(PolicyCli, HelpOnEveryVerb) {
+  for (const std::string verb : {"train ", "pretrain-encoder ", "probe ", "bench policy "}) {
+    const Result r = run(verb + "--help");
+    EXPECT_EQ(r.code, 0) << verb;
+    EXPECT_NE(r.out.find("Usage"), std::string::npos) << verb << r.out;
+  }
+}
+
+TEST_F(PolicyCli, TrainsResumesProbesAndFliesTheResult) {
+  Result r = run(train_args(6));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("trained tiny: 6 steps (resumed at 0)"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("train tiny ["), std::string::npos) << r.err;  // the progress bar
+  r = run(train_args(8));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("8 steps (resumed at 6)"), std::string::npos) << r.out;
+  const std::string log = slurp(dir_ / "run" / "loss.csv");
+  EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1 + 8) << log;  // 10 flights: none held out
+
+  const fs::path encoder = dir_ / "encoder.pt";
+  r = run("pretrain-encoder --config '" + config_.string() + "' --data '" + demos_.string() +
+          "' --out '" + encoder.string() + "' --steps 4");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(encoder));
+
+  r = run("probe --checkpoint '" + (dir_ / "run" / "checkpoint.pt").string() + "' --data '" +
+          demos_.string() + "' --image-size 16 --windows 60 --encoder '" + encoder.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("| h_k alone |"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("| yaw |"), std::string::npos) << r.out;
+
+  r = run("bench policy --config '" + config_.string() + "' --iterations 2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("| deployed | point |"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("deployment removes"), std::string::npos) << r.out;
+
+  ASSERT_EQ(run("scene generate indoor-01").code, 0);
+  const fs::path episodes = dir_ / "episodes.json";
+  ASSERT_EQ(run("episodes sample --scene indoor-01 --count 1 --seed 2 --out '" +
+                episodes.string() + "'").code, 0);
+  r = run("eval --agent skytopia --checkpoint '" + (dir_ / "run" / "deployed.pt").string() +
+          "' --episodes '" + episodes.string() + "' --modes point,image --seeds 0 --rtc 2 "
+          "--max-steps 40 --out '" + (dir_ / "eval").string() + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("| tiny |"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(dir_ / "eval" / "episodes" / "tiny" / "image" / "seed0"));
+}
+
+TEST_F(PolicyCli, BadInputIsNamed) {
+  expect_bad_input("train --config '" + (dir_ / "none.json").string() + "' --data '" +
+                       demos_.string() + "' --out '" + (dir_ / "r").string() + "'",
+                   "none.json");
+  write("typo.json", R"({"model": {"widht": 8}})");
+  expect_bad_input("train --config '" + (dir_ / "typo.json").string() + "' --data '" +
+                       demos_.string() + "' --out '" + (dir_ / "r").string() + "'",
+                   "model.widht");
+  fs::create_directories(dir_ / "empty");
+  expect_bad_input("train --config '" + config_.string() + "' --data '" +
+                       (dir_ / "empty").string() + "' --out '" + (dir_ / "r").string() + "'",
+                   "empty");
+  const fs::path junk = write("junk.pt", "not a checkpoint");
+  expect_bad_input("bench policy --checkpoint '" + junk.string() + "'", "junk.pt");
+  expect_bad_input("eval --agent expert --checkpoint '" + junk.string() +
+                       "' --episodes x.json --out '" + (dir_ / "e").string() + "'",
+                   "--checkpoint");
+}
+
+}  // namespace
