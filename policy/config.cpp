@@ -67,29 +67,73 @@ class Section {
   std::set<std::string> seen_;
 };
 
+// Section gains the three fields that are not plain numbers.
+void read_head(Section& s, HeadKind* head) {
+  std::string name = *head == HeadKind::kFlow ? "flow" : "regression";
+  s.text("head", &name);
+  if (name != "flow" && name != "regression")
+    throw core::InputError(s.source(), "'model.head' must be \"flow\" or \"regression\"");
+  *head = name == "flow" ? HeadKind::kFlow : HeadKind::kRegression;
+}
+
+// Writes what Section reads, with the same keys.
+struct Writer {
+  nlohmann::json j = nlohmann::json::object();
+  void integer(const char* key, int* v, int, int) { j[key] = *v; }
+  void number(const char* key, double* v, double, double) { j[key] = *v; }
+  void boolean(const char* key, bool* v) { j[key] = *v; }
+};
+
+// Every plain field of a section, once: parse_config reads them, config_json writes them.
+template <class Visitor>
+void model_fields(Visitor& v, ModelConfig* m) {
+  v.integer("image_size", &m->image_size, 16, 256);
+  v.integer("patch", &m->patch, 2, 64);
+  v.integer("width", &m->width, 16, 1024);
+  v.integer("layers", &m->layers, 1, 24);
+  v.integer("heads", &m->heads, 1, 16);
+  v.integer("queries_per_transition", &m->queries_per_transition, 1, 64);
+  v.integer("control_queries", &m->control_queries, 1, 128);
+  v.boolean("pooled_goal", &m->pooled_goal);
+  v.integer("encoder_patch", &m->encoder_patch, 2, 64);
+  v.integer("encoder_width", &m->encoder_width, 16, 1024);
+  v.integer("encoder_layers", &m->encoder_layers, 0, 24);
+  v.integer("forward_layers", &m->forward_layers, 1, 24);
+  v.integer("inverse_hidden", &m->inverse_hidden, 8, 4096);
+  v.integer("head_width", &m->head_width, 16, 1024);
+  v.integer("head_layers", &m->head_layers, 1, 24);
+  v.integer("flow_steps", &m->flow_steps, 1, 100);
+}
+
+template <class Visitor>
+void train_fields(Visitor& v, TrainConfig* t) {
+  v.integer("steps", &t->steps, 1, 10'000'000);
+  v.integer("batch", &t->batch, 1, 4096);
+  v.integer("warmup", &t->warmup, 0, 10'000'000);
+  v.number("lr_backbone", &t->lr_backbone, 0, 1);
+  v.number("lr_action", &t->lr_action, 0, 1);
+  v.number("lr_dynamics", &t->lr_dynamics, 0, 1);
+  v.number("lr_min", &t->lr_min, 0, 1);
+  v.number("weight_decay", &t->weight_decay, 0, 1);
+  v.number("clip", &t->clip, 0, 1e6);
+  v.number("lambda_fwd", &t->lambda_fwd, 0, 1e3);
+  v.number("lambda_inv", &t->lambda_inv, 0, 1e3);
+  v.number("state_dropout", &t->state_dropout, 0, 1);
+  v.integer("noise_samples", &t->noise_samples, 1, 64);
+  v.number("beta_alpha", &t->beta_alpha, 1e-3, 100);
+  v.number("beta_beta", &t->beta_beta, 1e-3, 100);
+  v.number("tau_scale", &t->tau_scale, 1e-3, 1);
+  v.number("jitter", &t->jitter, 0, 1);
+  v.number("goal_ahead_min_s", &t->goal_ahead_min_s, 0.02, 60);
+  v.number("goal_ahead_max_s", &t->goal_ahead_max_s, 0.02, 60);
+  v.integer("checkpoint_every", &t->checkpoint_every, 1, 10'000'000);
+  v.integer("threads", &t->threads, 0, 256);
+}
+
 void parse_model(const nlohmann::json& j, const std::string& source, ModelConfig* m) {
   Section s(j, "model", source);
-  s.integer("image_size", &m->image_size, 16, 256);
-  s.integer("patch", &m->patch, 2, 64);
-  s.integer("width", &m->width, 16, 1024);
-  s.integer("layers", &m->layers, 1, 24);
-  s.integer("heads", &m->heads, 1, 16);
-  s.integer("queries_per_transition", &m->queries_per_transition, 1, 64);
-  s.integer("control_queries", &m->control_queries, 1, 128);
-  s.boolean("pooled_goal", &m->pooled_goal);
-  s.integer("encoder_patch", &m->encoder_patch, 2, 64);
-  s.integer("encoder_width", &m->encoder_width, 16, 1024);
-  s.integer("encoder_layers", &m->encoder_layers, 0, 24);
-  s.integer("forward_layers", &m->forward_layers, 1, 24);
-  s.integer("inverse_hidden", &m->inverse_hidden, 8, 4096);
-  std::string head = m->head == HeadKind::kFlow ? "flow" : "regression";
-  s.text("head", &head);
-  if (head != "flow" && head != "regression")
-    throw core::InputError(source, "'model.head' must be \"flow\" or \"regression\"");
-  m->head = head == "flow" ? HeadKind::kFlow : HeadKind::kRegression;
-  s.integer("head_width", &m->head_width, 16, 1024);
-  s.integer("head_layers", &m->head_layers, 1, 24);
-  s.integer("flow_steps", &m->flow_steps, 1, 100);
+  model_fields(s, m);
+  read_head(s, &m->head);
   auto divides = [&](int part, int whole, const char* what) {
     if (whole % part != 0)
       throw core::InputError(source, std::string("'model.") + what + "' must divide " +
@@ -104,25 +148,7 @@ void parse_model(const nlohmann::json& j, const std::string& source, ModelConfig
 
 void parse_train(const nlohmann::json& j, const std::string& source, TrainConfig* t) {
   Section s(j, "train", source);
-  s.integer("steps", &t->steps, 1, 10'000'000);
-  s.integer("batch", &t->batch, 1, 4096);
-  s.integer("warmup", &t->warmup, 0, 10'000'000);
-  s.number("lr_backbone", &t->lr_backbone, 0, 1);
-  s.number("lr_action", &t->lr_action, 0, 1);
-  s.number("lr_dynamics", &t->lr_dynamics, 0, 1);
-  s.number("lr_min", &t->lr_min, 0, 1);
-  s.number("weight_decay", &t->weight_decay, 0, 1);
-  s.number("clip", &t->clip, 0, 1e6);
-  s.number("lambda_fwd", &t->lambda_fwd, 0, 1e3);
-  s.number("lambda_inv", &t->lambda_inv, 0, 1e3);
-  s.number("state_dropout", &t->state_dropout, 0, 1);
-  s.integer("noise_samples", &t->noise_samples, 1, 64);
-  s.number("beta_alpha", &t->beta_alpha, 1e-3, 100);
-  s.number("beta_beta", &t->beta_beta, 1e-3, 100);
-  s.number("tau_scale", &t->tau_scale, 1e-3, 1);
-  s.number("jitter", &t->jitter, 0, 1);
-  s.number("goal_ahead_min_s", &t->goal_ahead_min_s, 0.02, 60);
-  s.number("goal_ahead_max_s", &t->goal_ahead_max_s, 0.02, 60);
+  train_fields(s, t);
   if (t->goal_ahead_max_s < t->goal_ahead_min_s)
     throw core::InputError(source, "'train.goal_ahead_max_s' must be at least goal_ahead_min_s");
   if (const nlohmann::json* v = s.find("goal_modes")) {
@@ -137,8 +163,6 @@ void parse_train(const nlohmann::json& j, const std::string& source, TrainConfig
     }
     if (std::abs(sum - 1) > 1e-6) throw core::InputError(source, what);
   }
-  s.integer("checkpoint_every", &t->checkpoint_every, 1, 10'000'000);
-  s.integer("threads", &t->threads, 0, 256);
   int seed = static_cast<int>(t->seed);
   s.integer("seed", &seed, 0, 2'000'000'000);
   t->seed = static_cast<uint64_t>(seed);
@@ -162,54 +186,15 @@ Config read_config(const std::string& path) {
 }
 
 nlohmann::json config_json(const Config& c) {
-  const ModelConfig& m = c.model;
-  const TrainConfig& t = c.train;
-  return {
-      {"name", c.name},
-      {"description", c.description},
-      {"model",
-       {{"image_size", m.image_size},
-        {"patch", m.patch},
-        {"width", m.width},
-        {"layers", m.layers},
-        {"heads", m.heads},
-        {"queries_per_transition", m.queries_per_transition},
-        {"control_queries", m.control_queries},
-        {"pooled_goal", m.pooled_goal},
-        {"encoder_patch", m.encoder_patch},
-        {"encoder_width", m.encoder_width},
-        {"encoder_layers", m.encoder_layers},
-        {"forward_layers", m.forward_layers},
-        {"inverse_hidden", m.inverse_hidden},
-        {"head", m.head == HeadKind::kFlow ? "flow" : "regression"},
-        {"head_width", m.head_width},
-        {"head_layers", m.head_layers},
-        {"flow_steps", m.flow_steps}}},
-      {"train",
-       {{"steps", t.steps},
-        {"batch", t.batch},
-        {"warmup", t.warmup},
-        {"lr_backbone", t.lr_backbone},
-        {"lr_action", t.lr_action},
-        {"lr_dynamics", t.lr_dynamics},
-        {"lr_min", t.lr_min},
-        {"weight_decay", t.weight_decay},
-        {"clip", t.clip},
-        {"lambda_fwd", t.lambda_fwd},
-        {"lambda_inv", t.lambda_inv},
-        {"state_dropout", t.state_dropout},
-        {"noise_samples", t.noise_samples},
-        {"beta_alpha", t.beta_alpha},
-        {"beta_beta", t.beta_beta},
-        {"tau_scale", t.tau_scale},
-        {"jitter", t.jitter},
-        {"goal_modes", t.goal_modes},
-        {"goal_ahead_min_s", t.goal_ahead_min_s},
-        {"goal_ahead_max_s", t.goal_ahead_max_s},
-        {"checkpoint_every", t.checkpoint_every},
-        {"threads", t.threads},
-        {"seed", t.seed}}},
-  };
+  Config copy = c;  // the visitors take pointers
+  Writer model, train;
+  model_fields(model, &copy.model);
+  model.j["head"] = c.model.head == HeadKind::kFlow ? "flow" : "regression";
+  train_fields(train, &copy.train);
+  train.j["goal_modes"] = c.train.goal_modes;
+  train.j["seed"] = c.train.seed;
+  return {{"name", c.name}, {"description", c.description}, {"model", model.j},
+          {"train", train.j}};
 }
 
 }  // namespace skytopia::policy
