@@ -12,6 +12,7 @@
 
 #include "engine/nav/episode_sampler.h"
 #include "engine/scene/scene_folder.h"
+#include "server/agents.h"
 #include "server/frame_message.h"
 #include "server/protocol_constants.h"
 #include "server/scene_args.h"
@@ -237,8 +238,12 @@ TEST_F(Station, ServesTheViewsTheBrowserDraws) {
   EXPECT_EQ(testing::http_get(port, "/api/scenes/indoor-01/points?max=0").result_int(), 400);
   const json agents = json::parse(testing::http_get(port, "/api/agents").body());
   ASSERT_GE(agents.size(), 2u);
-  EXPECT_EQ(agents[0]["name"], "expert");
-  EXPECT_TRUE(agents[0]["privileged"].get<bool>());
+  // server::agents(), in its order: the bundled policy first when it is installed.
+  ASSERT_EQ(agents.size(), server::agents().size());
+  for (size_t i = 0; i < agents.size(); ++i) {
+    EXPECT_EQ(agents[i]["name"], server::agents()[i].name);
+    EXPECT_EQ(agents[i]["privileged"].get<bool>(), agents[i]["name"] == "expert");
+  }
 }
 
 TEST_F(Station, AComparisonFliesEveryAgentOnOneEpisode) {
