@@ -54,8 +54,8 @@ void read_module(torch::serialize::InputArchive& archive, const std::string& pat
     if (!archive.try_read(key, nested)) throw core::InputError(path, "has no '" + key + "'");
     module->load(nested);
   } catch (const c10::Error& e) {
-    throw core::InputError(path, "'" + key + "' does not match its config: " +
-                                     e.what_without_backtrace());
+    throw core::InputError(
+        path, "'" + key + "' does not match its config: " + e.what_without_backtrace());
   }
 }
 
@@ -127,12 +127,9 @@ void load_control_path(const std::string& path, Backbone& backbone, ActionHead& 
 namespace {
 constexpr const char* kEncoderFormat = "skytopia-encoder-1";
 nlohmann::json encoder_shape(const ModelConfig& m) {
-  return {{"format", kEncoderFormat},
-          {"image_size", m.image_size},
-          {"encoder_patch", m.encoder_patch},
-          {"encoder_width", m.encoder_width},
-          {"encoder_layers", m.encoder_layers},
-          {"heads", m.heads}};
+  return {{"format", kEncoderFormat},           {"image_size", m.image_size},
+          {"encoder_patch", m.encoder_patch},   {"encoder_width", m.encoder_width},
+          {"encoder_layers", m.encoder_layers}, {"heads", m.heads}};
 }
 }  // namespace
 

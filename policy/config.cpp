@@ -42,7 +42,8 @@ class Section {
   void boolean(const char* key, bool* out) {
     const nlohmann::json* v = find(key);
     if (!v) return;
-    if (!v->is_boolean()) throw core::InputError(source_, "'" + name(key) + "' must be true or false");
+    if (!v->is_boolean())
+      throw core::InputError(source_, "'" + name(key) + "' must be true or false");
     *out = v->get<bool>();
   }
   void text(const char* key, std::string* out) {
@@ -141,8 +142,7 @@ void parse_model(const nlohmann::json& j, const std::string& source, ModelConfig
   };
   divides(m->patch, m->image_size, "patch");
   divides(m->encoder_patch, m->image_size, "encoder_patch");
-  if (m->width % m->heads != 0 || m->head_width % m->heads != 0 ||
-      m->encoder_width % m->heads != 0)
+  if (m->width % m->heads != 0 || m->head_width % m->heads != 0 || m->encoder_width % m->heads != 0)
     throw core::InputError(source, "'model.heads' must divide width, head_width and encoder_width");
 }
 
@@ -152,8 +152,9 @@ void parse_train(const nlohmann::json& j, const std::string& source, TrainConfig
   if (t->goal_ahead_max_s < t->goal_ahead_min_s)
     throw core::InputError(source, "'train.goal_ahead_max_s' must be at least goal_ahead_min_s");
   if (const nlohmann::json* v = s.find("goal_modes")) {
-    const std::string what = "'train.goal_modes' must be 4 non-negative numbers summing to 1 "
-                             "(P of (0,0), (1,0), (0,1), (1,1))";
+    const std::string what =
+        "'train.goal_modes' must be 4 non-negative numbers summing to 1 "
+        "(P of (0,0), (1,0), (0,1), (1,1))";
     if (!v->is_array() || v->size() != 4) throw core::InputError(source, what);
     double sum = 0;
     for (int i = 0; i < 4; ++i) {
@@ -193,8 +194,7 @@ nlohmann::json config_json(const Config& c) {
   train_fields(train, &copy.train);
   train.j["goal_modes"] = c.train.goal_modes;
   train.j["seed"] = c.train.seed;
-  return {{"name", c.name}, {"description", c.description}, {"model", model.j},
-          {"train", train.j}};
+  return {{"name", c.name}, {"description", c.description}, {"model", model.j}, {"train", train.j}};
 }
 
 }  // namespace skytopia::policy

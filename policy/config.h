@@ -21,11 +21,11 @@ enum class HeadKind { kFlow, kRegression };
 
 struct ModelConfig {
   // Backbone B_θ: a transformer over view tokens, the state token and two groups of queries.
-  int image_size = 64;        ///< backbone input, px (resized from the render)
-  int patch = 8;              ///< px per view token side: (image_size / patch)² tokens per view
-  int width = 128;            ///< token width of the backbone and of the heads' inputs
-  int layers = 4;             ///< backbone transformer blocks
-  int heads = 4;              ///< attention heads in every transformer
+  int image_size = 64;  ///< backbone input, px (resized from the render)
+  int patch = 8;        ///< px per view token side: (image_size / patch)² tokens per view
+  int width = 128;      ///< token width of the backbone and of the heads' inputs
+  int layers = 4;       ///< backbone transformer blocks
+  int heads = 4;        ///< attention heads in every transformer
   int queries_per_transition = 8;  ///< z^p_k
   int control_queries = 32;        ///< z^c
   bool pooled_goal = false;        ///< w/ PG: the goal view as one mean-pooled token
@@ -46,13 +46,13 @@ struct ModelConfig {
   int flow_steps = 4;  ///< Euler steps at inference
 
   // Fixed by the paper's temporal alignment (Appendix, Fig. "Temporal alignment").
-  static constexpr int kChunk = 7;        ///< N commands per query
-  static constexpr int kActionDims = 3;   ///< d_a: vx, vy, yaw rate (body frame)
-  static constexpr int kStateDims = 13;   ///< d_s
-  static constexpr int kClipFrames = 8;   ///< frames per f_φ clip
-  static constexpr int kTubelet = 2;      ///< frames per latent state
+  static constexpr int kChunk = 7;                        ///< N commands per query
+  static constexpr int kActionDims = 3;                   ///< d_a: vx, vy, yaw rate (body frame)
+  static constexpr int kStateDims = 13;                   ///< d_s
+  static constexpr int kClipFrames = 8;                   ///< frames per f_φ clip
+  static constexpr int kTubelet = 2;                      ///< frames per latent state
   static constexpr int kStates = kClipFrames / kTubelet;  ///< h_0..h_3
-  static constexpr int kTransitions = kStates - 1;         ///< K = 3
+  static constexpr int kTransitions = kStates - 1;        ///< K = 3
 
   int view_tokens() const { return (image_size / patch) * (image_size / patch); }
   int latent_tokens() const { return (image_size / encoder_patch) * (image_size / encoder_patch); }
@@ -67,18 +67,18 @@ struct TrainConfig {
   double lr_dynamics = 3e-4;  ///< P_ψ and Q_ξ
   double lr_min = 1e-6;       ///< the cosine schedule's floor
   double weight_decay = 1e-8;
-  double clip = 1.0;          ///< gradient norm
-  double lambda_fwd = 0.1;    ///< 0 drops P_ψ's loss (an ablation)
-  double lambda_inv = 0.1;    ///< 0 drops Q_ξ's loss (an ablation)
-  double state_dropout = 0.3; ///< probability that h_k is zeroed before Q_ξ
-  int noise_samples = 8;      ///< flow-matching samples per example
+  double clip = 1.0;           ///< gradient norm
+  double lambda_fwd = 0.1;     ///< 0 drops P_ψ's loss (an ablation)
+  double lambda_inv = 0.1;     ///< 0 drops Q_ξ's loss (an ablation)
+  double state_dropout = 0.3;  ///< probability that h_k is zeroed before Q_ξ
+  int noise_samples = 8;       ///< flow-matching samples per example
   double beta_alpha = 1.5, beta_beta = 1.0, tau_scale = 0.999;  ///< τ = s·(1 − u), u ~ Beta
-  double jitter = 0.3;        ///< photometric jitter strength on both views
+  double jitter = 0.3;  ///< photometric jitter strength on both views
   /// P(m^p, m^g) for (0,0), (1,0), (0,1), (1,1).
   std::array<double, 4> goal_modes = {0.2, 0.3, 0.4, 0.1};
   double goal_ahead_min_s = 0.5, goal_ahead_max_s = 4.0;  ///< Δ of the goal view
-  int checkpoint_every = 250;  ///< steps
-  int threads = 0;             ///< torch threads; 0 = all cores
+  int checkpoint_every = 250;                             ///< steps
+  int threads = 0;                                        ///< torch threads; 0 = all cores
   uint64_t seed = 1;
 };
 

@@ -16,8 +16,8 @@ constexpr int kN = ModelConfig::kChunk;
 constexpr int kA = ModelConfig::kActionDims;
 constexpr int kS = ModelConfig::kStateDims;
 constexpr int kClip = ModelConfig::kClipFrames;
-constexpr int kStateColumn = 1;    // vx: the first of the 13 state columns of steps.f32
-constexpr int kActionColumn = 14;  // a_vx
+constexpr int kStateColumn = 1;          // vx: the first of the 13 state columns of steps.f32
+constexpr int kActionColumn = 14;        // a_vx
 constexpr int kGoalDims[3] = {6, 7, 8};  // gx, gy, gz within the state
 
 // Each output pixel averages the source block [floor(i·W/s), floor((i+1)·W/s)) in both axes.
@@ -31,10 +31,12 @@ std::vector<uint8_t> resize_area(const render::Frame& f, int size) {
       int sum[3] = {0, 0, 0};
       for (int y = y0; y < y1; ++y)
         for (int x = x0; x < x1; ++x)
-          for (int c = 0; c < 3; ++c) sum[c] += f.rgb[(static_cast<size_t>(y) * f.width + x) * 3 + c];
+          for (int c = 0; c < 3; ++c)
+            sum[c] += f.rgb[(static_cast<size_t>(y) * f.width + x) * 3 + c];
       const int n = (y1 - y0) * (x1 - x0);
       for (int c = 0; c < 3; ++c)
-        out[(static_cast<size_t>(v) * size + u) * 3 + c] = static_cast<uint8_t>((sum[c] + n / 2) / n);
+        out[(static_cast<size_t>(v) * size + u) * 3 + c] =
+            static_cast<uint8_t>((sum[c] + n / 2) / n);
     }
   }
   return out;
@@ -109,7 +111,8 @@ Normalizer parse_normalizer(const nlohmann::json& j, const std::string& source) 
       throw core::InputError(source, "normalizer action range " + std::to_string(d) + " is empty");
   for (int d = 0; d < kS; ++d)
     if (!(n.state_std[d] > 0))
-      throw core::InputError(source, "normalizer state_std " + std::to_string(d) + " is not positive");
+      throw core::InputError(source,
+                             "normalizer state_std " + std::to_string(d) + " is not positive");
   return n;
 }
 
@@ -173,9 +176,9 @@ DemoDataset::DemoDataset(const std::vector<eval::FlightInfo>& flights, int image
   for (int i = 0; i < static_cast<int>(flights_.size()); ++i)
     for (int t = 0; t + kClip <= flights_[i].steps.rows; ++t) examples_.push_back({i, t});
   if (examples_.empty())
-    throw core::InputError(flights.empty() ? std::string("demonstrations") : flights[0].dir,
-                           "no flight has the " + std::to_string(kClip) +
-                               " steps an example needs");
+    throw core::InputError(
+        flights.empty() ? std::string("demonstrations") : flights[0].dir,
+        "no flight has the " + std::to_string(kClip) + " steps an example needs");
 }
 
 const uint8_t* DemoDataset::frame(const Flight& f, int step) const {

@@ -1,9 +1,9 @@
 // Training examples cut from `skytopia collect`'s demonstrations (engine/eval/demonstrations.h).
 //
 //   std::vector<eval::FlightInfo> flights = eval::list_flights("data/train");
-//   policy::DemoDataset data(flights, /*image_size=*/64, on_loaded);   // decodes and resizes frames
-//   policy::Normalizer norm = data.fit_normalizer();                   // training-set statistics
-//   policy::Batch b = data.sample(32, config.train, norm, &rng);
+//   policy::DemoDataset data(flights, /*image_size=*/64, on_loaded);   // decodes and resizes
+//   frames policy::Normalizer norm = data.fit_normalizer();                   // training-set
+//   statistics policy::Batch b = data.sample(32, config.train, norm, &rng);
 //
 // An example is a step t of a flight with 8 frames and 7 commands ahead of it: the current view
 // o_t, the clip o_t..o_{t+7} for the frozen encoder's targets, the chunk a_t..a_{t+6}, the state
@@ -47,12 +47,12 @@ Normalizer parse_normalizer(const nlohmann::json& j, const std::string& source);
 struct Batch {
   int size = 0;
   int image_size = 0;
-  std::vector<float> view;        ///< [B][3][S][S] o_t, jittered
-  std::vector<float> goal_view;   ///< [B][3][S][S] o^g, jittered (zeros where m^g = 0)
-  std::vector<float> clip;        ///< [B][8][3][S][S] o_t..o_{t+7}, for f_φ (no jitter)
-  std::vector<float> state;       ///< [B][13] normalised; goal dims multiplied by m^p
-  std::vector<float> modes;       ///< [B][2] m^p, m^g
-  std::vector<float> actions;     ///< [B][7][3] a_t..a_{t+6} in [-1, 1]
+  std::vector<float> view;       ///< [B][3][S][S] o_t, jittered
+  std::vector<float> goal_view;  ///< [B][3][S][S] o^g, jittered (zeros where m^g = 0)
+  std::vector<float> clip;       ///< [B][8][3][S][S] o_t..o_{t+7}, for f_φ (no jitter)
+  std::vector<float> state;      ///< [B][13] normalised; goal dims multiplied by m^p
+  std::vector<float> modes;      ///< [B][2] m^p, m^g
+  std::vector<float> actions;    ///< [B][7][3] a_t..a_{t+6} in [-1, 1]
 };
 
 /// The 13-d state the policy sees: normalised, with the goal vector (dims 6..8) zeroed unless

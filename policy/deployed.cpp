@@ -26,10 +26,7 @@ torch::Tensor control_chunk(SkytopiaModel& model, const torch::Tensor& view,
 }
 
 DeployedPolicy::DeployedPolicy(const Config& config, const Normalizer& normalizer)
-    : config_(config),
-      normalizer_(normalizer),
-      backbone_(config.model),
-      head_(config.model) {
+    : config_(config), normalizer_(normalizer), backbone_(config.model), head_(config.model) {
   backbone_->eval();
   head_->eval();
 }

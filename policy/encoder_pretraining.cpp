@@ -46,9 +46,9 @@ torch::Tensor patches(const torch::Tensor& frames, int p) {
 
 }  // namespace
 
-EncoderPretrainSummary pretrain_encoder(
-    const ModelConfig& m, const DemoDataset& data, const EncoderPretrainOptions& o,
-    const std::function<void(int, int, double)>& on_step) {
+EncoderPretrainSummary pretrain_encoder(const ModelConfig& m, const DemoDataset& data,
+                                        const EncoderPretrainOptions& o,
+                                        const std::function<void(int, int, double)>& on_step) {
   if (data.image_size() != m.image_size)
     throw core::InputError("encoder pretraining", "data and model image sizes differ");
   torch::set_num_threads(o.threads > 0 ? o.threads

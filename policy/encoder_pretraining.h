@@ -1,5 +1,6 @@
 // Self-supervised pretraining of the video encoder f_φ on the platform's own video, before it is
-// frozen for the policy's training (DESIGN.md, Policy: "pretrained self-supervised ... then frozen").
+// frozen for the policy's training (DESIGN.md, Policy: "pretrained self-supervised ... then
+// frozen").
 //
 //   policy::EncoderPretrainSummary s =
 //       policy::pretrain_encoder(config.model, data, {.out = "runs/encoder.pt", .steps = 800});
@@ -25,7 +26,7 @@ struct EncoderPretrainOptions {
   int steps = 800;
   int batch = 32;
   double lr = 1e-3;
-  int threads = 0;    ///< 0 = all cores
+  int threads = 0;  ///< 0 = all cores
   uint64_t seed = 1;
 };
 

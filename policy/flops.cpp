@@ -34,9 +34,9 @@ QueryFlops query_flops(const ModelConfig& m, bool goal_view) {
 
   const int64_t l = m.latent_tokens(), dh = m.encoder_width, d = m.width;
   const int64_t states = ModelConfig::kStates, k = ModelConfig::kTransitions;
-  f.encoder = linear(states * l, 3 * ModelConfig::kTubelet * m.encoder_patch * m.encoder_patch,
-                     dh) +
-              m.encoder_layers * block_flops(states * l, dh);
+  f.encoder =
+      linear(states * l, 3 * ModelConfig::kTubelet * m.encoder_patch * m.encoder_patch, dh) +
+      m.encoder_layers * block_flops(states * l, dh);
 
   const int64_t q = m.queries_per_transition;
   f.forward_head = linear(k * l, dh, d) + linear(k * q, d, d) +
@@ -45,12 +45,11 @@ QueryFlops query_flops(const ModelConfig& m, bool goal_view) {
                    linear(k, m.inverse_hidden, ModelConfig::kTubelet * ModelConfig::kActionDims);
 
   const int64_t w = m.head_width, n = ModelConfig::kChunk, c = m.control_queries;
-  int64_t step = linear(n, ModelConfig::kActionDims, w) + linear(c, d, w) +
-                 2 * linear(1, w, w) + linear(1, kStateInputs, w) + linear(1, w, w);
+  int64_t step = linear(n, ModelConfig::kActionDims, w) + linear(c, d, w) + 2 * linear(1, w, w) +
+                 linear(1, kStateInputs, w) + linear(1, w, w);
   const int64_t layer = linear(1, w, 9 * w) + linear(n, w, 3 * w) + attend(n, n, w) +
-                        linear(n, w, w) + linear(n, w, w) + linear(c, w, 2 * w) +
-                        attend(n, c, w) + linear(n, w, w) + linear(n, w, 4 * w) +
-                        linear(n, 4 * w, w);
+                        linear(n, w, w) + linear(n, w, w) + linear(c, w, 2 * w) + attend(n, c, w) +
+                        linear(n, w, w) + linear(n, w, 4 * w) + linear(n, 4 * w, w);
   step += m.head_layers * layer + linear(1, w, 2 * w) + linear(n, w, ModelConfig::kActionDims);
   f.head_step = step;
   f.head_steps = m.head == HeadKind::kFlow ? m.flow_steps : 1;

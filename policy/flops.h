@@ -16,13 +16,13 @@
 namespace skytopia::policy {
 
 struct QueryFlops {
-  int64_t backbone_control = 0;  ///< backbone pass without z^p
+  int64_t backbone_control = 0;     ///< backbone pass without z^p
   int64_t backbone_prediction = 0;  ///< what z^p adds to that pass
-  int64_t encoder = 0;           ///< f_φ
-  int64_t forward_head = 0;      ///< P_ψ
-  int64_t inverse_head = 0;      ///< Q_ξ
-  int64_t head_step = 0;         ///< one evaluation of v_ω
-  int head_steps = 0;            ///< Euler steps (1 for a regression head)
+  int64_t encoder = 0;              ///< f_φ
+  int64_t forward_head = 0;         ///< P_ψ
+  int64_t inverse_head = 0;         ///< Q_ξ
+  int64_t head_step = 0;            ///< one evaluation of v_ω
+  int head_steps = 0;               ///< Euler steps (1 for a regression head)
 
   int64_t deployed() const { return backbone_control + head_steps * head_step; }
   int64_t full() const {

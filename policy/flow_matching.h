@@ -8,12 +8,14 @@
 // `velocity(x, tau)` is the learned field v(A^τ, τ | condition), x [B, ...], tau [B].
 #pragma once
 
-#include <functional>
 #include <torch/torch.h>
+
+#include <functional>
 
 namespace skytopia::policy {
 
-using VelocityField = std::function<torch::Tensor(const torch::Tensor& x, const torch::Tensor& tau)>;
+using VelocityField =
+    std::function<torch::Tensor(const torch::Tensor& x, const torch::Tensor& tau)>;
 
 /// n interpolation times τ = s·(1 − u) with u ~ Beta(alpha, beta): in [0, s], weighted towards
 /// the noise end τ = 0 for alpha > beta. (The paper writes (s − u)/s, which leaves [0, 1] for

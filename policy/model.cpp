@@ -8,9 +8,7 @@ namespace {
 constexpr int kK = ModelConfig::kTransitions;
 constexpr int kExtraStateInputs = 2;  // m^p, m^g beside the 13-d state
 
-torch::Tensor small_random(std::vector<int64_t> shape) {
-  return torch::randn(shape) * 0.02;
-}
+torch::Tensor small_random(std::vector<int64_t> shape) { return torch::randn(shape) * 0.02; }
 
 torch::nn::LayerNorm plain_norm(int width) {
   return torch::nn::LayerNorm(
@@ -81,7 +79,8 @@ BackboneOutput BackboneImpl::forward(const torch::Tensor& view, const torch::Ten
   int64_t goal_tokens = 0;
   if (goal_view.defined()) {
     torch::Tensor g = tokens(goal_view);
-    g = config.pooled_goal ? g.mean(1, /*keepdim=*/true) + goal_type : g + goal_position + goal_type;
+    g = config.pooled_goal ? g.mean(1, /*keepdim=*/true) + goal_type
+                           : g + goal_position + goal_type;
     goal_tokens = g.size(1);
     parts.push_back(g);
   }
@@ -119,9 +118,9 @@ VideoEncoderImpl::VideoEncoderImpl(const ModelConfig& c) : config(c) {
   const int dh = c.encoder_width;
   tubelets = register_module(
       "tubelets",
-      torch::nn::Conv3d(torch::nn::Conv3dOptions(3, dh, {ModelConfig::kTubelet, c.encoder_patch,
-                                                         c.encoder_patch})
-                            .stride({ModelConfig::kTubelet, c.encoder_patch, c.encoder_patch})));
+      torch::nn::Conv3d(
+          torch::nn::Conv3dOptions(3, dh, {ModelConfig::kTubelet, c.encoder_patch, c.encoder_patch})
+              .stride({ModelConfig::kTubelet, c.encoder_patch, c.encoder_patch})));
   position = register_parameter("position",
                                 small_random({1, ModelConfig::kStates * c.latent_tokens(), dh}));
   blocks = register_module("blocks", torch::nn::ModuleList());
@@ -132,7 +131,7 @@ VideoEncoderImpl::VideoEncoderImpl(const ModelConfig& c) : config(c) {
 torch::Tensor VideoEncoderImpl::forward(const torch::Tensor& clip) {
   const int64_t b = clip.size(0);
   torch::Tensor x = tubelets(clip.permute({0, 2, 1, 3, 4}));  // [B, Dh, 4, S/Pe, S/Pe]
-  x = x.flatten(2).transpose(1, 2) + position;               // [B, 4·L, Dh]
+  x = x.flatten(2).transpose(1, 2) + position;                // [B, 4·L, Dh]
   for (const auto& block : *blocks) x = block->as<Block>()->forward(x);
   return norm(x).view({b, ModelConfig::kStates, config.latent_tokens(), config.encoder_width});
 }
@@ -158,8 +157,8 @@ torch::Tensor ForwardHeadImpl::window_mask(int windows, int tokens_per_window) {
 torch::Tensor ForwardHeadImpl::forward(const torch::Tensor& h, const torch::Tensor& prediction) {
   const int64_t b = h.size(0);
   const int l = config.latent_tokens(), q = config.queries_per_transition;
-  torch::Tensor x = torch::cat(
-      {latent_in(h), token_in(prediction).view({b, kK, q, config.width})}, 2);  // [B, K, L+8, D]
+  torch::Tensor x = torch::cat({latent_in(h), token_in(prediction).view({b, kK, q, config.width})},
+                               2);  // [B, K, L+8, D]
   x = x.view({b, kK * (l + q), config.width}) + position;
   const torch::Tensor mask = window_mask(kK, l + q);
   for (const auto& block : *blocks) x = block->as<Block>()->forward(x, mask);
@@ -192,8 +191,8 @@ ActionHeadImpl::ActionHeadImpl(const ModelConfig& c) : config(c) {
   context_in = register_module("context_in", torch::nn::Linear(c.width, w));
   position = register_parameter("position", small_random({1, ModelConfig::kChunk, w}));
   time_mlp = register_module(
-      "time_mlp", torch::nn::Sequential(torch::nn::Linear(w, w), torch::nn::SiLU(),
-                                        torch::nn::Linear(w, w)));
+      "time_mlp",
+      torch::nn::Sequential(torch::nn::Linear(w, w), torch::nn::SiLU(), torch::nn::Linear(w, w)));
   state_mlp = register_module(
       "state_mlp",
       torch::nn::Sequential(torch::nn::Linear(ModelConfig::kStateDims + kExtraStateInputs, w),
@@ -237,9 +236,8 @@ torch::Tensor ActionHeadImpl::forward(const torch::Tensor& x_in, const torch::Te
     return samples == 1 ? t : t.repeat_interleave(samples, 0);
   };
   torch::Tensor x = action_in(x_in) + position;  // [B·m, 7, W]
-  const torch::Tensor c =
-      torch::silu(time_mlp->forward(time_features(tau, config.head_width)) +
-                  repeat(state_mlp->forward(torch::cat({state, modes}, -1))));
+  const torch::Tensor c = torch::silu(time_mlp->forward(time_features(tau, config.head_width)) +
+                                      repeat(state_mlp->forward(torch::cat({state, modes}, -1))));
   const torch::Tensor context = context_in(control);  // [B, 32, W]
   for (Layer& l : layers) {
     const std::vector<torch::Tensor> m = l.modulation(c).chunk(9, -1);

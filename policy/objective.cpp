@@ -30,9 +30,8 @@ torch::Tensor action_loss(ActionHead& head, const torch::Tensor& control, const 
                           const TrainConfig& t) {
   const int64_t n = batch.actions.size(0);
   if (head->config.head == HeadKind::kRegression) {
-    const torch::Tensor predicted = head->forward(torch::zeros_like(batch.actions),
-                                                  torch::zeros({n}), control, batch.state,
-                                                  batch.modes);
+    const torch::Tensor predicted = head->forward(
+        torch::zeros_like(batch.actions), torch::zeros({n}), control, batch.state, batch.modes);
     return (predicted - batch.actions).pow(2).mean();
   }
   // noise_samples draws per example; the head conditions each example's draws once.
@@ -47,9 +46,8 @@ torch::Tensor action_loss(ActionHead& head, const torch::Tensor& control, const 
 
 LossTerms skytopia_losses(SkytopiaModel& model, const BatchTensors& batch, const TrainConfig& t) {
   const bool dynamics = t.lambda_fwd > 0 || t.lambda_inv > 0;
-  const BackboneOutput z =
-      model->backbone(batch.view, batch.goal_view, batch.state, batch.modes,
-                      dynamics ? model->prediction_queries : torch::Tensor());
+  const BackboneOutput z = model->backbone(batch.view, batch.goal_view, batch.state, batch.modes,
+                                           dynamics ? model->prediction_queries : torch::Tensor());
   LossTerms l;
   l.act = action_loss(model->head, z.control, batch, t);
   l.fwd = torch::zeros({});
@@ -59,7 +57,7 @@ LossTerms skytopia_losses(SkytopiaModel& model, const BatchTensors& batch, const
 
   torch::Tensor h;
   {
-    torch::NoGradGuard frozen;  // sg[f_φ(o)]
+    torch::NoGradGuard frozen;       // sg[f_φ(o)]
     h = model->encoder(batch.clip);  // [B, 4, L, Dh]
   }
   const torch::Tensor h_now = h.slice(1, 0, kK);

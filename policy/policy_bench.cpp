@@ -23,8 +23,8 @@ std::pair<double, double> time_ms(const std::function<void()>& query, int warmup
   for (int i = 0; i < iterations; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
     query();
-    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-                     .count());
+    ms.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
   std::sort(ms.begin(), ms.end());
   auto at = [&](double q) { return ms[std::min(ms.size() - 1, size_t(q * ms.size()))]; };
@@ -68,13 +68,12 @@ PolicyBench bench_policy(const Config& config, const PolicyBenchOptions& o) {
     const torch::Tensor g = image ? goal : torch::Tensor();
     const torch::Tensor modes = torch::tensor({image ? 0.f : 1.f, image ? 1.f : 0.f}).view({1, 2});
     const QueryFlops flops = query_flops(m, image);
-    const auto [d50, d95] = time_ms([&] { deployed.chunk(view, g, state, modes, noise); },
-                                    o.warmup, o.iterations);
+    const auto [d50, d95] =
+        time_ms([&] { deployed.chunk(view, g, state, modes, noise); }, o.warmup, o.iterations);
     // The full model's query: the same control path with z^p in the pass, plus f_φ, P_ψ, Q_ξ.
     const auto [f50, f95] = time_ms(
         [&] {
-          const BackboneOutput z =
-              full->backbone(view, g, state, modes, full->prediction_queries);
+          const BackboneOutput z = full->backbone(view, g, state, modes, full->prediction_queries);
           generate_chunk(full->head, z.control, state, modes, noise);
           const torch::Tensor h = full->encoder(clip);
           const torch::Tensor next =

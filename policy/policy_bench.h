@@ -17,7 +17,7 @@ struct PolicyBenchOptions {
   std::string checkpoint{};  ///< weights to time (they do not change the cost); empty: random
   int iterations = 50;
   int warmup = 5;
-  int threads = 1;           ///< torch intra-op threads
+  int threads = 1;  ///< torch intra-op threads
 };
 
 struct PolicyBenchRow {

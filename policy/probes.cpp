@@ -10,7 +10,7 @@ namespace skytopia::policy {
 namespace {
 
 constexpr int kK = ModelConfig::kTransitions;
-constexpr int kDisplacementSteps = 25;  // 0.5 s at 50 Hz
+constexpr int kDisplacementSteps = 25;      // 0.5 s at 50 Hz
 constexpr int kX = 17, kY = 18, kYaw = 20;  // columns of steps.f32
 
 // 1 − ℓ1/ℓ1_mean of `predicted` against `target` [N, D], the mean taken from `train_target`.
@@ -30,7 +30,8 @@ double fit_mlp(const torch::Tensor& x, const torch::Tensor& y, const torch::Tens
   const torch::Tensor mu = x.mean(0, true), sd = x.std(0, true, true) + 1e-5;
   for (int i = 0; i < steps; ++i) {
     const torch::Tensor idx = torch::randint(x.size(0), {256}, torch::kLong);
-    const torch::Tensor loss = (mlp->forward((x.index({idx}) - mu) / sd) - y.index({idx})).abs().mean();
+    const torch::Tensor loss =
+        (mlp->forward((x.index({idx}) - mu) / sd) - y.index({idx})).abs().mean();
     adam.zero_grad();
     loss.backward();
     adam.step();
@@ -47,8 +48,8 @@ ProbeReport run_probes(const std::string& checkpoint, const DemoDataset& data,
   if (meta.deployed)
     throw core::InputError(checkpoint, "is a deployed checkpoint; probes need the full one");
   if (data.image_size() != meta.config.model.image_size)
-    throw core::InputError(checkpoint, "expects " + std::to_string(meta.config.model.image_size) +
-                                           "² views");
+    throw core::InputError(checkpoint,
+                           "expects " + std::to_string(meta.config.model.image_size) + "² views");
   if (data.flights() < 10) throw core::InputError("--data", "probes need at least 10 flights");
   torch::manual_seed(o.seed);
   SkytopiaModel model(meta.config.model);
@@ -93,12 +94,13 @@ ProbeReport run_probes(const std::string& checkpoint, const DemoDataset& data,
       now.push_back(h.slice(1, 0, kK));
       next.push_back(h.slice(1, 1, kK + 1));
       const torch::Tensor zero_state = torch::zeros_like(t.state.slice(0, i, j));
-      control.push_back(model->backbone(t.view.slice(0, i, j), torch::Tensor(), zero_state,
-                                        torch::zeros_like(t.modes.slice(0, i, j)))
+      control.push_back(model
+                            ->backbone(t.view.slice(0, i, j), torch::Tensor(), zero_state,
+                                       torch::zeros_like(t.modes.slice(0, i, j)))
                             .control.mean(1));
     }
     const int64_t dh = now[0].size(2);
-    f.h_now = torch::cat(now).reshape({-1, dh});     // [b·K, Dh], transition-major per window
+    f.h_now = torch::cat(now).reshape({-1, dh});  // [b·K, Dh], transition-major per window
     f.h_next = torch::cat(next).reshape({-1, dh});
     f.commands = t.actions.slice(1, 0, 2 * kK).reshape({-1, 2 * ModelConfig::kActionDims});
     f.control = torch::cat(control);
@@ -114,9 +116,9 @@ ProbeReport run_probes(const std::string& checkpoint, const DemoDataset& data,
   };
   r.aligned = fit_mlp(torch::cat({tr.h_now, tr.h_next}, 1), tr.commands,
                       torch::cat({te.h_now, te.h_next}, 1), te.commands, o.mlp_steps);
-  r.alone = fit_mlp(torch::cat({tr.h_now, torch::zeros_like(tr.h_next)}, 1), tr.commands,
-                    torch::cat({te.h_now, torch::zeros_like(te.h_next)}, 1), te.commands,
-                    o.mlp_steps);
+  r.alone =
+      fit_mlp(torch::cat({tr.h_now, torch::zeros_like(tr.h_next)}, 1), tr.commands,
+              torch::cat({te.h_now, torch::zeros_like(te.h_next)}, 1), te.commands, o.mlp_steps);
   r.unrelated = fit_mlp(torch::cat({tr.h_now, unrelated(tr.h_next)}, 1), tr.commands,
                         torch::cat({te.h_now, unrelated(te.h_next)}, 1), te.commands, o.mlp_steps);
 

@@ -45,7 +45,8 @@ void SkytopiaAgent::reset(const eval::Episode&, eval::GoalMode, uint64_t seed) {
 
 std::vector<physics::Command> SkytopiaAgent::act(const eval::Observation& o) {
   if (!o.image) throw core::InternalError("SkytopiaAgent needs the current view");
-  if (o.image_goal && !o.goal_image) throw core::InternalError("image-goal mode without a goal view");
+  if (o.image_goal && !o.goal_image)
+    throw core::InternalError("image-goal mode without a goal view");
   torch::InferenceMode inference;
   DeployedPolicy& p = model_->policy;
   const int size = p.config().model.image_size;
@@ -54,8 +55,8 @@ std::vector<physics::Command> SkytopiaAgent::act(const eval::Observation& o) {
   const torch::Tensor view = view_tensor(*o.image, size);
   const torch::Tensor goal = o.image_goal ? view_tensor(*o.goal_image, size) : torch::Tensor();
   const std::array<float, ModelConfig::kStateDims> s = policy_state(norm, o.state, o.point_goal);
-  const torch::Tensor state = torch::from_blob(const_cast<float*>(s.data()),
-                                               {1, ModelConfig::kStateDims}).clone();
+  const torch::Tensor state =
+      torch::from_blob(const_cast<float*>(s.data()), {1, ModelConfig::kStateDims}).clone();
   const torch::Tensor modes =
       torch::tensor({o.point_goal ? 1.f : 0.f, o.image_goal ? 1.f : 0.f}).view({1, 2});
   torch::Tensor noise = torch::empty({1, kN, kA});

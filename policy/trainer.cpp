@@ -142,10 +142,10 @@ TrainSummary train(const Config& config, const TrainOptions& options,
   groups.emplace_back(backbone_params);
   groups.emplace_back(model->head->parameters());
   groups.emplace_back(dynamics_params);
-  torch::optim::AdamW optimizer(
-      std::move(groups),
-      torch::optim::AdamWOptions(t.lr_backbone).betas({0.9, 0.95}).eps(1e-8).weight_decay(
-          t.weight_decay));
+  torch::optim::AdamW optimizer(std::move(groups), torch::optim::AdamWOptions(t.lr_backbone)
+                                                       .betas({0.9, 0.95})
+                                                       .eps(1e-8)
+                                                       .weight_decay(t.weight_decay));
   if (resume && fs::exists(optimizer_path)) torch::load(optimizer, optimizer_path);
   std::vector<torch::Tensor> trained;
   for (auto& g : optimizer.param_groups())
@@ -171,9 +171,8 @@ TrainSummary train(const Config& config, const TrainOptions& options,
   };
   auto save = [&](int done) {
     meta.step = done;
-    meta.provenance["val"] = {{"act", summary.val_act},
-                              {"fwd", summary.val_fwd},
-                              {"inv", summary.val_inv}};
+    meta.provenance["val"] = {
+        {"act", summary.val_act}, {"fwd", summary.val_fwd}, {"inv", summary.val_inv}};
     save_checkpoint(checkpoint, model, meta);
     torch::save(optimizer, optimizer_path + ".tmp");
     fs::rename(optimizer_path + ".tmp", optimizer_path);

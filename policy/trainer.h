@@ -25,14 +25,14 @@ namespace skytopia::policy {
 struct TrainOptions {
   std::string data_dir{};
   std::string out_dir{};
-  int steps = 0;          ///< overrides config.train.steps when positive
-  bool fresh = false;     ///< start over even if RUN holds a checkpoint
+  int steps = 0;       ///< overrides config.train.steps when positive
+  bool fresh = false;  ///< start over even if RUN holds a checkpoint
   /// Stop (with a checkpoint) after this many steps of this invocation, when positive; the
   /// schedule still spans all steps, so a run can be trained in pieces.
   int stop_after = 0;
-  int eval_every = 250;   ///< validation losses on held-out flights
-  int holdout_every = 10; ///< every Nth flight is held out for validation (0: none)
-  std::string command{};  ///< recorded in the checkpoint's provenance
+  int eval_every = 250;    ///< validation losses on held-out flights
+  int holdout_every = 10;  ///< every Nth flight is held out for validation (0: none)
+  std::string command{};   ///< recorded in the checkpoint's provenance
   /// A pretrained f_φ (skytopia pretrain-encoder) for a fresh run; empty keeps the seeded random
   /// one. A resumed run keeps the encoder its checkpoint holds.
   std::string encoder{};
@@ -42,7 +42,7 @@ struct TrainProgress {
   int step = 0;  ///< steps done
   int steps = 0;
   double loss = 0, act = 0, fwd = 0, inv = 0;
-  double lr = 0;  ///< the backbone group's
+  double lr = 0;         ///< the backbone group's
   bool loading = false;  ///< still decoding the demonstrations (step counts flights then)
 };
 

@@ -73,7 +73,8 @@ void check_agent_name(const std::string& name) {
     if (n == name) return;
   if (name == kPolicyAgent)
     throw core::InputError("--agent", std::string("'skytopia' has no checkpoint: ") +
-                                          SKYTOPIA_ASSETS_DIR + "/policy/skytopia.pt is missing; "
+                                          SKYTOPIA_ASSETS_DIR +
+                                          "/policy/skytopia.pt is missing; "
                                           "pass --checkpoint RUN/deployed.pt");
   std::string known;
   for (const std::string& n : agent_names()) known += (known.empty() ? "" : ", ") + n;
@@ -83,8 +84,10 @@ void check_agent_name(const std::string& name) {
 void check_agent(const std::string& name, const AgentOverrides& overrides) {
   if (overrides.checkpoint.empty()) return check_agent_name(name);
   if (name != kPolicyAgent)
-    throw core::InputError("--checkpoint", "only the learned policy (--agent skytopia) takes "
-                                           "a checkpoint, not '" + name + "'");
+    throw core::InputError("--checkpoint",
+                           "only the learned policy (--agent skytopia) takes "
+                           "a checkpoint, not '" +
+                               name + "'");
 }
 
 std::unique_ptr<eval::Agent> make_agent(const std::string& name, const scene::Scene& scene,

@@ -21,7 +21,7 @@ namespace skytopia::server {
 struct AgentInfo {
   std::string name{};
   std::string description{};  ///< one line, for --help and the browser
-  bool privileged = false;  ///< reads the true state and the map (the expert)
+  bool privileged = false;    ///< reads the true state and the map (the expert)
   std::string checkpoint{};   ///< a learned policy's weights; empty for the built-in agents
 };
 

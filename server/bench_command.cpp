@@ -32,10 +32,11 @@ void run_bench_policy(const BenchArgs& a) {
   for (size_t i = 0; i + 1 < b.rows.size(); i += 2) {
     const policy::PolicyBenchRow& d = b.rows[i];
     const policy::PolicyBenchRow& f = b.rows[i + 1];
-    std::printf("%s goal: deployment removes %.1f%% of FLOPs (paper: 59.4%%), %.1f%% of "
-                "parameters; latency ratio deployed/full %.2f\n",
-                d.goal.c_str(), 100.0 * (1 - double(d.flops) / f.flops),
-                100.0 * (1 - double(d.parameters) / f.parameters), d.p50_ms / f.p50_ms);
+    std::printf(
+        "%s goal: deployment removes %.1f%% of FLOPs (paper: 59.4%%), %.1f%% of "
+        "parameters; latency ratio deployed/full %.2f\n",
+        d.goal.c_str(), 100.0 * (1 - double(d.flops) / f.flops),
+        100.0 * (1 - double(d.parameters) / f.parameters), d.p50_ms / f.p50_ms);
   }
 }
 

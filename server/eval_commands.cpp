@@ -146,8 +146,7 @@ void run_eval(const EvalArgs& a) {
       for (size_t k = 0; k < modes.size() * seeds.size(); ++k) bar.step(episode.episode_id);
       continue;
     }
-    std::unique_ptr<eval::Agent> agent =
-        make_agent(a.agent, loaded->scene, overrides);
+    std::unique_ptr<eval::Agent> agent = make_agent(a.agent, loaded->scene, overrides);
     if (agent->uses_images()) {
       if (!renderer) renderer = render::make_renderer(render::parse_backend(a.renderer), a.threads);
       if (!loaded->cloud_set) {
@@ -217,8 +216,9 @@ void add_eval_commands(CLI::App& app) {
   std::string names;
   for (const std::string& n : agent_names()) names += (names.empty() ? "" : ", ") + n;
   e->add_option("--agent", ea.agent, "Agent name (" + names + ")")->capture_default_str();
-  e->add_option("--checkpoint", ea.checkpoint,
-                "Fly these policy weights (a run's deployed.pt or checkpoint.pt) as --agent skytopia");
+  e->add_option(
+      "--checkpoint", ea.checkpoint,
+      "Fly these policy weights (a run's deployed.pt or checkpoint.pt) as --agent skytopia");
   e->add_option("--rtc", ea.rtc, "Real-time chunking: commands a learned policy holds back (0-3)")
       ->check(CLI::Range(0, 3))
       ->capture_default_str();

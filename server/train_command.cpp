@@ -119,8 +119,8 @@ void add_train_command(CLI::App& app) {
   t->add_option("--encoder", ta.encoder,
                 "Pretrained f_phi for a fresh run (skytopia pretrain-encoder); default: random");
   t->callback([] {
-    std::string command = "skytopia train --config " + ta.config + " --data " + ta.data +
-                          " --out " + ta.out;
+    std::string command =
+        "skytopia train --config " + ta.config + " --data " + ta.data + " --out " + ta.out;
     if (ta.steps > 0) command += " --steps " + std::to_string(ta.steps);
     if (!ta.encoder.empty()) command += " --encoder " + ta.encoder;
     run_train(ta, command);
@@ -137,7 +137,8 @@ void add_train_command(CLI::App& app) {
   p->add_option("--steps", pa.steps, "Optimizer steps")
       ->check(CLI::Range(1, 10'000'000))
       ->capture_default_str();
-  p->add_option("--threads", pa.threads, "Torch threads (0 = all cores)")->check(CLI::Range(0, 256));
+  p->add_option("--threads", pa.threads, "Torch threads (0 = all cores)")
+      ->check(CLI::Range(0, 256));
   p->callback([] { run_pretrain(pa); });
 }
 

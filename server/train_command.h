@@ -1,4 +1,5 @@
-// `skytopia train`: the Skytopia policy or an ablation on collected demonstrations (policy/trainer.h).
+// `skytopia train`: the Skytopia policy or an ablation on collected demonstrations
+// (policy/trainer.h).
 #pragma once
 
 namespace CLI {

@@ -10,7 +10,9 @@
 namespace skytopia::policy {
 namespace {
 
-Config parse(const std::string& text) { return parse_config(nlohmann::json::parse(text), "c.json"); }
+Config parse(const std::string& text) {
+  return parse_config(nlohmann::json::parse(text), "c.json");
+}
 
 std::string error_of(const std::string& text) {
   try {

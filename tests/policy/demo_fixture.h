@@ -47,10 +47,10 @@ inline void write_demonstrations(const std::string& dir, int flights, int steps)
       const float yaw_rate = 0.9f * std::sin(0.13f * t + 0.5f * i);
       std::array<float, eval::kDemoColumns> row{};
       row[0] = static_cast<float>(t);
-      row[1] = vx;                    // body velocity, as the state shows it
+      row[1] = vx;  // body velocity, as the state shows it
       row[2] = vy;
-      row[6] = yaw_rate;              // wz
-      row[7] = 5.f - 0.02f * t;       // goal vector
+      row[6] = yaw_rate;         // wz
+      row[7] = 5.f - 0.02f * t;  // goal vector
       row[8] = 1.f + 0.1f * i;
       row[10] = std::cos(phase / 2);  // qw, qz: the heading
       row[13] = std::sin(phase / 2);

@@ -38,13 +38,15 @@ TEST(IntegrateFlow, InpaintingKeepsTheFrozenPrefixExactly) {
 }
 
 // A 1-D target with modes at −1 and +1.
-torch::Tensor bimodal(int64_t n) { return torch::where(torch::rand({n, 1}) < 0.5, -1.f, 1.f) +
-                                          0.05 * torch::randn({n, 1}); }
+torch::Tensor bimodal(int64_t n) {
+  return torch::where(torch::rand({n, 1}) < 0.5, -1.f, 1.f) + 0.05 * torch::randn({n, 1});
+}
 
 TEST(FlowMatching, FitsABimodalTargetWhereRegressionCollapses) {
   torch::manual_seed(2);
-  torch::nn::Sequential field(torch::nn::Linear(2, 64), torch::nn::SiLU(), torch::nn::Linear(64, 64),
-                              torch::nn::SiLU(), torch::nn::Linear(64, 1));
+  torch::nn::Sequential field(torch::nn::Linear(2, 64), torch::nn::SiLU(),
+                              torch::nn::Linear(64, 64), torch::nn::SiLU(),
+                              torch::nn::Linear(64, 1));
   const VelocityField v = [&](const torch::Tensor& x, const torch::Tensor& tau) {
     return field->forward(torch::cat({x, tau.unsqueeze(1)}, 1));
   };

@@ -57,8 +57,8 @@ TEST(ForwardHead, AFutureWindowNeverChangesEarlierPredictions) {
   const torch::Tensor z = torch::randn({kB, 6, 32});
   const torch::Tensor base = f(h, z);
   torch::Tensor h2 = h.clone(), z2 = z.clone();
-  h2.select(1, 2).add_(3.0);       // window 2's state
-  z2.slice(1, 4, 6).add_(3.0);     // and its prediction tokens
+  h2.select(1, 2).add_(3.0);    // window 2's state
+  z2.slice(1, 4, 6).add_(3.0);  // and its prediction tokens
   const torch::Tensor changed = f(h2, z2);
   EXPECT_TRUE(torch::allclose(changed.slice(1, 0, 2), base.slice(1, 0, 2), 1e-5, 1e-6));
   EXPECT_FALSE(torch::allclose(changed.select(1, 2), base.select(1, 2), 1e-3, 1e-3));
@@ -74,13 +74,14 @@ TEST(Backbone, ControlTokensIgnoreThePredictionQueriesAndAMaskedGoal) {
   SkytopiaModel m(c.model);
   randomise(*m);
   Inputs in;
-  const torch::Tensor with = m->backbone(in.view, in.goal, in.state, in.modes,
-                                         m->prediction_queries).control;
+  const torch::Tensor with =
+      m->backbone(in.view, in.goal, in.state, in.modes, m->prediction_queries).control;
   const torch::Tensor without = m->backbone(in.view, in.goal, in.state, in.modes).control;
   EXPECT_TRUE(torch::allclose(with, without, 1e-5, 1e-6));
   // Example 2 has m^g = 0: its control tokens equal a pass with no goal view at all.
-  const torch::Tensor no_goal = m->backbone(in.view.slice(0, 2, 3), torch::Tensor(), in.state.slice(0, 2, 3),
-                                            in.modes.slice(0, 2, 3)).control;
+  const torch::Tensor no_goal = m->backbone(in.view.slice(0, 2, 3), torch::Tensor(),
+                                            in.state.slice(0, 2, 3), in.modes.slice(0, 2, 3))
+                                    .control;
   EXPECT_TRUE(torch::allclose(with.slice(0, 2, 3), no_goal, 1e-5, 1e-6));
   // …and the goal view does matter where m^g = 1.
   const torch::Tensor other_goal =
@@ -155,12 +156,11 @@ TEST_F(CheckpointTest, TheDeployedModelActsAsTheFullModelsControlPath) {
                               1e-5, 1e-6));
   // A point-goal query without a goal view, as the agent makes it.
   const torch::Tensor modes = torch::tensor({1.f, 0.f}).view({1, 2});
-  EXPECT_TRUE(torch::allclose(
-      deployed.chunk(in.view.slice(0, 0, 1), torch::Tensor(), in.state.slice(0, 0, 1), modes,
-                     noise.slice(0, 0, 1)),
-      control_chunk(model, in.view.slice(0, 0, 1), in.goal.slice(0, 0, 1),
-                    in.state.slice(0, 0, 1), modes, noise.slice(0, 0, 1)),
-      1e-5, 1e-6));
+  EXPECT_TRUE(torch::allclose(deployed.chunk(in.view.slice(0, 0, 1), torch::Tensor(),
+                                             in.state.slice(0, 0, 1), modes, noise.slice(0, 0, 1)),
+                              control_chunk(model, in.view.slice(0, 0, 1), in.goal.slice(0, 0, 1),
+                                            in.state.slice(0, 0, 1), modes, noise.slice(0, 0, 1)),
+                              1e-5, 1e-6));
 }
 
 TEST_F(CheckpointTest, RefusesWhatIsNotACheckpoint) {

@@ -96,7 +96,10 @@ TEST(Train, AResumedRunEqualsAnUninterruptedOne) {
   const Config c = testing::tiny_config();
   const std::string whole = run_dir("whole"), pieces = run_dir("pieces");
   train(c, {.data_dir = demo_dir(), .out_dir = whole, .steps = 30, .holdout_every = 0});
-  train(c, {.data_dir = demo_dir(), .out_dir = pieces, .steps = 30, .stop_after = 20,
+  train(c, {.data_dir = demo_dir(),
+            .out_dir = pieces,
+            .steps = 30,
+            .stop_after = 20,
             .holdout_every = 0});
   EXPECT_EQ(read_meta(pieces + "/checkpoint.pt").step, 20);
   const TrainSummary s =
@@ -117,9 +120,9 @@ TEST(Train, KeepsValidationFlightsApartAndLogsThem) {
   const std::string dir = ::testing::TempDir() + "/trainer_val_demos";
   testing::write_demonstrations(dir, 4, 20);
   const std::string out = run_dir("val");
-  const TrainSummary s = train(testing::tiny_config(),
-                               {.data_dir = dir, .out_dir = out, .steps = 4, .eval_every = 2,
-                                .holdout_every = 2});
+  const TrainSummary s =
+      train(testing::tiny_config(),
+            {.data_dir = dir, .out_dir = out, .steps = 4, .eval_every = 2, .holdout_every = 2});
   EXPECT_EQ(s.train_flights, 2);
   EXPECT_EQ(s.val_flights, 2);
   int val_rows = 0;
@@ -130,14 +133,15 @@ TEST(Train, KeepsValidationFlightsApartAndLogsThem) {
 
 TEST(Train, RefusesARunOfAnotherConfigAndMissingData) {
   const std::string out = run_dir("other");
-  train(testing::tiny_config(), {.data_dir = demo_dir(), .out_dir = out, .steps = 2,
-                                 .holdout_every = 0});
+  train(testing::tiny_config(),
+        {.data_dir = demo_dir(), .out_dir = out, .steps = 2, .holdout_every = 0});
   Config wider = testing::tiny_config();
   wider.model.width = 64;
   EXPECT_THROW(train(wider, {.data_dir = demo_dir(), .out_dir = out, .steps = 2}),
                core::InputError);
-  EXPECT_NO_THROW(train(wider, {.data_dir = demo_dir(), .out_dir = out, .steps = 2, .fresh = true,
-                                .holdout_every = 0}));
+  EXPECT_NO_THROW(train(
+      wider,
+      {.data_dir = demo_dir(), .out_dir = out, .steps = 2, .fresh = true, .holdout_every = 0}));
   EXPECT_THROW(train(wider, {.data_dir = run_dir("empty"), .out_dir = run_dir("x"), .steps = 2}),
                core::InputError);
 }
@@ -153,8 +157,8 @@ TEST(PretrainEncoder, LowersItsLossAndTheTrainerKeepsItFrozen) {
   EXPECT_LT(s.last_loss, s.copy_loss);  // better than predicting no motion
 
   const std::string out = run_dir("with_encoder");
-  train(c, {.data_dir = demo_dir(), .out_dir = out, .steps = 3, .holdout_every = 0,
-            .encoder = file});
+  train(c,
+        {.data_dir = demo_dir(), .out_dir = out, .steps = 3, .holdout_every = 0, .encoder = file});
   VideoEncoder pretrained(c.model);
   load_encoder(file, pretrained);
   SkytopiaModel trained(c.model);

@@ -76,11 +76,15 @@ TEST_F(PolicyCli, TrainsResumesProbesAndFliesTheResult) {
 
   ASSERT_EQ(run("scene generate indoor-01").code, 0);
   const fs::path episodes = dir_ / "episodes.json";
-  ASSERT_EQ(run("episodes sample --scene indoor-01 --count 1 --seed 2 --out '" +
-                episodes.string() + "'").code, 0);
+  ASSERT_EQ(
+      run("episodes sample --scene indoor-01 --count 1 --seed 2 --out '" + episodes.string() + "'")
+          .code,
+      0);
   r = run("eval --agent skytopia --checkpoint '" + (dir_ / "run" / "deployed.pt").string() +
-          "' --episodes '" + episodes.string() + "' --modes point,image --seeds 0 --rtc 2 "
-          "--max-steps 40 --out '" + (dir_ / "eval").string() + "'");
+          "' --episodes '" + episodes.string() +
+          "' --modes point,image --seeds 0 --rtc 2 "
+          "--max-steps 40 --out '" +
+          (dir_ / "eval").string() + "'");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("| tiny |"), std::string::npos) << r.out;
   EXPECT_TRUE(fs::exists(dir_ / "eval" / "episodes" / "tiny" / "image" / "seed0"));
