@@ -29,6 +29,11 @@ struct ModelConfig {
   int queries_per_transition = 8;  ///< z^p_k
   int control_queries = 32;        ///< z^c
   bool pooled_goal = false;        ///< w/ PG: the goal view as one mean-pooled token
+  /// Whether the state token carries the body velocities and the attitude (state dims 0-5 and
+  /// 9-12) or only the goal vector. Velocity and tilt echo the last command, so a cloned policy
+  /// that sees them learns to repeat it and never starts a turn on its own (the copycat problem);
+  /// off by default, which is the bundled model's setting.
+  bool proprioception = false;
 
   // Frozen video encoder f_φ: tubelet-2 patches of an 8-frame clip, a small transformer.
   int encoder_patch = 8;    ///< px per latent token side
@@ -57,6 +62,14 @@ struct ModelConfig {
   int view_tokens() const { return (image_size / patch) * (image_size / patch); }
   int latent_tokens() const { return (image_size / encoder_patch) * (image_size / encoder_patch); }
 };
+
+/// The paper's symbols for the fixed sizes, as the sources write them: N commands per chunk,
+/// d_a, d_s, K transitions, and the frames of a clip.
+inline constexpr int kN = ModelConfig::kChunk;
+inline constexpr int kA = ModelConfig::kActionDims;
+inline constexpr int kS = ModelConfig::kStateDims;
+inline constexpr int kK = ModelConfig::kTransitions;
+inline constexpr int kClip = ModelConfig::kClipFrames;
 
 struct TrainConfig {
   int steps = 2000;

@@ -12,10 +12,6 @@
 namespace skytopia::policy {
 namespace {
 
-constexpr int kN = ModelConfig::kChunk;
-constexpr int kA = ModelConfig::kActionDims;
-constexpr int kS = ModelConfig::kStateDims;
-constexpr int kClip = ModelConfig::kClipFrames;
 constexpr int kStateColumn = 1;          // vx: the first of the 13 state columns of steps.f32
 constexpr int kActionColumn = 14;        // a_vx
 constexpr int kGoalDims[3] = {6, 7, 8};  // gx, gy, gz within the state
@@ -87,7 +83,8 @@ nlohmann::json normalizer_json(const Normalizer& n) {
   return {{"action_min", n.action_min},
           {"action_max", n.action_max},
           {"state_mean", n.state_mean},
-          {"state_std", n.state_std}};
+          {"state_std", n.state_std},
+          {"proprioception", n.proprioception}};
 }
 
 Normalizer parse_normalizer(const nlohmann::json& j, const std::string& source) {
@@ -106,6 +103,11 @@ Normalizer parse_normalizer(const nlohmann::json& j, const std::string& source) 
   read("action_max", &n.action_max);
   read("state_mean", &n.state_mean);
   read("state_std", &n.state_std);
+  if (j.contains("proprioception")) {
+    if (!j["proprioception"].is_boolean())
+      throw core::InputError(source, "normalizer 'proprioception' must be true or false");
+    n.proprioception = j["proprioception"].get<bool>();
+  }
   for (int d = 0; d < kA; ++d)
     if (!(n.action_max[d] > n.action_min[d]))
       throw core::InputError(source, "normalizer action range " + std::to_string(d) + " is empty");
@@ -120,8 +122,10 @@ std::array<float, kS> policy_state(const Normalizer& n, std::span<const float, k
                                    bool point_goal) {
   std::array<float, kS> s;
   for (int d = 0; d < kS; ++d) s[d] = n.state_to_unit(d, raw[d]);
-  if (!point_goal)
-    for (int d : kGoalDims) s[d] = 0.f;
+  for (int d = 0; d < kS; ++d) {
+    const bool goal = d >= kGoalDims[0] && d <= kGoalDims[2];
+    if (goal ? !point_goal : !n.proprioception) s[d] = 0.f;
+  }
   return s;
 }
 

@@ -29,11 +29,14 @@ namespace skytopia::policy {
 
 /// Actions to [-1, 1] by the training set's extrema per dimension (paper Appendix), states to zero
 /// mean and unit spread. Stored in every checkpoint, so deployment converts back exactly.
+/// `proprioception` is ModelConfig::proprioception, carried here so that policy_state needs
+/// nothing else; a checkpoint from before the switch reads as true, which is how it was trained.
 struct Normalizer {
   std::array<float, ModelConfig::kActionDims> action_min{-1, -1, -1};
   std::array<float, ModelConfig::kActionDims> action_max{1, 1, 1};
   std::array<float, ModelConfig::kStateDims> state_mean{};
   std::array<float, ModelConfig::kStateDims> state_std{1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1};
+  bool proprioception = true;
 
   float action_to_unit(int d, float v) const;
   float action_from_unit(int d, float u) const;
@@ -56,7 +59,8 @@ struct Batch {
 };
 
 /// The 13-d state the policy sees: normalised, with the goal vector (dims 6..8) zeroed unless
-/// `point_goal`. Training and deployment share it.
+/// `point_goal`, and velocity and attitude zeroed unless `n.proprioception`. Training and
+/// deployment share it.
 std::array<float, ModelConfig::kStateDims> policy_state(
     const Normalizer& n, std::span<const float, ModelConfig::kStateDims> raw, bool point_goal);
 

@@ -10,8 +10,6 @@
 namespace skytopia::policy {
 namespace {
 
-constexpr int kK = ModelConfig::kTransitions;
-
 // Predicts o_{2k+2} − o_{2k} patch by patch from o_{2k}'s patches and the pooled (h̄_k, h̄_{k+1}).
 struct MotionDecoderImpl : torch::nn::Module {
   explicit MotionDecoderImpl(const ModelConfig& c) : patch(c.encoder_patch) {

@@ -5,7 +5,6 @@
 namespace skytopia::policy {
 namespace {
 
-constexpr int kK = ModelConfig::kTransitions;
 constexpr int kExtraStateInputs = 2;  // m^p, m^g beside the 13-d state
 
 torch::Tensor small_random(std::vector<int64_t> shape) { return torch::randn(shape) * 0.02; }

@@ -5,9 +5,6 @@
 namespace skytopia::policy {
 namespace {
 
-constexpr int kK = ModelConfig::kTransitions;
-constexpr int kA = ModelConfig::kActionDims;
-
 torch::Tensor from(const std::vector<float>& v, std::vector<int64_t> shape) {
   return torch::from_blob(const_cast<float*>(v.data()), shape, torch::kFloat).clone();
 }

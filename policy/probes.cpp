@@ -9,7 +9,6 @@
 namespace skytopia::policy {
 namespace {
 
-constexpr int kK = ModelConfig::kTransitions;
 constexpr int kDisplacementSteps = 25;      // 0.5 s at 50 Hz
 constexpr int kX = 17, kY = 18, kYaw = 20;  // columns of steps.f32
 

@@ -8,9 +8,6 @@
 namespace skytopia::policy {
 namespace {
 
-constexpr int kN = ModelConfig::kChunk;
-constexpr int kA = ModelConfig::kActionDims;
-
 torch::Tensor view_tensor(const render::Frame& frame, int size) {
   torch::Tensor t = torch::empty({1, 3, size, size});
   resize_to_unit(frame, size, t.data_ptr<float>());

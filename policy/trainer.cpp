@@ -31,6 +31,15 @@ nlohmann::json identity(const Config& c) {
   return j;
 }
 
+// The model fields that shape the weights, which --init needs equal.
+nlohmann::json weight_shapes(const ModelConfig& m) {
+  Config c;
+  c.model = m;
+  nlohmann::json j = config_json(c)["model"];
+  for (const char* key : {"proprioception", "flow_steps", "pooled_goal", "head"}) j.erase(key);
+  return j;
+}
+
 // Keeps loss.csv's header and rows up to `step`: rows a crash wrote after the last checkpoint
 // would otherwise be repeated when the run resumes.
 void truncate_log(const std::string& path, int step) {
@@ -81,11 +90,20 @@ TrainSummary train(const Config& config, const TrainOptions& options,
   const std::string optimizer_path = (out / "optimizer.pt").string();
   const std::string log_path = (out / "loss.csv").string();
   const bool resume = !options.fresh && fs::exists(checkpoint);
-  if (resume) {
-    const CheckpointMeta old = read_meta(checkpoint);
-    if (identity(old.config) != identity(config))
-      throw core::InputError(options.out_dir, "holds a run of another config ('" + old.config.name +
-                                                  "'); pass --fresh or another --out");
+  // A resumed run continues its checkpoint; a fine-tuning run starts from --init's weights. Both
+  // are checked before the data loads, so a mismatch fails at once.
+  const std::string from_path = resume ? checkpoint : options.init;
+  CheckpointMeta from;
+  if (!from_path.empty()) from = read_meta(from_path);
+  if (resume && identity(from.config) != identity(config))
+    throw core::InputError(options.out_dir, "holds a run of another config ('" + from.config.name +
+                                                "'); pass --fresh or another --out");
+  if (!resume && !options.init.empty()) {
+    if (!options.encoder.empty())
+      throw core::InputError("--encoder", "cannot be given with --init, whose f_phi is used");
+    if (weight_shapes(from.config.model) != weight_shapes(config.model))
+      throw core::InputError(options.init,
+                             "has other model sizes than the config '" + config.name + "'");
   }
   core::write_text_atomic(config_path, config_json(config).dump(2) + "\n");
 
@@ -115,14 +133,11 @@ TrainSummary train(const Config& config, const TrainOptions& options,
   meta.config = config;
   meta.normalizer = train_set.fit_normalizer();
   int start = 0;
-  nlohmann::json resumed_encoder;
   if (!resume && !options.encoder.empty()) load_encoder(options.encoder, model->encoder);
-  if (resume) {
-    const CheckpointMeta old = read_meta(checkpoint);
-    load_checkpoint(checkpoint, model);
-    meta.normalizer = old.normalizer;
-    start = static_cast<int>(old.step);
-    if (old.provenance.contains("encoder")) resumed_encoder = old.provenance["encoder"];
+  if (!from_path.empty()) {
+    load_checkpoint(from_path, model);
+    meta.normalizer = from.normalizer;
+    if (resume) start = static_cast<int>(from.step);
   }
   meta.provenance = {{"data", options.data_dir},
                      {"train_flights", train_flights.size()},
@@ -130,7 +145,12 @@ TrainSummary train(const Config& config, const TrainOptions& options,
                      {"train_examples", train_set.examples()},
                      {"command", options.command},
                      {"encoder", options.encoder.empty() ? "random, frozen" : options.encoder}};
-  if (!resumed_encoder.is_null()) meta.provenance["encoder"] = resumed_encoder;
+  for (const char* key : {"encoder", "init"})
+    if (from.provenance.contains(key)) meta.provenance[key] = from.provenance[key];
+  if (!resume && !options.init.empty())
+    meta.provenance["init"] = {
+        {"checkpoint", options.init}, {"config", from.config.name}, {"step", from.step}};
+  meta.normalizer.proprioception = config.model.proprioception;
 
   // One group per learning rate, in this order.
   std::vector<torch::Tensor> backbone_params = model->backbone->parameters();

@@ -8,7 +8,8 @@
 // checkpoint.pt and optimizer.pt (every checkpoint_every steps and at the end) and deployed.pt
 // (the backbone and the action head only). Run it again with the same RUN to resume from the last
 // checkpoint; a RUN trained with another config is refused unless `fresh`. Every step's data and
-// noise are drawn from (seed, step), so a resumed run continues the same sequence.
+// noise are drawn from (seed, step), so a resumed run continues the same sequence. `init` starts a
+// new run from another run's weights instead of random ones (step 0, a fresh optimizer).
 //
 // Optimisation: AdamW β = (0.9, 0.95), ε = 1e-8, one learning rate per parameter group (backbone
 // with both query groups; action head; P_ψ and Q_ξ), linear warm-up then a cosine decay to lr_min,
@@ -36,6 +37,9 @@ struct TrainOptions {
   /// A pretrained f_φ (skytopia pretrain-encoder) for a fresh run; empty keeps the seeded random
   /// one. A resumed run keeps the encoder its checkpoint holds.
   std::string encoder{};
+  /// A full checkpoint whose weights (f_φ included) and normalisation start a fresh run, for
+  /// fine-tuning; its model sizes must equal the config's. Ignored when the run resumes.
+  std::string init{};
 };
 
 struct TrainProgress {

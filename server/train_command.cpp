@@ -26,6 +26,7 @@ struct TrainArgs {
   int stop_after = 0;
   bool fresh = false;
   std::string encoder;
+  std::string init;
 };
 
 struct PretrainArgs {
@@ -67,7 +68,8 @@ void run_train(const TrainArgs& a, const std::string& command) {
                          .stop_after = a.stop_after,
                          .eval_every = a.eval_every,
                          .command = command,
-                         .encoder = a.encoder};
+                         .encoder = a.encoder,
+                         .init = a.init};
   std::unique_ptr<Progress> loading, training;
   char detail[160];
   const policy::TrainSummary s = policy::train(config, o, [&](const policy::TrainProgress& p) {
@@ -118,11 +120,14 @@ void add_train_command(CLI::App& app) {
   t->add_flag("--fresh", ta.fresh, "Start over even if --out holds a checkpoint");
   t->add_option("--encoder", ta.encoder,
                 "Pretrained f_phi for a fresh run (skytopia pretrain-encoder); default: random");
+  t->add_option("--init", ta.init,
+                "Start a fresh run from this full checkpoint's weights (fine-tuning)");
   t->callback([] {
     std::string command =
         "skytopia train --config " + ta.config + " --data " + ta.data + " --out " + ta.out;
     if (ta.steps > 0) command += " --steps " + std::to_string(ta.steps);
     if (!ta.encoder.empty()) command += " --encoder " + ta.encoder;
+    if (!ta.init.empty()) command += " --init " + ta.init;
     run_train(ta, command);
   });
 

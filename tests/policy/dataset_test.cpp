@@ -43,6 +43,20 @@ TEST(PolicyState, NormalisesAndMasksTheGoalVector) {
   EXPECT_FLOAT_EQ(without[9], 2.f);
 }
 
+TEST(PolicyState, WithoutProprioceptionKeepsOnlyTheGoalVector) {
+  Normalizer n;
+  n.proprioception = false;
+  std::array<float, 13> raw;
+  raw.fill(3.f);
+  const auto point = policy_state(n, raw, true);
+  const auto free = policy_state(n, raw, false);
+  for (int d = 0; d < 13; ++d) {
+    const bool goal = d >= 6 && d <= 8;
+    EXPECT_EQ(point[d], goal ? 3.f : 0.f) << d;
+    EXPECT_EQ(free[d], 0.f) << d;
+  }
+}
+
 TEST(Normalizer, RoundTripsActionsAndJson) {
   Normalizer n;
   n.action_min = {-2.5f, -1.f, -1.f};
@@ -54,6 +68,14 @@ TEST(Normalizer, RoundTripsActionsAndJson) {
   const Normalizer back = parse_normalizer(normalizer_json(n), "n");
   EXPECT_EQ(back.action_max, n.action_max);
   EXPECT_EQ(back.state_mean, n.state_mean);
+  EXPECT_TRUE(back.proprioception);
+  n.proprioception = false;
+  EXPECT_FALSE(parse_normalizer(normalizer_json(n), "n").proprioception);
+  nlohmann::json old = normalizer_json(n);  // written before the switch existed
+  old.erase("proprioception");
+  EXPECT_TRUE(parse_normalizer(old, "n").proprioception);
+  old["proprioception"] = 1;
+  EXPECT_THROW(parse_normalizer(old, "n"), core::InputError);
   nlohmann::json bad = normalizer_json(n);
   bad["action_max"][1] = -1;
   EXPECT_THROW(parse_normalizer(bad, "n"), core::InputError);

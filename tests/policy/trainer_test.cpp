@@ -146,6 +146,45 @@ TEST(Train, RefusesARunOfAnotherConfigAndMissingData) {
                core::InputError);
 }
 
+TEST(Train, InitStartsAFreshRunFromAnotherRunsWeights) {
+  const Config c = testing::tiny_config();
+  const std::string first = run_dir("init_from"), tuned = run_dir("init_to");
+  train(c, {.data_dir = demo_dir(), .out_dir = first, .steps = 12, .holdout_every = 0});
+  // With every learning rate zero the fine-tuned weights are exactly the ones it started from.
+  Config frozen = c;
+  frozen.train.lr_backbone = frozen.train.lr_action = frozen.train.lr_dynamics = 0;
+  frozen.train.lr_min = 0;
+  frozen.model.proprioception = true;
+  const std::string init = first + "/checkpoint.pt";
+  const TrainSummary s = train(
+      frozen,
+      {.data_dir = demo_dir(), .out_dir = tuned, .steps = 3, .holdout_every = 0, .init = init});
+  EXPECT_EQ(s.resumed_from, 0);
+  SkytopiaModel a(c.model), b(c.model);
+  load_checkpoint(init, a);
+  load_checkpoint(tuned + "/checkpoint.pt", b);
+  for (const auto& p : a->named_parameters())
+    EXPECT_TRUE(torch::equal(p.value(), b->named_parameters()[p.key()])) << p.key();
+  const CheckpointMeta meta = read_meta(tuned + "/checkpoint.pt");
+  EXPECT_EQ(meta.step, 3);
+  EXPECT_EQ(meta.provenance["init"]["step"], 12);
+  EXPECT_TRUE(meta.normalizer.proprioception);  // the config's switch, not the init's
+  EXPECT_FALSE(read_meta(init).normalizer.proprioception);
+
+  EXPECT_THROW(train(c, {.data_dir = demo_dir(),
+                         .out_dir = run_dir("init_and_encoder"),
+                         .steps = 2,
+                         .encoder = "x.pt",
+                         .init = init}),
+               core::InputError);
+  Config wider = c;
+  wider.model.width = 64;
+  EXPECT_THROW(
+      train(wider,
+            {.data_dir = demo_dir(), .out_dir = run_dir("init_wider"), .steps = 2, .init = init}),
+      core::InputError);
+}
+
 TEST(PretrainEncoder, LowersItsLossAndTheTrainerKeepsItFrozen) {
   const Config c = testing::tiny_config();
   const DemoDataset data(eval::list_flights(demo_dir()), c.model.image_size);
