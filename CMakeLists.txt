@@ -10,6 +10,10 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 option(SKYTOPIA_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(SKYTOPIA_BUILD_BENCH "Build the Google Benchmark binaries" ON)
 option(SKYTOPIA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# Parsing torch/torch.h takes about 20 s per translation unit; compiling the torch sources of
+# policy/ and of its tests as one unit each parses it once. Turn it off for quick rebuilds of a
+# single source.
+option(SKYTOPIA_UNITY_TORCH "Compile the torch sources of a target as one translation unit" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release)

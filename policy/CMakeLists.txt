@@ -23,3 +23,6 @@ target_link_libraries(skytopia_policy
 # Torch's flags carry -D_GLIBCXX_USE_CXX11_ABI; keep its include path as a system one so its
 # headers do not trip our warnings.
 target_include_directories(skytopia_policy SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
+set_source_files_properties(config.cpp dataset.cpp flops.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+set_target_properties(skytopia_policy PROPERTIES
+  UNITY_BUILD ${SKYTOPIA_UNITY_TORCH} UNITY_BUILD_BATCH_SIZE 0)

@@ -1,9 +1,12 @@
-# Tests for skytopia::policy. Torch suites cost about 17 s a file to compile; they stay few.
+# Tests for skytopia::policy. Torch suites cost about 20 s a unit to compile; they stay few.
 sky_test(policy_config_test SOURCES config_test.cpp LIBS skytopia_policy LABELS unit)
 target_compile_definitions(policy_config_test PRIVATE
   SKYTOPIA_POLICY_CONFIGS="${PROJECT_SOURCE_DIR}/policy/configs")
 sky_test(dataset_test SOURCES dataset_test.cpp LIBS skytopia_policy LABELS unit)
-sky_test(policy_model_test SOURCES model_test.cpp LIBS skytopia_policy LABELS unit)
-sky_test(flow_matching_test SOURCES flow_matching_test.cpp LIBS skytopia_policy LABELS unit)
-sky_test(skytopia_agent_test SOURCES skytopia_agent_test.cpp LIBS skytopia_policy LABELS unit)
+# The torch unit suites share one binary, compiled as one unit (SKYTOPIA_UNITY_TORCH).
+sky_test(policy_model_test
+  SOURCES model_test.cpp flow_matching_test.cpp skytopia_agent_test.cpp
+  LIBS skytopia_policy LABELS unit)
+set_target_properties(policy_model_test PROPERTIES
+  UNITY_BUILD ${SKYTOPIA_UNITY_TORCH} UNITY_BUILD_BATCH_SIZE 0)
 sky_test(trainer_test SOURCES trainer_test.cpp LIBS skytopia_policy LABELS integration)
