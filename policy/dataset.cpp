@@ -121,10 +121,9 @@ Normalizer parse_normalizer(const nlohmann::json& j, const std::string& source) 
 std::array<float, kS> policy_state(const Normalizer& n, std::span<const float, kS> raw,
                                    bool point_goal) {
   std::array<float, kS> s;
-  for (int d = 0; d < kS; ++d) s[d] = n.state_to_unit(d, raw[d]);
   for (int d = 0; d < kS; ++d) {
     const bool goal = d >= kGoalDims[0] && d <= kGoalDims[2];
-    if (goal ? !point_goal : !n.proprioception) s[d] = 0.f;
+    s[d] = (goal ? point_goal : n.proprioception) ? n.state_to_unit(d, raw[d]) : 0.f;
   }
   return s;
 }

@@ -9,8 +9,9 @@
 namespace skytopia::policy {
 namespace {
 
-constexpr int kDisplacementSteps = 25;      // 0.5 s at 50 Hz
-constexpr int kX = 17, kY = 18, kYaw = 20;  // columns of steps.f32
+constexpr int kDisplacementSteps = 25;               // 0.5 s at 50 Hz
+constexpr int kX = 17, kY = 18, kYaw = 20;           // columns of steps.f32
+constexpr int kVelocityColumn = 1, kVelocities = 6;  // vx vy vz wx wy wz
 
 // 1 − ℓ1/ℓ1_mean of `predicted` against `target` [N, D], the mean taken from `train_target`.
 double score(const torch::Tensor& predicted, const torch::Tensor& target,
@@ -60,6 +61,7 @@ ProbeReport run_probes(const std::string& checkpoint, const DemoDataset& data,
   // flight is held out.
   Batch train_batch, test_batch;
   std::vector<std::array<float, 3>> train_disp, test_disp;
+  std::vector<float> train_motion, test_motion;  // [windows·K][2·6] true velocities, for `ceiling`
   const size_t n = data.examples();
   for (int i = 0; i < o.windows; ++i) {
     const size_t e = static_cast<size_t>(i) * n / o.windows;
@@ -75,6 +77,10 @@ ProbeReport run_probes(const std::string& checkpoint, const DemoDataset& data,
     const bool test = flight % 5 == 0;
     data.fill(e, false, false, 0, meta.normalizer, test ? &test_batch : &train_batch);
     (test ? test_disp : train_disp).push_back(d);
+    for (int k = 0; k < kK; ++k)
+      for (int t : {step + 2 * k, step + 2 * k + 2})
+        for (int c = 0; c < kVelocities; ++c)
+          (test ? test_motion : train_motion).push_back(s.at(t, kVelocityColumn + c));
   }
   if (train_batch.size == 0 || test_batch.size == 0)
     throw core::InputError("--data", "too few windows for the probes");
@@ -118,6 +124,12 @@ ProbeReport run_probes(const std::string& checkpoint, const DemoDataset& data,
   r.alone =
       fit_mlp(torch::cat({tr.h_now, torch::zeros_like(tr.h_next)}, 1), tr.commands,
               torch::cat({te.h_now, torch::zeros_like(te.h_next)}, 1), te.commands, o.mlp_steps);
+  auto motion = [](std::vector<float>& v) {
+    return torch::from_blob(v.data(), {int64_t(v.size()) / (2 * kVelocities), 2 * kVelocities})
+        .clone();
+  };
+  r.ceiling =
+      fit_mlp(motion(train_motion), tr.commands, motion(test_motion), te.commands, o.mlp_steps);
   r.unrelated = fit_mlp(torch::cat({tr.h_now, unrelated(tr.h_next)}, 1), tr.commands,
                         torch::cat({te.h_now, unrelated(te.h_next)}, 1), te.commands, o.mlp_steps);
 

@@ -5,7 +5,9 @@
 // Shortcut probe: a 2-layer MLP recovers the two commands of a transition from the frozen
 // encoder's pooled states, given the aligned pair (h_k, h_{k+1}), h_k alone (h_{k+1} zeroed, the
 // same input size) or h_k with the next state of an unrelated window. A random frozen f_φ is
-// acceptable only if the aligned pair beats h_k alone: then its latents carry the motion.
+// acceptable only if the aligned pair beats h_k alone: then its latents carry the motion. The same
+// MLP on the true body velocities at the two states' first frames gives the score a feature that
+// carries the motion exactly can reach (the probe's ceiling: commands lead the motion they cause).
 //
 // Displacement probe: a linear (ridge) probe from the frozen backbone's pooled control tokens to
 // the camera's displacement over the next 0.5 s in the body frame (forward, left, yaw). The state
@@ -33,7 +35,8 @@ struct ProbeOptions {
 struct ProbeReport {
   int train_windows = 0, test_windows = 0;
   double aligned = 0, alone = 0, unrelated = 0;  ///< shortcut probe
-  double displacement = 0;                       ///< mean over forward, left, yaw
+  double ceiling = 0;       ///< the shortcut probe on the true velocities instead of f_φ's states
+  double displacement = 0;  ///< mean over forward, left, yaw
   double displacement_axes[3] = {0, 0, 0};
 };
 
