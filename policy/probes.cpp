@@ -124,14 +124,15 @@ ProbeReport run_probes(const std::string& checkpoint, const DemoDataset& data,
   r.alone =
       fit_mlp(torch::cat({tr.h_now, torch::zeros_like(tr.h_next)}, 1), tr.commands,
               torch::cat({te.h_now, torch::zeros_like(te.h_next)}, 1), te.commands, o.mlp_steps);
+  r.unrelated = fit_mlp(torch::cat({tr.h_now, unrelated(tr.h_next)}, 1), tr.commands,
+                        torch::cat({te.h_now, unrelated(te.h_next)}, 1), te.commands, o.mlp_steps);
+  // Last, so the probes above draw the same random numbers as before it existed.
   auto motion = [](std::vector<float>& v) {
     return torch::from_blob(v.data(), {int64_t(v.size()) / (2 * kVelocities), 2 * kVelocities})
         .clone();
   };
   r.ceiling =
       fit_mlp(motion(train_motion), tr.commands, motion(test_motion), te.commands, o.mlp_steps);
-  r.unrelated = fit_mlp(torch::cat({tr.h_now, unrelated(tr.h_next)}, 1), tr.commands,
-                        torch::cat({te.h_now, unrelated(te.h_next)}, 1), te.commands, o.mlp_steps);
 
   // Ridge regression on standardised features, with a bias column.
   auto to_tensor = [](const std::vector<std::array<float, 3>>& v) {
