@@ -16,6 +16,7 @@ add_library(skytopia_policy STATIC
   policy_bench.cpp
   probes.cpp
   encoder_pretraining.cpp
+  optical_flow.cpp
 )
 target_link_libraries(skytopia_policy
   PUBLIC skytopia_core skytopia_eval skytopia_render nlohmann_json::nlohmann_json

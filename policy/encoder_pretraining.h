@@ -6,11 +6,17 @@
 //       policy::pretrain_encoder(config.model, data, {.out = "runs/encoder.pt", .steps = 800});
 //   policy::train(config, {..., .encoder = "runs/encoder.pt"});
 //
-// The objective is a motion bottleneck: a small decoder sees frame o_{2k} and must predict frame
-// o_{2k+2} (as a change from o_{2k}), with only f_φ's spatially pooled states h̄_k and h̄_{k+1} to
-// tell it how the camera moved. No actions or poses are used. Because the states are pooled, the
-// only way to lower the loss is to put the clip's ego-motion into them — which is what the inverse
-// head reads from pooled states later. `skytopia probe` checks that it worked.
+// The objective: classical optical flow (policy/optical_flow.h), computed from the pixels alone,
+// between the first frames of h_k and h_{k+1}. No actions or poses are used.
+//  - Per token: a linear read-out of the token pair (h_k[l], h_{k+1}[l]) predicts its cell's flow
+//    (u, v) and the moments x·u, y·v, y·u, x·v of the cell's centre (x, y). Because the read-out
+//    is linear and shared over cells, the mean over cells, which is what the pooled states hold,
+//    gives the frame's affine motion field: yaw, climb and forward flight.
+//  - Pooled: a small MLP on (h̄_k, h̄_{k+1}), the inverse head's input later, predicts the
+//    global flow (an affine field and four quadrant translations).
+// Targets are standardised and clipped at 4 spreads. `skytopia probe` checks the result. (Two
+// objectives tried before, a decoder predicting o_{2k+2} from o_{2k} through the pooled states,
+// and the pooled read-out alone, left the pooled states without the motion at 300–650 steps.)
 #pragma once
 
 #include <functional>
@@ -23,10 +29,10 @@ namespace skytopia::policy {
 
 struct EncoderPretrainOptions {
   std::string out{};  ///< the encoder file written
-  int steps = 800;
+  int steps = 1500;
   int batch = 32;
-  double lr = 1e-3;
-  int threads = 0;  ///< 0 = all cores
+  double lr = 1e-3;  ///< peak; 100 warm-up steps, then a cosine decay
+  int threads = 0;   ///< 0 = all cores
   uint64_t seed = 1;
 };
 
@@ -34,7 +40,7 @@ struct EncoderPretrainSummary {
   int steps = 0;
   double first_loss = 0;  ///< mean of the first 20 steps
   double last_loss = 0;   ///< mean of the last 20 steps
-  double copy_loss = 0;   ///< the loss of predicting no change, for scale
+  double mean_loss = 0;   ///< the loss of predicting the mean flow, for scale
 };
 
 EncoderPretrainSummary pretrain_encoder(

@@ -5,6 +5,7 @@
 #include "engine/core/error.h"
 #include "policy/checkpoint.h"
 #include "policy/objective.h"
+#include "policy/optical_flow.h"
 
 namespace skytopia::policy {
 namespace {
@@ -86,18 +87,20 @@ ProbeReport run_probes(const std::string& checkpoint, const DemoDataset& data,
     throw core::InputError("--data", "too few windows for the probes");
 
   struct Features {
-    torch::Tensor h_now, h_next, commands, control;
+    torch::Tensor h_now, h_next, commands, control, flow;
   };
   auto features = [&](const Batch& b) {
     torch::NoGradGuard no_grad;
     BatchTensors t = to_tensors(b);
     Features f;
-    std::vector<torch::Tensor> now, next, control;
+    std::vector<torch::Tensor> now, next, control, flow;
     for (int64_t i = 0; i < t.view.size(0); i += 64) {  // in slices, to bound memory
       const int64_t j = std::min<int64_t>(i + 64, t.view.size(0));
       const torch::Tensor h = model->encoder(t.clip.slice(0, i, j)).mean(2);  // [b, 4, Dh]
       now.push_back(h.slice(1, 0, kK));
       next.push_back(h.slice(1, 1, kK + 1));
+      const TransitionFrames frames = transition_frames(t.clip.slice(0, i, j));
+      flow.push_back(global_flow(frames.from, frames.to));  // [b·K, kFlowFeatures]
       const torch::Tensor zero_state = torch::zeros_like(t.state.slice(0, i, j));
       control.push_back(model
                             ->backbone(t.view.slice(0, i, j), torch::Tensor(), zero_state,
@@ -109,6 +112,7 @@ ProbeReport run_probes(const std::string& checkpoint, const DemoDataset& data,
     f.h_next = torch::cat(next).reshape({-1, dh});
     f.commands = t.actions.slice(1, 0, 2 * kK).reshape({-1, 2 * ModelConfig::kActionDims});
     f.control = torch::cat(control);
+    f.flow = torch::cat(flow);
     return f;
   };
   const Features tr = features(train_batch), te = features(test_batch);
@@ -133,6 +137,7 @@ ProbeReport run_probes(const std::string& checkpoint, const DemoDataset& data,
   };
   r.ceiling =
       fit_mlp(motion(train_motion), tr.commands, motion(test_motion), te.commands, o.mlp_steps);
+  r.flow = fit_mlp(tr.flow, tr.commands, te.flow, te.commands, o.mlp_steps);
 
   // Ridge regression on standardised features, with a bias column.
   auto to_tensor = [](const std::vector<std::array<float, 3>>& v) {

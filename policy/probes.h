@@ -8,6 +8,8 @@
 // acceptable only if the aligned pair beats h_k alone: then its latents carry the motion. The same
 // MLP on the true body velocities at the two states' first frames gives the score a feature that
 // carries the motion exactly can reach (the probe's ceiling: commands lead the motion they cause).
+// On the classical optical flow between the same two frames (policy/optical_flow.h) it gives what
+// the pixels themselves show of the motion, without learning: the target of f_φ's pretraining.
 //
 // Displacement probe: a linear (ridge) probe from the frozen backbone's pooled control tokens to
 // the camera's displacement over the next 0.5 s in the body frame (forward, left, yaw). The state
@@ -35,7 +37,8 @@ struct ProbeOptions {
 struct ProbeReport {
   int train_windows = 0, test_windows = 0;
   double aligned = 0, alone = 0, unrelated = 0;  ///< shortcut probe
-  double ceiling = 0;       ///< the shortcut probe on the true velocities instead of f_φ's states
+  double ceiling = 0;  ///< the shortcut probe on the true velocities instead of f_φ's states
+  double flow = 0;  ///< the shortcut probe on the classical flow between the states' first frames
   double displacement = 0;  ///< mean over forward, left, yaw
   double displacement_axes[3] = {0, 0, 0};
 };

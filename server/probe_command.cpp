@@ -38,8 +38,9 @@ void run_probe(const ProbeArgs& a) {
   std::printf("| shortcut probe input (frozen f_phi, pooled) | score |\n|---|---:|\n");
   std::printf(
       "| (h_k, h_k+1) | %.3f |\n| h_k alone | %.3f |\n| (h_k, unrelated h_k'+1) | %.3f |\n"
-      "| ceiling: true velocities at both states | %.3f |\n\n",
-      r.aligned, r.alone, r.unrelated, r.ceiling);
+      "| ceiling: true velocities at both states | %.3f |\n"
+      "| classical optical flow between the states' first frames | %.3f |\n\n",
+      r.aligned, r.alone, r.unrelated, r.ceiling, r.flow);
   std::printf("| displacement probe (linear, backbone z^c, next 0.5 s) | score |\n|---|---:|\n");
   std::printf("| forward | %.3f |\n| left | %.3f |\n| yaw | %.3f |\n| mean | %.3f |\n",
               r.displacement_axes[0], r.displacement_axes[1], r.displacement_axes[2],

@@ -33,7 +33,7 @@ struct PretrainArgs {
   std::string config = std::string(SKYTOPIA_POLICY_CONFIGS) + "/skytopia.json";
   std::string data;
   std::string out;
-  int steps = 800;
+  int steps = 1500;
   int threads = 0;
 };
 
@@ -54,8 +54,9 @@ void run_pretrain(const PretrainArgs& a) {
         bar.step(detail);
       });
   bar.finish();
-  std::printf("pretrained f_phi: %d steps, loss %.5f -> %.5f (predicting no motion: %.5f)\n%s\n",
-              s.steps, s.first_loss, s.last_loss, s.copy_loss, a.out.c_str());
+  std::printf(
+      "pretrained f_phi: %d steps, flow loss %.5f -> %.5f (predicting the mean flow: %.5f)\n%s\n",
+      s.steps, s.first_loss, s.last_loss, s.mean_loss, a.out.c_str());
 }
 
 void run_train(const TrainArgs& a, const std::string& command) {

@@ -191,9 +191,9 @@ TEST(PretrainEncoder, LowersItsLossAndTheTrainerKeepsItFrozen) {
   const std::string file = ::testing::TempDir() + "/encoder.pt";
   const EncoderPretrainSummary s =
       pretrain_encoder(c.model, data, {.out = file, .steps = 80, .batch = 8, .threads = 1});
-  EXPECT_GT(s.copy_loss, 0);
+  EXPECT_GT(s.mean_loss, 0);
   EXPECT_LT(s.last_loss, s.first_loss);
-  EXPECT_LT(s.last_loss, s.copy_loss);  // better than predicting no motion
+  EXPECT_LT(s.last_loss, s.mean_loss);  // the pooled states tell the flow apart
 
   const std::string out = run_dir("with_encoder");
   train(c,
