@@ -109,6 +109,7 @@ BackboneOutput BackboneImpl::forward(const torch::Tensor& view, const torch::Ten
   x = norm(x);
   BackboneOutput z;
   z.control = x.slice(1, context, context + nc);
+  z.view = x.slice(1, 0, view_position.size(1));
   if (np > 0) z.prediction = x.slice(1, context + nc, t);
   return z;
 }

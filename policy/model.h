@@ -34,6 +34,7 @@ torch::Tensor attention(const torch::Tensor& q, const torch::Tensor& k, const to
 
 struct BackboneOutput {
   torch::Tensor control;     ///< z^c [B, 32, D]
+  torch::Tensor view;        ///< the current view's tokens after the last block [B, S²/P², D]
   torch::Tensor prediction;  ///< z^p [B, K·8, D]; undefined when no prediction queries were given
 };
 

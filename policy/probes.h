@@ -16,15 +16,25 @@
 // input is zeroed so that the probe reads what the features take from the image, not the
 // velocities in the state.
 //
+// Depth probe (when the caller gives a DepthSource): a linear (ridge) probe, shared over cells,
+// from each frozen backbone view token (state zeroed) to the log depth of its cell of the view.
+// The same probe on the cell's own pixels says what appearance alone gives.
+//
 // Scores are 1 − ℓ1/ℓ1_mean on held-out flights (every fifth), where ℓ1_mean is the error of
 // predicting the training mean: 0 is no better than the mean, 1 is exact.
 #pragma once
 
+#include <functional>
 #include <string>
+#include <vector>
 
 #include "policy/dataset.h"
 
 namespace skytopia::policy {
+
+/// The log depth (metres) of the view that `step` of `flight` (the dataset's order) starts with,
+/// per cell of a grid × grid partition, row-major. The caller renders it: probes do no I/O.
+using DepthSource = std::function<std::vector<float>(int flight, int step, int grid)>;
 
 struct ProbeOptions {
   int windows = 3000;   ///< examples drawn (each gives K transitions to the shortcut probe)
@@ -32,6 +42,7 @@ struct ProbeOptions {
   double ridge = 1e-2;  ///< the displacement probe's L2 weight (features standardised)
   uint64_t seed = 0;
   std::string encoder{};  ///< probe this pretrained f_φ instead of the checkpoint's
+  DepthSource depth{};    ///< when set, the depth probe runs too
 };
 
 struct ProbeReport {
@@ -41,6 +52,9 @@ struct ProbeReport {
   double flow = 0;  ///< the shortcut probe on the classical flow between the states' first frames
   double displacement = 0;  ///< mean over forward, left, yaw
   double displacement_axes[3] = {0, 0, 0};
+  bool has_depth = false;
+  double depth = 0;         ///< backbone view tokens → their cell's log depth
+  double depth_pixels = 0;  ///< the cell's pixels → its log depth
 };
 
 /// `data` must be at the checkpoint's image size. Throws core::InputError when the checkpoint is a

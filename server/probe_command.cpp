@@ -1,14 +1,20 @@
 #include "server/probe_command.h"
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <string>
 
 #include "engine/core/error.h"
 #include "engine/eval/demonstrations.h"
+#include "engine/eval/episode_runner.h"
+#include "engine/render/renderer.h"
+#include "engine/scene/scene_folder.h"
 #include "policy/probes.h"
 #include "server/progress.h"
+#include "server/scene_args.h"
 
 namespace skytopia::server {
 namespace {
@@ -20,17 +26,75 @@ struct ProbeArgs {
   int windows = 3000;
   uint64_t seed = 0;
   std::string encoder;
+  bool depth = false;
+  std::string renderer = "auto";
+};
+
+// The depth probe's targets: each window's view rendered again from its scene at the recorded
+// pose, with the collector's camera, at the policy's resolution. Windows come in flight order,
+// which is scene order, so one scene is held at a time.
+class SceneDepth {
+ public:
+  SceneDepth(const std::vector<eval::FlightInfo>& flights, const policy::DemoDataset& data,
+             int image_size, render::Backend backend)
+      : flights_(flights),
+        data_(data),
+        size_(image_size),
+        renderer_(render::make_renderer(backend)) {}
+
+  std::vector<float> operator()(int flight, int step, int grid) {
+    const std::string& id = flights_[flight].scene_id;
+    if (id != scene_id_) {
+      const scene::Scene s = scene::load_scene(scene_dir(id), scene::kSpecOnly | scene::kGaussians);
+      renderer_->set_cloud(s.gaussians, s.spec.transform);
+      scene_id_ = id;
+    }
+    const eval::FlightSteps& rows = data_.flight_steps(flight);
+    constexpr int x = eval::demo_column("x"), qw = eval::demo_column("qw");
+    const Eigen::Vector3f position(rows.at(step, x), rows.at(step, x + 1), rows.at(step, x + 2));
+    const Eigen::Quaternionf attitude(rows.at(step, qw), rows.at(step, qw + 1),
+                                      rows.at(step, qw + 2), rows.at(step, qw + 3));
+    const eval::RunnerOptions runner;  // the camera and mount that recorded the frames
+    const render::Intrinsics k = render::Intrinsics::from_fov(render::kDefaultFovDeg, size_, size_);
+    const render::Frame f = renderer_->render(
+        render::Camera::from_body(k, position, attitude.normalized(), runner.mount),
+        {.depth = true});
+    // Mean log depth per cell; nothing drawn (open sky) counts as the far limit.
+    constexpr float kNear = 0.1f, kFar = 50.f;
+    const int cell = size_ / grid;
+    std::vector<float> out(static_cast<size_t>(grid) * grid, 0.f);
+    for (int v = 0; v < size_; ++v)
+      for (int u = 0; u < size_; ++u) {
+        const float d = f.depth[static_cast<size_t>(v) * size_ + u];
+        out[(v / cell) * grid + u / cell] += std::log(d > 0 ? std::clamp(d, kNear, kFar) : kFar);
+      }
+    for (float& x : out) x /= static_cast<float>(cell * cell);
+    return out;
+  }
+
+ private:
+  const std::vector<eval::FlightInfo>& flights_;
+  const policy::DemoDataset& data_;
+  int size_;
+  std::unique_ptr<render::Renderer> renderer_;
+  std::string scene_id_;
 };
 
 void run_probe(const ProbeArgs& a) {
+  const render::Backend backend = render::parse_backend(a.renderer);  // before the slow loading
   const std::vector<eval::FlightInfo> flights = eval::list_flights(a.data);
   if (flights.empty()) throw core::InputError(a.data, "holds no demonstrations");
   Progress bar("loading", flights.size(), 5.0);
   const policy::DemoDataset data(flights, a.image_size,
                                  [&](const eval::FlightInfo& f) { bar.step(f.episode_id); });
   bar.finish();
-  const policy::ProbeReport r = policy::run_probes(
-      a.checkpoint, data, {.windows = a.windows, .seed = a.seed, .encoder = a.encoder});
+  std::unique_ptr<SceneDepth> depth;
+  if (a.depth)
+    depth = std::make_unique<SceneDepth>(flights, data, a.image_size, backend);
+  policy::ProbeOptions options{.windows = a.windows, .seed = a.seed, .encoder = a.encoder};
+  if (depth)
+    options.depth = [&](int flight, int step, int grid) { return (*depth)(flight, step, grid); };
+  const policy::ProbeReport r = policy::run_probes(a.checkpoint, data, options);
   if (!a.encoder.empty()) std::printf("f_phi from %s\n", a.encoder.c_str());
   std::printf("probes of %s on %s: %d training and %d held-out windows (every fifth flight)\n",
               a.checkpoint.c_str(), a.data.c_str(), r.train_windows, r.test_windows);
@@ -45,6 +109,11 @@ void run_probe(const ProbeArgs& a) {
   std::printf("| forward | %.3f |\n| left | %.3f |\n| yaw | %.3f |\n| mean | %.3f |\n",
               r.displacement_axes[0], r.displacement_axes[1], r.displacement_axes[2],
               r.displacement);
+  if (r.has_depth)
+    std::printf(
+        "\n| depth probe (linear per cell, log depth of the view) | score |\n|---|---:|\n"
+        "| backbone view tokens | %.3f |\n| the cell's pixels | %.3f |\n",
+        r.depth, r.depth_pixels);
 }
 
 }  // namespace
@@ -52,7 +121,8 @@ void run_probe(const ProbeArgs& a) {
 void add_probe_command(CLI::App& app) {
   static ProbeArgs pa;
   CLI::App* p = app.add_subcommand(
-      "probe", "Shortcut and displacement probes of a trained policy's frozen features");
+      "probe",
+      "Shortcut, displacement and (--depth) depth probes of a trained policy's frozen features");
   p->add_option("--checkpoint", pa.checkpoint, "A full checkpoint (RUN/checkpoint.pt)")->required();
   p->add_option("--data", pa.data, "Demonstration folder")->required();
   p->add_option("--image-size", pa.image_size, "The checkpoint's image size")
@@ -64,6 +134,10 @@ void add_probe_command(CLI::App& app) {
   p->add_option("--seed", pa.seed, "Probe seed")->capture_default_str();
   p->add_option("--encoder", pa.encoder,
                 "Probe this pretrained f_phi (pretrain-encoder) in place of the checkpoint's");
+  p->add_flag("--depth", pa.depth,
+              "Also the depth probe: renders each window's depth from its scene (slower)");
+  p->add_option("--renderer", pa.renderer, "Renderer for --depth: auto, cpu or gl")
+      ->capture_default_str();
   p->callback([] { run_probe(pa); });
 }
 

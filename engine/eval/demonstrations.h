@@ -18,6 +18,7 @@
 // manifest is rebuilt from the folders, so it never disagrees with them.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <string>
@@ -37,6 +38,11 @@ inline constexpr std::array<std::string_view, 24> kDemoColumnNames = {
     "gy",         "gz", "qw", "qx", "qy",  "qz",     "a_vx",   "a_vy",
     "a_yaw_rate", "x",  "y",  "z",  "yaw", "goal_x", "goal_y", "goal_z"};
 inline constexpr int kDemoColumns = static_cast<int>(kDemoColumnNames.size());
+/// The index of the column called `name` (kDemoColumns when there is none).
+constexpr int demo_column(std::string_view name) {
+  return static_cast<int>(std::find(kDemoColumnNames.begin(), kDemoColumnNames.end(), name) -
+                          kDemoColumnNames.begin());
+}
 inline constexpr int kDemoRateHz = 50;
 
 struct Flight {

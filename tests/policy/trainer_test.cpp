@@ -4,13 +4,16 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "engine/core/error.h"
+#include "engine/core/rng.h"
 #include "policy/checkpoint.h"
 #include "policy/encoder_pretraining.h"
+#include "policy/probes.h"
 #include "tests/policy/demo_fixture.h"
 #include "tests/policy/tiny_config.h"
 
@@ -210,6 +213,47 @@ TEST(PretrainEncoder, LowersItsLossAndTheTrainerKeepsItFrozen) {
   other.model.encoder_width = 32;
   VideoEncoder mismatched(other.model);
   EXPECT_THROW(load_encoder(file, mismatched), core::InputError);
+}
+
+TEST(DepthProbe, ReadsADepthTheViewShowsAndNotOneItDoesNot) {
+  const Config c = testing::tiny_config();
+  const std::string demos = ::testing::TempDir() + "/probe_demos";
+  testing::write_demonstrations(demos, 10, 60);  // probes need 10 flights
+  const std::string out = run_dir("probe_run");
+  train(c, {.data_dir = demos, .out_dir = out, .steps = 3, .holdout_every = 0});
+  const DemoDataset data(eval::list_flights(demos), c.model.image_size);
+  // The fixture's bright bar is near, the rest far: its column follows the heading in qw, qz.
+  const DepthSource bar = [&](int flight, int step, int grid) {
+    const eval::FlightSteps& s = data.flight_steps(flight);
+    const float phase = 2 * std::atan2(s.at(step, 13), s.at(step, 10));
+    const int column = (16 + static_cast<int>(std::lround(10 * std::sin(phase)))) * grid / 32;
+    std::vector<float> d(static_cast<size_t>(grid) * grid, 2.f);
+    for (int row = 0; row < grid; ++row) d[row * grid + column] = 0.f;
+    return d;
+  };
+  const ProbeReport seen =
+      run_probes(out + "/checkpoint.pt", data, {.windows = 200, .mlp_steps = 20, .depth = bar});
+  ASSERT_TRUE(seen.has_depth);
+  EXPECT_GT(seen.depth_pixels, 0.5);
+  EXPECT_GT(seen.depth, 0.3);
+
+  core::Rng noise(3);
+  const DepthSource unseen = [&](int, int, int grid) {
+    std::vector<float> d(static_cast<size_t>(grid) * grid);
+    for (float& x : d) x = static_cast<float>(noise.uniform());
+    return d;
+  };
+  const ProbeReport blind =
+      run_probes(out + "/checkpoint.pt", data, {.windows = 200, .mlp_steps = 20, .depth = unseen});
+  EXPECT_LT(blind.depth, 0.1);
+  EXPECT_LT(blind.depth_pixels, 0.1);
+
+  const DepthSource wrong = [](int, int, int) { return std::vector<float>(3, 1.f); };
+  EXPECT_THROW(
+      run_probes(out + "/checkpoint.pt", data, {.windows = 200, .mlp_steps = 20, .depth = wrong}),
+      core::InputError);
+  EXPECT_FALSE(
+      run_probes(out + "/checkpoint.pt", data, {.windows = 200, .mlp_steps = 20}).has_depth);
 }
 
 TEST(ScheduledLr, WarmsUpThenDecaysToTheFloor) {

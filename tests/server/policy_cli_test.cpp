@@ -107,6 +107,9 @@ TEST_F(PolicyCli, BadInputIsNamed) {
   expect_bad_input("eval --agent expert --checkpoint '" + junk.string() +
                        "' --episodes x.json --out '" + (dir_ / "e").string() + "'",
                    "--checkpoint");
+  expect_bad_input("probe --checkpoint '" + junk.string() + "' --data '" + demos_.string() +
+                       "' --depth --renderer bogus",
+                   "--renderer");
 }
 
 }  // namespace
