@@ -36,11 +36,13 @@ struct ProbeArgs {
 class SceneDepth {
  public:
   SceneDepth(const std::vector<eval::FlightInfo>& flights, const policy::DemoDataset& data,
-             int image_size, render::Backend backend)
+             int image_size, render::Backend backend, int windows)
       : flights_(flights),
         data_(data),
         size_(image_size),
-        renderer_(render::make_renderer(backend)) {}
+        renderer_(render::make_renderer(backend)),
+        bar_("depth", windows, 10.0) {}
+  ~SceneDepth() { bar_.finish(); }
 
   std::vector<float> operator()(int flight, int step, int grid) {
     const std::string& id = flights_[flight].scene_id;
@@ -49,6 +51,7 @@ class SceneDepth {
       renderer_->set_cloud(s.gaussians, s.spec.transform);
       scene_id_ = id;
     }
+    bar_.step(id);
     const eval::FlightSteps& rows = data_.flight_steps(flight);
     constexpr int x = eval::demo_column("x"), qw = eval::demo_column("qw");
     const Eigen::Vector3f position(rows.at(step, x), rows.at(step, x + 1), rows.at(step, x + 2));
@@ -78,6 +81,7 @@ class SceneDepth {
   int size_;
   std::unique_ptr<render::Renderer> renderer_;
   std::string scene_id_;
+  Progress bar_;  // per window: the probes skip a few, so it may stop short of its total
 };
 
 void run_probe(const ProbeArgs& a) {
@@ -90,11 +94,12 @@ void run_probe(const ProbeArgs& a) {
   bar.finish();
   std::unique_ptr<SceneDepth> depth;
   if (a.depth)
-    depth = std::make_unique<SceneDepth>(flights, data, a.image_size, backend);
+    depth = std::make_unique<SceneDepth>(flights, data, a.image_size, backend, a.windows);
   policy::ProbeOptions options{.windows = a.windows, .seed = a.seed, .encoder = a.encoder};
   if (depth)
     options.depth = [&](int flight, int step, int grid) { return (*depth)(flight, step, grid); };
   const policy::ProbeReport r = policy::run_probes(a.checkpoint, data, options);
+  depth.reset();  // ends its progress bar before the report
   if (!a.encoder.empty()) std::printf("f_phi from %s\n", a.encoder.c_str());
   std::printf("probes of %s on %s: %d training and %d held-out windows (every fifth flight)\n",
               a.checkpoint.c_str(), a.data.c_str(), r.train_windows, r.test_windows);
