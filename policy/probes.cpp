@@ -135,7 +135,7 @@ ProbeReport run_probes(const std::string& checkpoint, const DemoDataset& data,
       const BackboneOutput z = model->backbone(t.view.slice(0, i, j), torch::Tensor(), zero_state,
                                                torch::zeros_like(t.modes.slice(0, i, j)));
       control.push_back(z.control.mean(1));
-      tokens.push_back(z.view.reshape({-1, z.view.size(2)}));  // [b·grid², D]
+      if (o.depth) tokens.push_back(z.view.reshape({-1, z.view.size(2)}));  // [b·grid², D]
     }
     const int64_t dh = now[0].size(2);
     f.h_now = torch::cat(now).reshape({-1, dh});  // [b·K, Dh], transition-major per window
@@ -143,8 +143,10 @@ ProbeReport run_probes(const std::string& checkpoint, const DemoDataset& data,
     f.commands = t.actions.slice(1, 0, 2 * kK).reshape({-1, 2 * ModelConfig::kActionDims});
     f.control = torch::cat(control);
     f.flow = torch::cat(flow);
-    f.tokens = torch::cat(tokens);
-    f.pixels = cell_pixels(t.view, meta.config.model.patch);
+    if (o.depth) {  // only for the depth probe: they are large
+      f.tokens = torch::cat(tokens);
+      f.pixels = cell_pixels(t.view, meta.config.model.patch);
+    }
     return f;
   };
   const Features tr = features(train_batch), te = features(test_batch);
