@@ -39,7 +39,7 @@ using DepthSource = std::function<std::vector<float>(int flight, int step, int g
 struct ProbeOptions {
   int windows = 3000;   ///< examples drawn (each gives K transitions to the shortcut probe)
   int mlp_steps = 400;  ///< Adam steps of the shortcut probe's MLP
-  double ridge = 1e-2;  ///< the displacement probe's L2 weight (features standardised)
+  double ridge = 1e-2;  ///< the displacement and depth probes' L2 weight (features standardised)
   uint64_t seed = 0;
   std::string encoder{};  ///< probe this pretrained f_φ instead of the checkpoint's
   DepthSource depth{};    ///< when set, the depth probe runs too

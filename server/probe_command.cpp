@@ -58,7 +58,10 @@ class SceneDepth {
     const Eigen::Quaternionf attitude(rows.at(step, qw), rows.at(step, qw + 1),
                                       rows.at(step, qw + 2), rows.at(step, qw + 3));
     const eval::RunnerOptions runner;  // the camera and mount that recorded the frames
-    const render::Intrinsics k = render::Intrinsics::from_fov(render::kDefaultFovDeg, size_, size_);
+    // The same field of view at the policy's resolution.
+    const float hfov_deg =
+        2 * std::atan(runner.camera.tan_half_fov_x()) * 180 / static_cast<float>(M_PI);
+    const render::Intrinsics k = render::Intrinsics::from_fov(hfov_deg, size_, size_);
     const render::Frame f = renderer_->render(
         render::Camera::from_body(k, position, attitude.normalized(), runner.mount),
         {.depth = true});
