@@ -4,11 +4,15 @@ include(GoogleTest)
 # Every suite gets the shared real-world 3DGS files (../shared/testdata) and the skytopia binary's path.
 set(SKYTOPIA_TESTDATA_DIR "${PROJECT_SOURCE_DIR}/../shared/testdata" CACHE PATH "Real 3DGS files for tests")
 
+# Each test process gets a scratch folder of its own for ::testing::TempDir().
+add_library(sky_test_main STATIC test_main.cpp)
+target_link_libraries(sky_test_main PUBLIC GTest::gtest)
+
 # sky_test(NAME SOURCES... LIBS libs... LABELS labels...)
 function(sky_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
-  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest sky_test_main)
   target_compile_definitions(${name} PRIVATE
     SKYTOPIA_TESTDATA_DIR="${SKYTOPIA_TESTDATA_DIR}"
     SKYTOPIA_BIN="$<TARGET_FILE:skytopia>")
