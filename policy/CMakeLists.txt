@@ -1,6 +1,7 @@
 # skytopia::policy: the Skytopia policy in libtorch (model, objective, training, deployed inference)
-# and its data pipeline. Only the model's own sources include torch headers; configs, datasets and
-# the Agent's header are plain C++, so the command line compiles without them.
+# and its data pipeline; the baselines (baselines/) train through the same loop. Only the model's
+# own sources include torch headers; configs, datasets and the Agent's header are plain C++, so the
+# command line compiles without them.
 add_library(skytopia_policy STATIC
   config.cpp
   dataset.cpp
@@ -12,6 +13,7 @@ add_library(skytopia_policy STATIC
   checkpoint.cpp
   deployed.cpp
   trainer.cpp
+  skytopia_learner.cpp
   skytopia_agent.cpp
   policy_bench.cpp
   probes.cpp

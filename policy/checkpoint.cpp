@@ -124,6 +124,19 @@ void load_control_path(const std::string& path, Backbone& backbone, ActionHead& 
   read_module(archive, path, "head", head.get());
 }
 
+void save_net(const std::string& path, const torch::nn::Module& net, const CheckpointMeta& meta) {
+  torch::serialize::OutputArchive archive;
+  archive.write("meta", c10::IValue(meta_json(meta).dump()));
+  write_module(&archive, "net", net);
+  save(path, archive);
+}
+
+void load_net(const std::string& path, torch::nn::Module* net) {
+  torch::serialize::InputArchive archive = open(path);
+  torch::NoGradGuard no_grad;
+  read_module(archive, path, "net", net);
+}
+
 namespace {
 constexpr const char* kEncoderFormat = "skytopia-encoder-1";
 nlohmann::json encoder_shape(const ModelConfig& m) {

@@ -8,8 +8,8 @@
 //
 // A file is a libtorch archive with "meta" (JSON text) and one nested archive per module:
 // "backbone", "head", and in full checkpoints also "prediction_queries", "encoder",
-// "forward_head" and "inverse_head". Writes go through a temporary file and a rename, so a crash
-// never leaves a half-written checkpoint in place of a good one.
+// "forward_head" and "inverse_head"; a baseline's holds "net". Writes go through a temporary file
+// and a rename, so a crash never leaves a half-written checkpoint in place of a good one.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -37,6 +37,12 @@ void load_checkpoint(const std::string& path, SkytopiaModel& model);
 /// Loads the backbone and the action head from a full or deployed checkpoint. The prediction
 /// queries, f_φ, P_ψ and Q_ξ are never read.
 void load_control_path(const std::string& path, Backbone& backbone, ActionHead& head);
+
+/// A baseline's network (policy/baselines/): the meta and one nested archive "net". Its full and
+/// deployed checkpoints are the same file.
+void save_net(const std::string& path, const torch::nn::Module& net, const CheckpointMeta& meta);
+/// Loads what save_net wrote into `net`, which must match the checkpoint's config.
+void load_net(const std::string& path, torch::nn::Module* net);
 
 /// A pretrained f_φ alone (policy/encoder_pretraining.h), with the model fields that shape it.
 void save_encoder(const std::string& path, VideoEncoder& encoder, const ModelConfig& model);

@@ -1,5 +1,6 @@
 #include "policy/config.h"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -132,6 +133,12 @@ void train_fields(Visitor& v, TrainConfig* t) {
   v.integer("threads", &t->threads, 0, 256);
 }
 
+template <class Visitor>
+void baseline_fields(Visitor& v, BaselineConfig* b) {
+  v.integer("cnn_width", &b->cnn_width, 4, 256);
+  v.integer("mlp_hidden", &b->mlp_hidden, 8, 4096);
+}
+
 void parse_model(const nlohmann::json& j, const std::string& source, ModelConfig* m) {
   Section s(j, "model", source);
   model_fields(s, m);
@@ -178,6 +185,16 @@ Config parse_config(const nlohmann::json& j, const std::string& source) {
   s.text("name", &c.name);
   s.text("description", &c.description);
   if (c.name.empty()) throw core::InputError(source, "'name' must not be empty");
+  s.text("method", &c.method);
+  if (std::find(std::begin(kMethods), std::end(kMethods), c.method) == std::end(kMethods)) {
+    std::string known;
+    for (const char* m : kMethods) known += std::string(known.empty() ? "" : ", ") + m;
+    throw core::InputError(source, "'method' must be one of " + known + ", got '" + c.method + "'");
+  }
+  if (const nlohmann::json* b = s.find("baseline")) {
+    Section bs(*b, "baseline", source);
+    baseline_fields(bs, &c.baseline);
+  }
   if (const nlohmann::json* m = s.find("model")) parse_model(*m, source, &c.model);
   if (const nlohmann::json* t = s.find("train")) parse_train(*t, source, &c.train);
   return c;
@@ -189,13 +206,15 @@ Config read_config(const std::string& path) {
 
 nlohmann::json config_json(const Config& c) {
   Config copy = c;  // the visitors take pointers
-  Writer model, train;
+  Writer model, baseline, train;
   model_fields(model, &copy.model);
+  baseline_fields(baseline, &copy.baseline);
   model.j["head"] = c.model.head == HeadKind::kFlow ? "flow" : "regression";
   train_fields(train, &copy.train);
   train.j["goal_modes"] = c.train.goal_modes;
   train.j["seed"] = c.train.seed;
-  return {{"name", c.name}, {"description", c.description}, {"model", model.j}, {"train", train.j}};
+  return {{"name", c.name},   {"description", c.description}, {"method", c.method},
+          {"model", model.j}, {"baseline", baseline.j},       {"train", train.j}};
 }
 
 }  // namespace skytopia::policy

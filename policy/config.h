@@ -95,10 +95,22 @@ struct TrainConfig {
   uint64_t seed = 1;
 };
 
+/// The sizes of a baseline's own networks (policy/baselines/); Skytopia ignores them. A baseline
+/// also reads ModelConfig's image_size and TrainConfig's optimisation and data fields.
+struct BaselineConfig {
+  int cnn_width = 16;    ///< channels of the first of a ResNet-18-style CNN's 4 stages (×2 each)
+  int mlp_hidden = 256;  ///< hidden units of the fusion and regression MLPs
+};
+
+/// Which network a config trains: "skytopia" (and its ablations) or a baseline's name.
+inline constexpr const char* kMethods[] = {"skytopia", "bc"};
+
 struct Config {
   std::string name = "skytopia";
   std::string description;
+  std::string method = "skytopia";  ///< one of kMethods
   ModelConfig model;
+  BaselineConfig baseline;
   TrainConfig train;
 };
 

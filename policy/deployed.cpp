@@ -1,5 +1,6 @@
 #include "policy/deployed.h"
 
+#include "engine/core/error.h"
 #include "policy/flow_matching.h"
 
 namespace skytopia::policy {
@@ -33,6 +34,9 @@ DeployedPolicy::DeployedPolicy(const Config& config, const Normalizer& normalize
 
 DeployedPolicy DeployedPolicy::load(const std::string& path) {
   const CheckpointMeta meta = read_meta(path);
+  if (meta.config.method != "skytopia")
+    throw core::InputError(path,
+                           "is a '" + meta.config.method + "' checkpoint, not a Skytopia one");
   DeployedPolicy p(meta.config, meta.normalizer);
   load_control_path(path, p.backbone_, p.head_);
   return p;

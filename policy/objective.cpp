@@ -1,5 +1,7 @@
 #include "policy/objective.h"
 
+#include <algorithm>
+
 #include "policy/flow_matching.h"
 
 namespace skytopia::policy {
@@ -21,6 +23,33 @@ BatchTensors to_tensors(const Batch& b) {
   t.actions = from(b.actions, {n, ModelConfig::kChunk, kA});
   if (t.modes.select(1, 1).sum().item<float>() > 0) t.goal_view = from(b.goal_view, {n, 3, s, s});
   return t;
+}
+
+BatchTensors observation_tensors(const eval::Observation& o, int image_size, const Normalizer& n) {
+  auto view = [&](const render::Frame& frame) {
+    torch::Tensor t = torch::empty({1, 3, image_size, image_size});
+    resize_to_unit(frame, image_size, t.data_ptr<float>());
+    return t;
+  };
+  BatchTensors t;
+  t.view = view(*o.image);
+  if (o.image_goal) t.goal_view = view(*o.goal_image);
+  const std::array<float, kS> s = policy_state(n, o.state, o.point_goal);
+  t.state = torch::from_blob(const_cast<float*>(s.data()), {1, kS}).clone();
+  t.modes = torch::tensor({o.point_goal ? 1.f : 0.f, o.image_goal ? 1.f : 0.f}).view({1, 2});
+  return t;
+}
+
+std::vector<physics::Command> chunk_commands(const torch::Tensor& chunk, const Normalizer& n,
+                                             int count) {
+  const torch::Tensor c = chunk.to(torch::kFloat).contiguous();
+  const float* a = c.data_ptr<float>();
+  auto unit = [&](int i, int d) {
+    return n.action_from_unit(d, std::clamp(a[i * kA + d], -1.f, 1.f));
+  };
+  std::vector<physics::Command> out;
+  for (int i = 0; i < count; ++i) out.push_back({unit(i, 0), unit(i, 1), unit(i, 2)});
+  return out;
 }
 
 torch::Tensor action_loss(ActionHead& head, const torch::Tensor& control, const BatchTensors& batch,

@@ -11,6 +11,7 @@
 // with both zero neither f_φ nor P_ψ runs.
 #pragma once
 
+#include "engine/eval/agent.h"
 #include "policy/dataset.h"
 #include "policy/model.h"
 
@@ -21,6 +22,16 @@ struct BatchTensors {
 };
 /// Copies a Batch into tensors; goal_view is left undefined when no example has m^g = 1.
 BatchTensors to_tensors(const Batch& b);
+
+/// One observation as a batch of one, the way training saw it: views resized to `image_size`
+/// (goal_view only in image-goal mode), the state through policy_state, modes [m^p, m^g]. clip and
+/// actions are left undefined.
+BatchTensors observation_tensors(const eval::Observation& o, int image_size, const Normalizer& n);
+
+/// The first `count` commands of a normalised chunk [1, 7, 3], clamped to [-1, 1] and converted
+/// back to m/s and rad/s with the training set's extrema.
+std::vector<physics::Command> chunk_commands(const torch::Tensor& chunk, const Normalizer& n,
+                                             int count);
 
 struct LossTerms {
   torch::Tensor total, act, fwd, inv;  ///< fwd and inv are 0 when their λ is 0

@@ -4,17 +4,9 @@
 #include "engine/core/rng.h"
 #include "policy/dataset.h"
 #include "policy/deployed.h"
+#include "policy/objective.h"
 
 namespace skytopia::policy {
-namespace {
-
-torch::Tensor view_tensor(const render::Frame& frame, int size) {
-  torch::Tensor t = torch::empty({1, 3, size, size});
-  resize_to_unit(frame, size, t.data_ptr<float>());
-  return t;
-}
-
-}  // namespace
 
 struct SkytopiaAgent::Model {
   explicit Model(const std::string& path) : policy(DeployedPolicy::load(path)) {}
@@ -49,29 +41,16 @@ std::vector<physics::Command> SkytopiaAgent::act(const eval::Observation& o) {
   const int size = p.config().model.image_size;
   const Normalizer& norm = p.normalizer();
 
-  const torch::Tensor view = view_tensor(*o.image, size);
-  const torch::Tensor goal = o.image_goal ? view_tensor(*o.goal_image, size) : torch::Tensor();
-  const std::array<float, ModelConfig::kStateDims> s = policy_state(norm, o.state, o.point_goal);
-  const torch::Tensor state =
-      torch::from_blob(const_cast<float*>(s.data()), {1, ModelConfig::kStateDims}).clone();
-  const torch::Tensor modes =
-      torch::tensor({o.point_goal ? 1.f : 0.f, o.image_goal ? 1.f : 0.f}).view({1, 2});
+  const BatchTensors in = observation_tensors(o, size, norm);
   torch::Tensor noise = torch::empty({1, kN, kA});
   for (int i = 0; i < kN * kA; ++i) noise.data_ptr<float>()[i] = model_->rng.normal();
 
-  const torch::Tensor chunk = p.chunk(view, goal, state, modes, noise, model_->held).contiguous();
+  const torch::Tensor chunk =
+      p.chunk(in.view, in.goal_view, in.state, in.modes, noise, model_->held).contiguous();
   const int keep = kN - options_.rtc_frozen;
   if (options_.rtc_frozen > 0) model_->held = chunk.slice(1, keep, kN).clone();
 
-  std::vector<physics::Command> out;
-  const float* a = chunk.data_ptr<float>();
-  for (int n = 0; n < keep; ++n) {
-    const float* c = a + n * kA;
-    out.push_back({norm.action_from_unit(0, std::clamp(c[0], -1.f, 1.f)),
-                   norm.action_from_unit(1, std::clamp(c[1], -1.f, 1.f)),
-                   norm.action_from_unit(2, std::clamp(c[2], -1.f, 1.f))});
-  }
-  return out;
+  return chunk_commands(chunk, norm, keep);
 }
 
 }  // namespace skytopia::policy

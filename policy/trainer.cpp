@@ -11,6 +11,7 @@
 #include "engine/core/json_reader.h"
 #include "engine/eval/demonstrations.h"
 #include "policy/checkpoint.h"
+#include "policy/learner.h"
 #include "policy/objective.h"
 
 namespace skytopia::policy {
@@ -19,7 +20,6 @@ namespace {
 
 constexpr int kValExamples = 64;
 constexpr int kValGoalAheadSteps = 100;  // 2 s, the middle of U[0.5, 4]
-constexpr const char* kCsvHeader = "kind,step,lr,loss,act,fwd,inv,grad_norm,seconds";
 
 // The config as it bears on the weights: a longer or shorter run may resume the same RUN.
 nlohmann::json identity(const Config& c) {
@@ -42,13 +42,13 @@ nlohmann::json weight_shapes(const ModelConfig& m) {
 
 // Keeps loss.csv's header and rows up to `step`: rows a crash wrote after the last checkpoint
 // would otherwise be repeated when the run resumes.
-void truncate_log(const std::string& path, int step) {
+void truncate_log(const std::string& path, const std::string& header, int step) {
   std::ifstream in(path);
   std::string line, kept;
-  bool header = true;
+  bool first = true;
   while (std::getline(in, line)) {
-    if (header) {
-      header = false;
+    if (first) {  // the old header
+      first = false;
       continue;
     }
     std::stringstream cells(line);
@@ -57,7 +57,7 @@ void truncate_log(const std::string& path, int step) {
     std::getline(cells, at, ',');
     if (!at.empty() && std::stoi(at) <= step) kept += line + "\n";
   }
-  core::write_text_atomic(path, std::string(kCsvHeader) + "\n" + kept);
+  core::write_text_atomic(path, header + "\n" + kept);
 }
 
 // The same examples every time, every goal mode in turn.
@@ -72,6 +72,12 @@ BatchTensors validation_batch(const DemoDataset& data, const Normalizer& norm) {
 
 }  // namespace
 
+double TrainSummary::val_of(const std::string& name) const {
+  for (const LossValue& v : val)
+    if (v.name == name) return v.value;
+  return 0;
+}
+
 double scheduled_lr(double peak, double floor, int warmup, int steps, int step) {
   if (step < warmup) return peak * (step + 1) / warmup;
   const double progress = steps > warmup ? double(step - warmup) / (steps - warmup) : 1.0;
@@ -79,7 +85,8 @@ double scheduled_lr(double peak, double floor, int warmup, int steps, int step) 
 }
 
 TrainSummary train(const Config& config, const TrainOptions& options,
-                   const std::function<void(const TrainProgress&)>& on_progress) {
+                   const std::function<void(const TrainProgress&)>& on_progress,
+                   const LearnerFactory& make) {
   const auto started = std::chrono::steady_clock::now();
   const TrainConfig& t = config.train;
   const int steps = options.steps > 0 ? options.steps : t.steps;
@@ -98,10 +105,19 @@ TrainSummary train(const Config& config, const TrainOptions& options,
   if (resume && identity(from.config) != identity(config))
     throw core::InputError(options.out_dir, "holds a run of another config ('" + from.config.name +
                                                 "'); pass --fresh or another --out");
+  if (!options.encoder.empty() && config.method != "skytopia")
+    throw core::InputError("--encoder",
+                           "only the Skytopia policy has a pretrained video encoder, "
+                           "not '" +
+                               config.method + "'");
   if (!resume && !options.init.empty()) {
+    if (from.config.method != config.method)
+      throw core::InputError(options.init, "is a '" + from.config.method + "' checkpoint, not '" +
+                                               config.method + "'");
     if (!options.encoder.empty())
       throw core::InputError("--encoder", "cannot be given with --init, whose f_phi is used");
-    if (weight_shapes(from.config.model) != weight_shapes(config.model))
+    if (weight_shapes(from.config.model) != weight_shapes(config.model) ||
+        config_json(from.config)["baseline"] != config_json(config)["baseline"])
       throw core::InputError(options.init,
                              "has other model sizes than the config '" + config.name + "'");
   }
@@ -128,23 +144,22 @@ TrainSummary train(const Config& config, const TrainOptions& options,
   torch::set_num_threads(t.threads > 0 ? t.threads
                                        : int(std::max(1u, std::thread::hardware_concurrency())));
   torch::manual_seed(t.seed);
-  SkytopiaModel model(config.model);
+  const std::unique_ptr<Learner> learner = make ? make(config) : make_skytopia_learner(config);
   CheckpointMeta meta;
   meta.config = config;
   meta.normalizer = train_set.fit_normalizer();
   int start = 0;
-  if (!resume && !options.encoder.empty()) load_encoder(options.encoder, model->encoder);
+  if (!resume && !options.encoder.empty()) learner->load_encoder(options.encoder);
   if (!from_path.empty()) {
-    load_checkpoint(from_path, model);
+    learner->load(from_path);
     meta.normalizer = from.normalizer;
     if (resume) start = static_cast<int>(from.step);
   }
-  meta.provenance = {{"data", options.data_dir},
-                     {"train_flights", train_flights.size()},
-                     {"val_flights", val_flights.size()},
-                     {"train_examples", train_set.examples()},
-                     {"command", options.command},
-                     {"encoder", options.encoder.empty() ? "random, frozen" : options.encoder}};
+  meta.provenance = {{"data", options.data_dir},          {"train_flights", train_flights.size()},
+                     {"val_flights", val_flights.size()}, {"train_examples", train_set.examples()},
+                     {"command", options.command},        {"method", config.method}};
+  if (config.method == "skytopia")
+    meta.provenance["encoder"] = options.encoder.empty() ? "random, frozen" : options.encoder;
   for (const char* key : {"encoder", "init"})
     if (from.provenance.contains(key)) meta.provenance[key] = from.provenance[key];
   if (!resume && !options.init.empty())
@@ -152,17 +167,14 @@ TrainSummary train(const Config& config, const TrainOptions& options,
         {"checkpoint", options.init}, {"config", from.config.name}, {"step", from.step}};
   meta.normalizer.proprioception = config.model.proprioception;
 
-  // One group per learning rate, in this order.
-  std::vector<torch::Tensor> backbone_params = model->backbone->parameters();
-  backbone_params.push_back(model->prediction_queries);
-  std::vector<torch::Tensor> dynamics_params = model->forward_head->parameters();
-  for (const torch::Tensor& p : model->inverse_head->parameters()) dynamics_params.push_back(p);
-  const std::vector<double> peaks = {t.lr_backbone, t.lr_action, t.lr_dynamics};
+  // One group per learning rate, in the Learner's order.
+  std::vector<double> peaks;
   std::vector<torch::optim::OptimizerParamGroup> groups;
-  groups.emplace_back(backbone_params);
-  groups.emplace_back(model->head->parameters());
-  groups.emplace_back(dynamics_params);
-  torch::optim::AdamW optimizer(std::move(groups), torch::optim::AdamWOptions(t.lr_backbone)
+  for (ParamGroup& g : learner->parameter_groups(t)) {
+    peaks.push_back(g.peak_lr);
+    groups.emplace_back(std::move(g.params));
+  }
+  torch::optim::AdamW optimizer(std::move(groups), torch::optim::AdamWOptions(peaks.at(0))
                                                        .betas({0.9, 0.95})
                                                        .eps(1e-8)
                                                        .weight_decay(t.weight_decay));
@@ -171,10 +183,14 @@ TrainSummary train(const Config& config, const TrainOptions& options,
   for (auto& g : optimizer.param_groups())
     for (const torch::Tensor& p : g.params()) trained.push_back(p);
 
+  const std::vector<std::string> names = learner->terms();
+  std::string header = "kind,step,lr,loss";
+  for (const std::string& n : names) header += "," + n;
+  header += ",grad_norm,seconds";
   if (resume && fs::exists(log_path)) {
-    truncate_log(log_path, start);
+    truncate_log(log_path, header, start);
   } else {
-    core::write_text_atomic(log_path, std::string(kCsvHeader) + "\n");
+    core::write_text_atomic(log_path, header + "\n");
   }
   std::ofstream log(log_path, std::ios::app);
   const BatchTensors val = val_set ? validation_batch(*val_set, meta.normalizer) : BatchTensors{};
@@ -191,25 +207,27 @@ TrainSummary train(const Config& config, const TrainOptions& options,
   };
   auto save = [&](int done) {
     meta.step = done;
-    meta.provenance["val"] = {
-        {"act", summary.val_act}, {"fwd", summary.val_fwd}, {"inv", summary.val_inv}};
-    save_checkpoint(checkpoint, model, meta);
+    meta.provenance["val"] = nlohmann::json::object();
+    for (const LossValue& v : summary.val) meta.provenance["val"][v.name] = v.value;
+    learner->save(checkpoint, summary.deployed, meta);
     torch::save(optimizer, optimizer_path + ".tmp");
     fs::rename(optimizer_path + ".tmp", optimizer_path);
-    save_deployed(summary.deployed, model, meta);
+  };
+  auto values = [&](const std::vector<torch::Tensor>& l) {
+    std::vector<LossValue> out;
+    for (size_t i = 0; i < names.size(); ++i) out.push_back({names[i], l.at(i + 1).item<double>()});
+    return out;
   };
   auto validate = [&](int done, double lr) {
     if (!val_set) return;
     torch::NoGradGuard no_grad;
     torch::manual_seed(t.seed ^ 0x7a1);  // the same τ and noise at every validation
-    model->eval();
-    const LossTerms l = skytopia_losses(model, val, t);
-    summary.val_act = l.act.item<double>();
-    summary.val_fwd = l.fwd.item<double>();
-    summary.val_inv = l.inv.item<double>();
-    log << "val," << done << ',' << lr << ',' << l.total.item<double>() << ',' << summary.val_act
-        << ',' << summary.val_fwd << ',' << summary.val_inv << ",0," << seconds() << '\n'
-        << std::flush;
+    learner->module().eval();
+    const std::vector<torch::Tensor> l = learner->losses(val, t);
+    summary.val = values(l);
+    log << "val," << done << ',' << lr << ',' << l[0].item<double>();
+    for (const LossValue& v : summary.val) log << ',' << v.value;
+    log << ",0," << seconds() << '\n' << std::flush;
   };
 
   const int end = options.stop_after > 0 ? std::min(steps, start + options.stop_after) : steps;
@@ -220,26 +238,25 @@ TrainSummary train(const Config& config, const TrainOptions& options,
     core::Rng rng = core::Rng(t.seed).fork(static_cast<uint64_t>(step));
     torch::manual_seed(t.seed * 1000003ull + static_cast<uint64_t>(step));
     const BatchTensors batch = to_tensors(train_set.sample(t.batch, t, meta.normalizer, &rng));
-    model->train();
-    const LossTerms l = skytopia_losses(model, batch, t);
+    learner->module().train();
+    const std::vector<torch::Tensor> l = learner->losses(batch, t);
     optimizer.zero_grad();
-    l.total.backward();
+    l[0].backward();
     const double grad_norm = torch::nn::utils::clip_grad_norm_(trained, t.clip);
     optimizer.step();
 
     const double lr = optimizer.param_groups()[0].options().get_lr();
     TrainProgress p{.step = step + 1,
                     .steps = steps,
-                    .loss = l.total.item<double>(),
-                    .act = l.act.item<double>(),
-                    .fwd = l.fwd.item<double>(),
-                    .inv = l.inv.item<double>(),
+                    .loss = l[0].item<double>(),
+                    .terms = values(l),
                     .lr = lr};
     if (!std::isfinite(p.loss))
       throw core::InternalError("training diverged at step " + std::to_string(step + 1) +
                                 " (loss " + std::to_string(p.loss) + ")");
-    log << "train," << p.step << ',' << lr << ',' << p.loss << ',' << p.act << ',' << p.fwd << ','
-        << p.inv << ',' << grad_norm << ',' << seconds() << '\n';
+    log << "train," << p.step << ',' << lr << ',' << p.loss;
+    for (const LossValue& v : p.terms) log << ',' << v.value;
+    log << ',' << grad_norm << ',' << seconds() << '\n';
     const bool last = p.step == end;
     if (p.step % options.eval_every == 0 || last) validate(p.step, lr);
     if (p.step % t.checkpoint_every == 0 || last) {

@@ -51,7 +51,7 @@ configure_file(protocol_constants.h.in
   ${CMAKE_CURRENT_BINARY_DIR}/generated/server/protocol_constants.h @ONLY)
 target_include_directories(skytopia_server PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(skytopia_server
-  PUBLIC skytopia_scene skytopia_render skytopia_physics skytopia_eval skytopia_nav skytopia_policy
+  PUBLIC skytopia_scene skytopia_render skytopia_physics skytopia_eval skytopia_nav skytopia_policy skytopia_baselines
          CLI11::CLI11 nlohmann_json::nlohmann_json SQLite::SQLite3 Threads::Threads)
 
 add_executable(skytopia main.cpp)

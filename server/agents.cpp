@@ -7,13 +7,22 @@
 #include "engine/core/json_reader.h"
 #include "engine/eval/goal_follower.h"
 #include "engine/nav/expert_agent.h"
-#include "policy/skytopia_agent.h"
+#include "policy/baselines/baselines.h"
+#include "policy/config.h"
 
 namespace skytopia::server {
 namespace fs = std::filesystem;
 namespace {
 
 constexpr const char* kPolicyAgent = "skytopia";
+
+// Whether `name` is a learned method's (Skytopia or a baseline), which can fly any checkpoint of
+// it.
+bool is_method(const std::string& name) {
+  for (const char* m : policy::kMethods)
+    if (name == m) return true;
+  return false;
+}
 
 // assets/policy/NAME.pt, each described by the "description" of its sidecar NAME.json.
 std::vector<AgentInfo> installed_policies() {
@@ -71,11 +80,10 @@ std::string default_agent() { return agents().front().name; }
 void check_agent_name(const std::string& name) {
   for (const std::string& n : agent_names())
     if (n == name) return;
-  if (name == kPolicyAgent)
-    throw core::InputError("--agent", std::string("'skytopia' has no checkpoint: ") +
-                                          SKYTOPIA_ASSETS_DIR +
-                                          "/policy/skytopia.pt is missing; "
-                                          "pass --checkpoint RUN/deployed.pt");
+  if (is_method(name))
+    throw core::InputError("--agent", "'" + name + "' has no checkpoint: " + SKYTOPIA_ASSETS_DIR +
+                                          "/policy/" + name +
+                                          ".pt is missing; pass --checkpoint RUN/deployed.pt");
   std::string known;
   for (const std::string& n : agent_names()) known += (known.empty() ? "" : ", ") + n;
   throw core::InputError("--agent", "unknown agent '" + name + "' (known: " + known + ")");
@@ -83,26 +91,31 @@ void check_agent_name(const std::string& name) {
 
 void check_agent(const std::string& name, const AgentOverrides& overrides) {
   if (overrides.checkpoint.empty()) return check_agent_name(name);
-  if (name != kPolicyAgent)
-    throw core::InputError("--checkpoint",
-                           "only the learned policy (--agent skytopia) takes "
-                           "a checkpoint, not '" +
-                               name + "'");
+  if (!is_method(name)) {
+    std::string methods;
+    for (const char* m : policy::kMethods) methods += std::string(methods.empty() ? "" : ", ") + m;
+    throw core::InputError("--checkpoint", "only learned policies (--agent " + methods +
+                                               ") take a checkpoint, not '" + name + "'");
+  }
 }
 
 std::unique_ptr<eval::Agent> make_agent(const std::string& name, const scene::Scene& scene,
                                         const AgentOverrides& overrides) {
   check_agent(name, overrides);
   if (!overrides.checkpoint.empty()) {
-    return std::make_unique<policy::SkytopiaAgent>(policy::SkytopiaAgentOptions{
-        .checkpoint = overrides.checkpoint, .rtc_frozen = overrides.rtc_frozen});
+    const std::string method = policy::baselines::checkpoint_method(overrides.checkpoint);
+    if (method != name)
+      throw core::InputError(overrides.checkpoint,
+                             "holds a '" + method + "' policy, not one for --agent " + name);
+    return policy::baselines::make_learned_agent(
+        {.checkpoint = overrides.checkpoint, .rtc_frozen = overrides.rtc_frozen});
   }
   if (name == "expert") return std::make_unique<nav::ExpertAgent>(&scene.sdf);
   if (name == "goal-follower") return std::make_unique<eval::GoalFollowerAgent>();
   for (const AgentInfo& a : agents())
     if (a.name == name)
-      return std::make_unique<policy::SkytopiaAgent>(policy::SkytopiaAgentOptions{
-          .checkpoint = a.checkpoint, .rtc_frozen = overrides.rtc_frozen});
+      return policy::baselines::make_learned_agent(
+          {.checkpoint = a.checkpoint, .rtc_frozen = overrides.rtc_frozen});
   throw core::InternalError("agent '" + name + "' is listed but cannot be made");
 }
 

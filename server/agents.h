@@ -35,7 +35,8 @@ std::string default_agent();
 void check_agent_name(const std::string& name);
 
 struct AgentOverrides {
-  std::string checkpoint;  ///< fly these weights under the name "skytopia" (eval --checkpoint)
+  std::string checkpoint;  ///< fly these weights (eval --checkpoint); the agent's name must be
+                           ///< their method's: skytopia (ablations too) or a baseline's
   int rtc_frozen = 0;      ///< real-time chunking for learned policies (eval --rtc)
 };
 

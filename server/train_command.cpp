@@ -7,6 +7,7 @@
 
 #include "engine/core/error.h"
 #include "engine/eval/demonstrations.h"
+#include "policy/baselines/baselines.h"
 #include "policy/config.h"
 #include "policy/dataset.h"
 #include "policy/encoder_pretraining.h"
@@ -72,8 +73,17 @@ void run_train(const TrainArgs& a, const std::string& command) {
                          .encoder = a.encoder,
                          .init = a.init};
   std::unique_ptr<Progress> loading, training;
-  char detail[160];
-  const policy::TrainSummary s = policy::train(config, o, [&](const policy::TrainProgress& p) {
+  auto terms = [](const std::vector<policy::LossValue>& values) {
+    std::string text;
+    char one[64];
+    for (const policy::LossValue& v : values) {
+      std::snprintf(one, sizeof one, " %s %.4f", v.name.c_str(), v.value);
+      text += one;
+    }
+    return text;
+  };
+  char detail[200];
+  auto on_progress = [&](const policy::TrainProgress& p) {
     if (p.loading) {
       if (!loading) loading = std::make_unique<Progress>("loading", p.steps, 5.0);
       loading->step();
@@ -83,17 +93,17 @@ void run_train(const TrainArgs& a, const std::string& command) {
       if (loading) loading->finish();
       training = std::make_unique<Progress>("train " + config.name, p.steps - p.step + 1, 10.0);
     }
-    std::snprintf(detail, sizeof detail, "step %d loss %.4f act %.4f fwd %.4f inv %.4f lr %.2e",
-                  p.step, p.loss, p.act, p.fwd, p.inv, p.lr);
+    std::snprintf(detail, sizeof detail, "step %d loss %.4f%s lr %.2e", p.step, p.loss,
+                  terms(p.terms).c_str(), p.lr);
     training->step(detail);
-  });
+  };
+  const policy::TrainSummary s = policy::baselines::train_policy(config, o, on_progress);
   if (training) training->finish();
   std::printf("trained %s: %d steps (resumed at %d) on %zu examples from %d flights, %.0f s\n",
               config.name.c_str(), s.steps, s.resumed_from, s.train_examples, s.train_flights,
               s.seconds);
   if (s.val_flights > 0)
-    std::printf("validation on %d held-out flights: act %.4f fwd %.4f inv %.4f\n", s.val_flights,
-                s.val_act, s.val_fwd, s.val_inv);
+    std::printf("validation on %d held-out flights:%s\n", s.val_flights, terms(s.val).c_str());
   std::printf("checkpoint %s\ndeployed   %s\n", s.checkpoint.c_str(), s.deployed.c_str());
 }
 
@@ -102,8 +112,9 @@ void run_train(const TrainArgs& a, const std::string& command) {
 void add_train_command(CLI::App& app) {
   static TrainArgs ta;
   CLI::App* t = app.add_subcommand(
-      "train", "Train the Skytopia policy (or an ablation) on demonstrations; resumable");
-  t->add_option("--config", ta.config, "Policy config (policy/configs/NAME.json)")
+      "train", "Train the Skytopia policy, an ablation or a baseline on demonstrations; resumable");
+  t->add_option("--config", ta.config,
+                "Policy config (policy/configs/NAME.json; its method picks Skytopia or a baseline)")
       ->capture_default_str();
   t->add_option("--data", ta.data, "Demonstration folder from `skytopia collect`")->required();
   t->add_option("--out", ta.out, "Run folder: checkpoints, loss.csv; resumed if it has one")

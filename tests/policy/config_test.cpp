@@ -58,6 +58,21 @@ TEST(PolicyConfig, RefusesTyposAndOutOfRangeValues) {
   EXPECT_NE(error_of(R"({"train": {"lr_action": "fast"}})").find("'train.lr_action'"),
             std::string::npos);
   EXPECT_NE(error_of(R"([1, 2])").find("must be an object"), std::string::npos);
+  EXPECT_NE(error_of(R"({"method": "dqn"})").find("'method' must be one of skytopia, bc"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"baseline": {"cnn_width": 0}})").find("'baseline.cnn_width'"),
+            std::string::npos);
+}
+
+TEST(PolicyConfig, ABaselineIsAMethodWithItsOwnSizes) {
+  const Config bc = read_config(std::string(SKYTOPIA_POLICY_CONFIGS) + "/bc.json");
+  EXPECT_EQ(bc.method, "bc");
+  EXPECT_EQ(parse("{}").method, "skytopia");
+  const Config c = parse(R"({"method": "bc", "baseline": {"cnn_width": 8, "mlp_hidden": 64}})");
+  EXPECT_EQ(c.baseline.cnn_width, 8);
+  const Config back = parse_config(config_json(c), "again");
+  EXPECT_EQ(back.method, "bc");
+  EXPECT_EQ(back.baseline.mlp_hidden, 64);
 }
 
 TEST(PolicyConfig, TheShippedConfigsParseAndDifferOnlyInTheirSwitch) {

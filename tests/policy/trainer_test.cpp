@@ -131,7 +131,7 @@ TEST(Train, KeepsValidationFlightsApartAndLogsThem) {
   int val_rows = 0;
   for (const Row& r : read_log(out + "/loss.csv")) val_rows += r.kind == "val";
   EXPECT_EQ(val_rows, 2);
-  EXPECT_GT(s.val_act, 0);
+  EXPECT_GT(s.val_of("act"), 0);
 }
 
 TEST(Train, RefusesARunOfAnotherConfigAndMissingData) {

@@ -90,6 +90,40 @@ TEST_F(PolicyCli, TrainsResumesProbesAndFliesTheResult) {
   EXPECT_TRUE(fs::exists(dir_ / "eval" / "episodes" / "tiny" / "image" / "seed0"));
 }
 
+TEST_F(PolicyCli, TrainsABaselineAndEvalFliesIt) {
+  const fs::path bc = write("bc.json", R"({"name": "tiny-bc", "method": "bc",
+    "model": {"image_size": 16}, "baseline": {"cnn_width": 4, "mlp_hidden": 16},
+    "train": {"batch": 4, "warmup": 2, "threads": 1}})");
+  const fs::path run_dir = dir_ / "bc_run";
+  Result r = run("train --config '" + bc.string() + "' --data '" + demos_.string() + "' --out '" +
+                 run_dir.string() + "' --steps 4");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("trained tiny-bc: 4 steps"), std::string::npos) << r.out;
+  EXPECT_EQ(slurp(run_dir / "loss.csv").substr(0, 40), "kind,step,lr,loss,act,grad_norm,seconds\n");
+  const std::string deployed = (run_dir / "deployed.pt").string();
+
+  ASSERT_EQ(run("scene generate indoor-01").code, 0);
+  const fs::path episodes = dir_ / "episodes.json";
+  ASSERT_EQ(
+      run("episodes sample --scene indoor-01 --count 1 --seed 2 --out '" + episodes.string() + "'")
+          .code,
+      0);
+  const std::string eval = "eval --episodes '" + episodes.string() +
+                           "' --modes point,image,free --seeds 0 --max-steps 20 --out '" +
+                           (dir_ / "eval").string() + "' --checkpoint '" + deployed + "'";
+  r = run(eval + " --agent bc");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("| tiny-bc |"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(dir_ / "eval" / "episodes" / "tiny-bc" / "free" / "seed0"));
+
+  // A baseline's weights fly only under its own method, and it has no f_phi or real-time chunking.
+  expect_bad_input(eval + " --agent skytopia", "bc_run");
+  expect_bad_input(eval + " --agent bc --rtc 2", "--rtc");
+  expect_bad_input("train --config '" + bc.string() + "' --data '" + demos_.string() + "' --out '" +
+                       (dir_ / "r").string() + "' --encoder '" + deployed + "'",
+                   "--encoder");
+}
+
 TEST_F(PolicyCli, BadInputIsNamed) {
   expect_bad_input("train --config '" + (dir_ / "none.json").string() + "' --data '" +
                        demos_.string() + "' --out '" + (dir_ / "r").string() + "'",

@@ -1,0 +1,65 @@
+#include "policy/baselines/baselines.h"
+
+#include "engine/core/error.h"
+#include "policy/baselines/network.h"
+#include "policy/skytopia_agent.h"
+
+namespace skytopia::policy::baselines {
+namespace {
+
+// A baseline's network as an eval::Agent: one query per chunk, the whole chunk executed.
+class NetworkAgent : public eval::Agent {
+ public:
+  explicit NetworkAgent(const std::string& checkpoint) : meta_(read_meta(checkpoint)) {
+    net_ = make_network(meta_.config);
+    load_net(checkpoint, net_.get());
+    net_->eval();
+  }
+  std::string name() const override { return meta_.config.name; }
+  void reset(const eval::Episode&, eval::GoalMode, uint64_t seed) override {
+    rng_ = core::Rng(seed).fork(0xba5e);
+    net_->reset();
+  }
+  std::vector<physics::Command> act(const eval::Observation& o) override {
+    if (!o.image) throw core::InternalError(name() + " needs the current view");
+    if (o.image_goal && !o.goal_image)
+      throw core::InternalError("image-goal mode without a goal view");
+    torch::InferenceMode inference;
+    const BatchTensors in = observation_tensors(o, meta_.config.model.image_size, meta_.normalizer);
+    return chunk_commands(net_->act(in, &rng_), meta_.normalizer, kN);
+  }
+
+ private:
+  CheckpointMeta meta_;
+  std::shared_ptr<Network> net_;
+  core::Rng rng_{0};
+};
+
+}  // namespace
+
+std::unique_ptr<Learner> make_learner(const Config& config) {
+  if (config.method == "skytopia") return make_skytopia_learner(config);
+  return make_network_learner(config);
+}
+
+TrainSummary train_policy(const Config& config, const TrainOptions& options,
+                          const std::function<void(const TrainProgress&)>& on_progress) {
+  return policy::train(config, options, on_progress, make_learner);
+}
+
+std::string checkpoint_method(const std::string& checkpoint) {
+  return read_meta(checkpoint).config.method;
+}
+
+std::unique_ptr<eval::Agent> make_learned_agent(const LearnedAgentOptions& options) {
+  const std::string method = checkpoint_method(options.checkpoint);
+  if (method == "skytopia")
+    return std::make_unique<SkytopiaAgent>(
+        SkytopiaAgentOptions{.checkpoint = options.checkpoint, .rtc_frozen = options.rtc_frozen});
+  if (options.rtc_frozen != 0)
+    throw core::InputError("--rtc",
+                           "real-time chunking is for the Skytopia policy, not '" + method + "'");
+  return std::make_unique<NetworkAgent>(options.checkpoint);
+}
+
+}  // namespace skytopia::policy::baselines

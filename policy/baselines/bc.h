@@ -1,0 +1,50 @@
+// BC (paper, Baselines): behaviour cloning. A ResNet-18-style CNN encodes the view and, with the
+// same weights, the goal view; an MLP fuses both with the state and the goal-mode flags and
+// regresses the 7-command chunk under mean squared error.
+//
+// Sizes: a 3×3 stem, then 4 stages of 2 basic blocks with cnn_width·(1, 2, 4, 8) channels and
+// strides (1, 2, 2, 2), global average pooling; GroupNorm in place of BatchNorm, because inference
+// runs on batches of one and a training batch mixes examples with and without a goal view. The MLP
+// has two hidden layers of mlp_hidden units.
+#pragma once
+
+#include "policy/baselines/network.h"
+
+namespace skytopia::policy::baselines {
+
+/// Two 3×3 convolutions with a residual connection (a 1×1 projection when the shape changes).
+struct BasicBlockImpl : torch::nn::Module {
+  BasicBlockImpl(int in, int out, int stride);
+  torch::Tensor forward(const torch::Tensor& x);
+  torch::nn::Conv2d conv1{nullptr}, conv2{nullptr}, project{nullptr};
+  torch::nn::GroupNorm norm1{nullptr}, norm2{nullptr}, project_norm{nullptr};
+};
+TORCH_MODULE(BasicBlock);
+
+/// [B, 3, S, S] in [0, 1] → [B, 8·width] features.
+struct ResNet18Impl : torch::nn::Module {
+  explicit ResNet18Impl(int width);
+  torch::Tensor forward(const torch::Tensor& image);
+  int features() const { return 8 * width; }
+  int width;
+  torch::nn::Conv2d stem{nullptr};
+  torch::nn::GroupNorm stem_norm{nullptr};
+  torch::nn::Sequential stages{nullptr};
+};
+TORCH_MODULE(ResNet18);
+
+class BcNetwork : public Network {
+ public:
+  explicit BcNetwork(const Config& config);
+  std::vector<std::string> terms() const override { return {"act"}; }
+  std::vector<torch::Tensor> losses(const BatchTensors& batch, const TrainConfig& t) override;
+  torch::Tensor act(const BatchTensors& observation, core::Rng* rng) override;
+  /// The regressed chunk [B, 7, 3].
+  torch::Tensor forward(const BatchTensors& observation);
+
+ private:
+  ResNet18 cnn_{nullptr};
+  torch::nn::Sequential mlp_{nullptr};
+};
+
+}  // namespace skytopia::policy::baselines

@@ -1,0 +1,48 @@
+#include "policy/baselines/network.h"
+
+#include "engine/core/error.h"
+#include "policy/baselines/bc.h"
+
+namespace skytopia::policy::baselines {
+namespace {
+
+class NetworkLearner : public Learner {
+ public:
+  explicit NetworkLearner(const Config& config) : net_(make_network(config)) {}
+  torch::nn::Module& module() override { return *net_; }
+  std::vector<std::string> terms() const override { return net_->terms(); }
+  std::vector<torch::Tensor> losses(const BatchTensors& batch, const TrainConfig& t) override {
+    return net_->losses(batch, t);
+  }
+  std::vector<ParamGroup> parameter_groups(const TrainConfig& t) override {
+    return net_->parameter_groups(t);
+  }
+  void save(const std::string& checkpoint, const std::string& deployed,
+            const CheckpointMeta& meta) override {
+    save_net(checkpoint, *net_, meta);
+    CheckpointMeta d = meta;
+    d.deployed = true;
+    save_net(deployed, *net_, d);
+  }
+  void load(const std::string& checkpoint) override { load_net(checkpoint, net_.get()); }
+
+ private:
+  std::shared_ptr<Network> net_;
+};
+
+}  // namespace
+
+std::vector<ParamGroup> Network::parameter_groups(const TrainConfig& t) {
+  return {{parameters(), t.lr_backbone}};
+}
+
+std::shared_ptr<Network> make_network(const Config& config) {
+  if (config.method == "bc") return std::make_shared<BcNetwork>(config);
+  throw core::InternalError("no baseline network for method '" + config.method + "'");
+}
+
+std::unique_ptr<Learner> make_network_learner(const Config& config) {
+  return std::make_unique<NetworkLearner>(config);
+}
+
+}  // namespace skytopia::policy::baselines

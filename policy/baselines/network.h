@@ -1,0 +1,39 @@
+// What every baseline network is: a module with its training losses and its inference, so one
+// Learner (for policy/trainer.h) and one eval::Agent serve them all. Shapes as in BatchTensors.
+//
+//   std::shared_ptr<baselines::Network> net = baselines::make_network(config);
+//   std::vector<torch::Tensor> l = net->losses(batch, config.train);   // total, then terms()
+//   torch::Tensor chunk = net->act(observation_tensors(o, size, norm), &rng);   // [1, 7, 3]
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/core/rng.h"
+#include "policy/learner.h"
+
+namespace skytopia::policy::baselines {
+
+class Network : public torch::nn::Module {
+ public:
+  /// Names of the loss terms after the total.
+  virtual std::vector<std::string> terms() const = 0;
+  /// The total, then one value per terms(). `batch` is a training batch.
+  virtual std::vector<torch::Tensor> losses(const BatchTensors& batch, const TrainConfig& t) = 0;
+  /// The normalised chunk [B, 7, 3] for observations (view, goal_view, state, modes). Sampling
+  /// methods draw their noise from `rng`.
+  virtual torch::Tensor act(const BatchTensors& observation, core::Rng* rng) = 0;
+  /// Forgets what earlier queries of an episode left behind (context frames, ensembles).
+  virtual void reset() {}
+  /// Parameter groups with their peak learning rates; by default all at lr_backbone.
+  virtual std::vector<ParamGroup> parameter_groups(const TrainConfig& t);
+};
+
+/// The network of a baseline config (config.method other than "skytopia").
+std::shared_ptr<Network> make_network(const Config& config);
+
+/// A Learner over a baseline's network; its checkpoints are save_net files.
+std::unique_ptr<Learner> make_network_learner(const Config& config);
+
+}  // namespace skytopia::policy::baselines

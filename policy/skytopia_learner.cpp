@@ -1,0 +1,55 @@
+#include "engine/core/error.h"
+#include "policy/learner.h"
+
+namespace skytopia::policy {
+
+void Learner::load_encoder(const std::string&) {
+  throw core::InputError("--encoder", "only the Skytopia policy has a pretrained video encoder");
+}
+
+namespace {
+
+class SkytopiaLearner : public Learner {
+ public:
+  explicit SkytopiaLearner(const Config& config) : model_(config.model) {}
+
+  torch::nn::Module& module() override { return *model_; }
+  std::vector<std::string> terms() const override { return {"act", "fwd", "inv"}; }
+
+  std::vector<torch::Tensor> losses(const BatchTensors& batch, const TrainConfig& t) override {
+    const LossTerms l = skytopia_losses(model_, batch, t);
+    return {l.total, l.act, l.fwd, l.inv};
+  }
+
+  // Backbone with both query groups; action head; P_ψ and Q_ξ. f_φ is frozen.
+  std::vector<ParamGroup> parameter_groups(const TrainConfig& t) override {
+    ParamGroup backbone{model_->backbone->parameters(), t.lr_backbone};
+    backbone.params.push_back(model_->prediction_queries);
+    ParamGroup dynamics{model_->forward_head->parameters(), t.lr_dynamics};
+    for (const torch::Tensor& p : model_->inverse_head->parameters()) dynamics.params.push_back(p);
+    return {backbone, {model_->head->parameters(), t.lr_action}, dynamics};
+  }
+
+  void save(const std::string& checkpoint, const std::string& deployed,
+            const CheckpointMeta& meta) override {
+    save_checkpoint(checkpoint, model_, meta);
+    save_deployed(deployed, model_, meta);
+  }
+  void load(const std::string& checkpoint) override { load_checkpoint(checkpoint, model_); }
+  void load_encoder(const std::string& path) override {
+    policy::load_encoder(path, model_->encoder);
+  }
+
+ private:
+  SkytopiaModel model_;
+};
+
+}  // namespace
+
+std::unique_ptr<Learner> make_skytopia_learner(const Config& config) {
+  if (config.method != "skytopia")
+    throw core::InternalError("make_skytopia_learner given a '" + config.method + "' config");
+  return std::make_unique<SkytopiaLearner>(config);
+}
+
+}  // namespace skytopia::policy
