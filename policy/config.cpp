@@ -137,6 +137,13 @@ template <class Visitor>
 void baseline_fields(Visitor& v, BaselineConfig* b) {
   v.integer("cnn_width", &b->cnn_width, 4, 256);
   v.integer("mlp_hidden", &b->mlp_hidden, 8, 4096);
+  v.integer("width", &b->width, 8, 1024);
+  v.integer("layers", &b->layers, 1, 24);
+  v.integer("heads", &b->heads, 1, 16);
+  v.integer("latent", &b->latent, 1, 1024);
+  v.number("kl_weight", &b->kl_weight, 0, 1e4);
+  v.integer("ensemble_stride", &b->ensemble_stride, 1, ModelConfig::kChunk);
+  v.number("ensemble_decay", &b->ensemble_decay, 0, 10);
 }
 
 void parse_model(const nlohmann::json& j, const std::string& source, ModelConfig* m) {
@@ -194,6 +201,8 @@ Config parse_config(const nlohmann::json& j, const std::string& source) {
   if (const nlohmann::json* b = s.find("baseline")) {
     Section bs(*b, "baseline", source);
     baseline_fields(bs, &c.baseline);
+    if (c.baseline.width % c.baseline.heads != 0)
+      throw core::InputError(source, "'baseline.heads' must divide baseline.width");
   }
   if (const nlohmann::json* m = s.find("model")) parse_model(*m, source, &c.model);
   if (const nlohmann::json* t = s.find("train")) parse_train(*t, source, &c.train);

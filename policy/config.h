@@ -100,10 +100,18 @@ struct TrainConfig {
 struct BaselineConfig {
   int cnn_width = 16;    ///< channels of the first of a ResNet-18-style CNN's 4 stages (×2 each)
   int mlp_hidden = 256;  ///< hidden units of the fusion and regression MLPs
+  // Transformer baselines (ACT):
+  int width = 128;  ///< token width
+  int layers = 3;   ///< blocks of each transformer (ACT: encoder, decoder and CVAE encoder)
+  int heads = 4;
+  int latent = 32;               ///< ACT's CVAE latent z
+  double kl_weight = 10;         ///< ACT's β on the KL term
+  int ensemble_stride = 1;       ///< ACT queries every this many commands (1: every step, as ACT)
+  double ensemble_decay = 0.01;  ///< ACT's m: weight exp(−m·i) for the i-th oldest prediction
 };
 
 /// Which network a config trains: "skytopia" (and its ablations) or a baseline's name.
-inline constexpr const char* kMethods[] = {"skytopia", "bc"};
+inline constexpr const char* kMethods[] = {"skytopia", "bc", "act"};
 
 struct Config {
   std::string name = "skytopia";

@@ -4,6 +4,7 @@ add_library(skytopia_baselines STATIC
   baselines.cpp
   network.cpp
   bc.cpp
+  act.cpp
 )
 target_link_libraries(skytopia_baselines PUBLIC skytopia_policy)
 set_target_properties(skytopia_baselines PROPERTIES

@@ -7,7 +7,7 @@
 namespace skytopia::policy::baselines {
 namespace {
 
-// A baseline's network as an eval::Agent: one query per chunk, the whole chunk executed.
+// A baseline's network as an eval::Agent: each query's first commands_per_query() commands run.
 class NetworkAgent : public eval::Agent {
  public:
   explicit NetworkAgent(const std::string& checkpoint) : meta_(read_meta(checkpoint)) {
@@ -26,7 +26,7 @@ class NetworkAgent : public eval::Agent {
       throw core::InternalError("image-goal mode without a goal view");
     torch::InferenceMode inference;
     const BatchTensors in = observation_tensors(o, meta_.config.model.image_size, meta_.normalizer);
-    return chunk_commands(net_->act(in, &rng_), meta_.normalizer, kN);
+    return chunk_commands(net_->act(in, &rng_), meta_.normalizer, net_->commands_per_query());
   }
 
  private:

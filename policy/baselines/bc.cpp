@@ -47,9 +47,8 @@ ResNet18Impl::ResNet18Impl(int width_)
   }
 }
 
-torch::Tensor ResNet18Impl::forward(const torch::Tensor& image) {
-  const torch::Tensor x = torch::relu(stem_norm(stem(image * 2 - 1)));
-  return stages->forward(x).mean({2, 3});
+torch::Tensor ResNet18Impl::feature_map(const torch::Tensor& image) {
+  return stages->forward(torch::relu(stem_norm(stem(image * 2 - 1))));
 }
 
 BcNetwork::BcNetwork(const Config& config) {

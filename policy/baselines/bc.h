@@ -24,7 +24,9 @@ TORCH_MODULE(BasicBlock);
 /// [B, 3, S, S] in [0, 1] → [B, 8·width] features.
 struct ResNet18Impl : torch::nn::Module {
   explicit ResNet18Impl(int width);
-  torch::Tensor forward(const torch::Tensor& image);
+  /// The last stage's map [B, 8·width, S/8, S/8], before pooling.
+  torch::Tensor feature_map(const torch::Tensor& image);
+  torch::Tensor forward(const torch::Tensor& image) { return feature_map(image).mean({2, 3}); }
   int features() const { return 8 * width; }
   int width;
   torch::nn::Conv2d stem{nullptr};

@@ -1,6 +1,7 @@
 #include "policy/baselines/network.h"
 
 #include "engine/core/error.h"
+#include "policy/baselines/act.h"
 #include "policy/baselines/bc.h"
 
 namespace skytopia::policy::baselines {
@@ -38,6 +39,7 @@ std::vector<ParamGroup> Network::parameter_groups(const TrainConfig& t) {
 
 std::shared_ptr<Network> make_network(const Config& config) {
   if (config.method == "bc") return std::make_shared<BcNetwork>(config);
+  if (config.method == "act") return std::make_shared<ActNetwork>(config);
   throw core::InternalError("no baseline network for method '" + config.method + "'");
 }
 

@@ -26,6 +26,8 @@ class Network : public torch::nn::Module {
   virtual torch::Tensor act(const BatchTensors& observation, core::Rng* rng) = 0;
   /// Forgets what earlier queries of an episode left behind (context frames, ensembles).
   virtual void reset() {}
+  /// How many of act()'s commands the agent executes before the next query.
+  virtual int commands_per_query() const { return kN; }
   /// Parameter groups with their peak learning rates; by default all at lr_backbone.
   virtual std::vector<ParamGroup> parameter_groups(const TrainConfig& t);
 };

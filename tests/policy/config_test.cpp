@@ -62,11 +62,16 @@ TEST(PolicyConfig, RefusesTyposAndOutOfRangeValues) {
             std::string::npos);
   EXPECT_NE(error_of(R"({"baseline": {"cnn_width": 0}})").find("'baseline.cnn_width'"),
             std::string::npos);
+  EXPECT_NE(error_of(R"({"baseline": {"ensemble_stride": 8}})").find("'baseline.ensemble_stride'"),
+            std::string::npos);
 }
 
 TEST(PolicyConfig, ABaselineIsAMethodWithItsOwnSizes) {
   const Config bc = read_config(std::string(SKYTOPIA_POLICY_CONFIGS) + "/bc.json");
   EXPECT_EQ(bc.method, "bc");
+  const Config act = read_config(std::string(SKYTOPIA_POLICY_CONFIGS) + "/act.json");
+  EXPECT_EQ(act.method, "act");
+  EXPECT_EQ(act.baseline.ensemble_stride, 1);
   EXPECT_EQ(parse("{}").method, "skytopia");
   const Config c = parse(R"({"method": "bc", "baseline": {"cnn_width": 8, "mlp_hidden": 64}})");
   EXPECT_EQ(c.baseline.cnn_width, 8);

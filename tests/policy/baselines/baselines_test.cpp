@@ -11,7 +11,9 @@
 #include <sstream>
 
 #include "engine/core/error.h"
+#include "policy/baselines/act.h"
 #include "policy/baselines/bc.h"
+#include "policy/checkpoint.h"
 #include "policy/skytopia_agent.h"
 #include "policy/trainer.h"
 #include "tests/policy/demo_fixture.h"
@@ -28,6 +30,10 @@ Config tiny(const std::string& method) {
   c.method = method;
   c.baseline.cnn_width = 4;
   c.baseline.mlp_hidden = 32;
+  c.baseline.width = 16;
+  c.baseline.layers = 1;
+  c.baseline.heads = 2;
+  c.baseline.latent = 4;
   return c;
 }
 
@@ -45,7 +51,7 @@ double mean_act(const std::string& log, int from, int to) {
   std::ifstream in(log);
   std::string line;
   std::getline(in, line);
-  EXPECT_EQ(line, "kind,step,lr,loss,act,grad_norm,seconds");
+  EXPECT_EQ(line.rfind("kind,step,lr,loss,act,", 0), 0u) << line;
   double sum = 0;
   int row = 0;
   while (std::getline(in, line)) {
@@ -67,6 +73,19 @@ std::string trained(const std::string& method, int steps) {
   return out;
 }
 
+// A fresh network of `method` saved as a deployed checkpoint, with a lopsided action range.
+std::string untrained(const std::string& method) {
+  const std::string path = ::testing::TempDir() + "/untrained_" + method + ".pt";
+  torch::manual_seed(5);
+  CheckpointMeta meta;
+  meta.config = tiny(method);
+  meta.normalizer.action_min = {-0.5f, -1.f, -0.8f};
+  meta.normalizer.action_max = {2.5f, 1.f, 0.8f};
+  meta.deployed = true;
+  save_net(path, *make_network(meta.config), meta);
+  return path;
+}
+
 struct Query {
   render::Frame view = policy::testing::synthetic_view(0.4f, 1.f);
   render::Frame goal = policy::testing::synthetic_view(1.2f, 2.f);
@@ -83,8 +102,8 @@ struct Query {
   }
 };
 
-// Every command finite and within the training set's extrema, a whole chunk per query.
-void expect_flies(const std::string& checkpoint, const std::string& name) {
+// Every command finite and within the training set's extrema, `per_query` of them per query.
+void expect_flies(const std::string& checkpoint, const std::string& name, size_t per_query) {
   const CheckpointMeta meta = read_meta(checkpoint);
   std::unique_ptr<eval::Agent> agent = make_learned_agent({.checkpoint = checkpoint});
   EXPECT_EQ(agent->name(), name);
@@ -93,7 +112,7 @@ void expect_flies(const std::string& checkpoint, const std::string& name) {
        {eval::GoalMode::kPoint, eval::GoalMode::kImage, eval::GoalMode::kFree}) {
     agent->reset({}, mode, 3);
     const std::vector<physics::Command> chunk = agent->act(q.at(mode));
-    ASSERT_EQ(chunk.size(), size_t(kN)) << eval::goal_mode_name(mode);
+    ASSERT_EQ(chunk.size(), per_query) << eval::goal_mode_name(mode);
     for (const physics::Command& c : chunk) {
       const float v[3] = {c.vx, c.vy, c.yaw_rate};
       for (int d = 0; d < kA; ++d) {
@@ -114,7 +133,7 @@ TEST(Bc, ATinyOverfitRunDrivesItsLossDown) {
 }
 
 TEST(Bc, FliesAWholeChunkInTheTrainingRangeInEveryMode) {
-  expect_flies(trained("bc", 200) + "/deployed.pt", "tiny-bc");
+  expect_flies(untrained("bc"), "tiny-bc", kN);
 }
 
 TEST(Bc, SeesTheGoalViewOnlyInImageGoalMode) {
@@ -132,8 +151,47 @@ TEST(Bc, SeesTheGoalViewOnlyInImageGoalMode) {
   EXPECT_TRUE(torch::allclose(net.forward(with), net.forward(other)));
 }
 
+TEST(Act, ATinyOverfitRunDrivesItsLossDown) {
+  const std::string out = trained("act", 200);
+  const double first = mean_act(out + "/loss.csv", 0, 10),
+               last = mean_act(out + "/loss.csv", 190, 200);
+  EXPECT_LT(last, 0.7 * first) << "first " << first << " last " << last;
+  std::ifstream log(out + "/loss.csv");
+  std::string header;
+  std::getline(log, header);
+  EXPECT_EQ(header, "kind,step,lr,loss,act,kl,grad_norm,seconds");
+}
+
+TEST(Act, FliesOneEnsembledCommandPerQueryInTheTrainingRange) {
+  expect_flies(untrained("act"), "tiny-act", 1);
+}
+
+TEST(Act, EnsemblesEveryChunkThatPredictedACommandOldestFirst) {
+  Config c = tiny("act");
+  c.baseline.ensemble_decay = 0.5;
+  torch::manual_seed(3);
+  ActNetwork net(c);
+  net.eval();
+  torch::NoGradGuard no_grad;
+  const Query q;
+  const Normalizer n;
+  const BatchTensors first = observation_tensors(q.at(eval::GoalMode::kPoint), 16, n);
+  BatchTensors second = first;
+  second.view = first.view.flip({3});
+  const torch::Tensor z = torch::zeros({1, c.baseline.latent});
+  const torch::Tensor c1 = net.decode(first, z), c2 = net.decode(second, z);
+  ASSERT_FALSE(torch::allclose(c1, c2));
+
+  net.reset();
+  EXPECT_TRUE(torch::allclose(net.act(first, nullptr)[0][0], c1[0][0]));
+  const double w = std::exp(-0.5);
+  EXPECT_TRUE(torch::allclose(net.act(second, nullptr)[0][0], (c1[0][1] + w * c2[0][0]) / (1 + w)));
+  net.reset();  // a new episode forgets the old chunks
+  EXPECT_TRUE(torch::allclose(net.act(second, nullptr)[0][0], c2[0][0]));
+}
+
 TEST(Baselines, ACheckpointFliesOnlyAsItsOwnMethod) {
-  const std::string bc = trained("bc", 200) + "/deployed.pt";
+  const std::string bc = untrained("bc");
   EXPECT_EQ(checkpoint_method(bc), "bc");
   EXPECT_THROW(SkytopiaAgent({.checkpoint = bc}), core::InputError);
   EXPECT_THROW(make_learned_agent({.checkpoint = bc, .rtc_frozen = 2}), core::InputError);
