@@ -15,6 +15,7 @@
 #include "engine/nav/episode_sampler.h"
 #include "engine/render/renderer.h"
 #include "engine/scene/scene_folder.h"
+#include "policy/config.h"
 #include "server/agents.h"
 #include "server/collect_command.h"
 #include "server/progress.h"
@@ -216,10 +217,14 @@ void add_eval_commands(CLI::App& app) {
   std::string names;
   for (const std::string& n : agent_names()) names += (names.empty() ? "" : ", ") + n;
   e->add_option("--agent", ea.agent, "Agent name (" + names + ")")->capture_default_str();
-  e->add_option(
-      "--checkpoint", ea.checkpoint,
-      "Fly these policy weights (a run's deployed.pt or checkpoint.pt) as --agent skytopia");
-  e->add_option("--rtc", ea.rtc, "Real-time chunking: commands a learned policy holds back (0-3)")
+  std::string methods;
+  for (const char* m : policy::kMethods) methods += (methods.empty() ? "" : ", ") + std::string(m);
+  e->add_option("--checkpoint", ea.checkpoint,
+                "Fly these policy weights (a run's deployed.pt or checkpoint.pt); --agent names "
+                "their method (" +
+                    methods + ")");
+  e->add_option("--rtc", ea.rtc,
+                "Real-time chunking: commands the Skytopia policy holds back (0-3)")
       ->check(CLI::Range(0, 3))
       ->capture_default_str();
   e->add_option("--episodes", ea.episodes, "Episode file(s) (JSON)")->required()->delimiter(',');

@@ -35,6 +35,16 @@ class PolicyCli : public skytopia::testing::CliTest {
     return "train --config '" + config_.string() + "' --data '" + demos_.string() + "' --out '" +
            (dir_ / "run").string() + "' --steps " + std::to_string(steps);
   }
+  // One episode of indoor-01, in DIR/episodes.json.
+  fs::path sample_episode() {
+    const fs::path episodes = dir_ / "episodes.json";
+    EXPECT_EQ(run("scene generate indoor-01").code, 0);
+    EXPECT_EQ(run("episodes sample --scene indoor-01 --count 1 --seed 2 --out '" +
+                  episodes.string() + "'")
+                  .code,
+              0);
+    return episodes;
+  }
   fs::path config_, demos_;
 };
 
@@ -74,12 +84,7 @@ TEST_F(PolicyCli, TrainsResumesProbesAndFliesTheResult) {
   EXPECT_NE(r.out.find("| deployed | point |"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("deployment removes"), std::string::npos) << r.out;
 
-  ASSERT_EQ(run("scene generate indoor-01").code, 0);
-  const fs::path episodes = dir_ / "episodes.json";
-  ASSERT_EQ(
-      run("episodes sample --scene indoor-01 --count 1 --seed 2 --out '" + episodes.string() + "'")
-          .code,
-      0);
+  const fs::path episodes = sample_episode();
   r = run("eval --agent skytopia --checkpoint '" + (dir_ / "run" / "deployed.pt").string() +
           "' --episodes '" + episodes.string() +
           "' --modes point,image --seeds 0 --rtc 2 "
@@ -102,12 +107,7 @@ TEST_F(PolicyCli, TrainsABaselineAndEvalFliesIt) {
   EXPECT_EQ(slurp(run_dir / "loss.csv").substr(0, 40), "kind,step,lr,loss,act,grad_norm,seconds\n");
   const std::string deployed = (run_dir / "deployed.pt").string();
 
-  ASSERT_EQ(run("scene generate indoor-01").code, 0);
-  const fs::path episodes = dir_ / "episodes.json";
-  ASSERT_EQ(
-      run("episodes sample --scene indoor-01 --count 1 --seed 2 --out '" + episodes.string() + "'")
-          .code,
-      0);
+  const fs::path episodes = sample_episode();
   const std::string eval = "eval --episodes '" + episodes.string() +
                            "' --modes point,image,free --seeds 0 --max-steps 20 --out '" +
                            (dir_ / "eval").string() + "' --checkpoint '" + deployed + "'";
