@@ -103,12 +103,8 @@ std::unique_ptr<eval::Agent> make_agent(const std::string& name, const scene::Sc
                                         const AgentOverrides& overrides) {
   check_agent(name, overrides);
   if (!overrides.checkpoint.empty()) {
-    const std::string method = policy::baselines::checkpoint_method(overrides.checkpoint);
-    if (method != name)
-      throw core::InputError(overrides.checkpoint,
-                             "holds a '" + method + "' policy, not one for --agent " + name);
     return policy::baselines::make_learned_agent(
-        {.checkpoint = overrides.checkpoint, .rtc_frozen = overrides.rtc_frozen});
+        {.checkpoint = overrides.checkpoint, .rtc_frozen = overrides.rtc_frozen, .method = name});
   }
   if (name == "expert") return std::make_unique<nav::ExpertAgent>(&scene.sdf);
   if (name == "goal-follower") return std::make_unique<eval::GoalFollowerAgent>();

@@ -53,6 +53,10 @@ std::string checkpoint_method(const std::string& checkpoint) {
 
 std::unique_ptr<eval::Agent> make_learned_agent(const LearnedAgentOptions& options) {
   const std::string method = checkpoint_method(options.checkpoint);
+  if (!options.method.empty() && method != options.method)
+    throw core::InputError(
+        options.checkpoint,
+        "holds a '" + method + "' policy, not one for --agent " + options.method);
   if (method == "skytopia")
     return std::make_unique<SkytopiaAgent>(
         SkytopiaAgentOptions{.checkpoint = options.checkpoint, .rtc_frozen = options.rtc_frozen});

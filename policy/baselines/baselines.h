@@ -36,6 +36,7 @@ std::string checkpoint_method(const std::string& checkpoint);
 struct LearnedAgentOptions {
   std::string checkpoint;  ///< full or deployed
   int rtc_frozen = 0;      ///< real-time chunking, for Skytopia only
+  std::string method{};  ///< when set, the checkpoint must hold this method (an InputError if not)
 };
 
 /// An agent flying the checkpoint; its name() is the config's name. Baselines execute whole
