@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "engine/core/error.h"
+#include "engine/nav/waypoint_tracker.h"
 
 namespace skytopia::nav {
 
@@ -116,20 +117,12 @@ std::vector<physics::Command> ExpertAgent::act(const eval::Observation& obs) {
                             : direction.norm() > 1e-3f                ? heading(direction)
                                                                       : yaw;
   const float yaw_error = wrap_angle(desired_yaw - yaw);
-  const float yaw_rate =
-      std::clamp(options_.yaw_gain * yaw_error, -options_.max_yaw_rate, options_.max_yaw_rate);
-  speed *= std::clamp(std::cos(yaw_error), 0.f, 1.f);
-
-  physics::Command cmd;
-  cmd.yaw_rate = yaw_rate;
-  if (to_goal.norm() > options_.stop_distance && direction.norm() > 1e-4f) {
-    const Eigen::Vector3f v_world = speed * direction.normalized();
-    // Body-frame command in the heading frame (rotate the world vector by -yaw).
-    const float cy = std::cos(yaw), sy = std::sin(yaw);
-    cmd.vx = cy * v_world.x() + sy * v_world.y();
-    cmd.vy = -sy * v_world.x() + cy * v_world.y();
-  }
-  return {cmd};
+  // Body-frame command in the heading frame (rotate the world vector by -yaw).
+  const float cy = std::cos(yaw), sy = std::sin(yaw);
+  const Eigen::Vector2f d(cy * direction.x() + sy * direction.y(),
+                          -sy * direction.x() + cy * direction.y());
+  const bool moving = to_goal.norm() > options_.stop_distance;
+  return {steer(d, moving ? speed : 0.f, yaw_error, {options_.yaw_gain, options_.max_yaw_rate})};
 }
 
 }  // namespace skytopia::nav
