@@ -144,6 +144,12 @@ void baseline_fields(Visitor& v, BaselineConfig* b) {
   v.number("kl_weight", &b->kl_weight, 0, 1e4);
   v.integer("ensemble_stride", &b->ensemble_stride, 1, ModelConfig::kChunk);
   v.number("ensemble_decay", &b->ensemble_decay, 0, 10);
+  v.integer("context", &b->context, 0, 16);
+  v.number("distance_weight", &b->distance_weight, 0, 1e4);
+  v.integer("diffusion_steps", &b->diffusion_steps, 1, 1000);
+  v.integer("unet_width", &b->unet_width, 8, 1024);
+  v.integer("waypoints", &b->waypoints, 1, 32);
+  v.number("waypoint_spacing_s", &b->waypoint_spacing_s, 0.02, 2);
 }
 
 void parse_model(const nlohmann::json& j, const std::string& source, ModelConfig* m) {
@@ -203,6 +209,8 @@ Config parse_config(const nlohmann::json& j, const std::string& source) {
     baseline_fields(bs, &c.baseline);
     if (c.baseline.width % c.baseline.heads != 0)
       throw core::InputError(source, "'baseline.heads' must divide baseline.width");
+    if (c.baseline.unet_width % 8 != 0)
+      throw core::InputError(source, "'baseline.unet_width' must be a multiple of 8");
   }
   if (const nlohmann::json* m = s.find("model")) parse_model(*m, source, &c.model);
   if (const nlohmann::json* t = s.find("train")) parse_train(*t, source, &c.train);

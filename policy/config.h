@@ -108,10 +108,18 @@ struct BaselineConfig {
   double kl_weight = 10;         ///< ACT's β on the KL term
   int ensemble_stride = 1;       ///< ACT queries every this many commands (1: every step, as ACT)
   double ensemble_decay = 0.01;  ///< ACT's m: weight exp(−m·i) for the i-th oldest prediction
+  // Context and goal distance (NoMaD, ViNT):
+  int context = 0;  ///< past views each example carries, kChunk steps (one query) apart
+  double distance_weight = 0.1;  ///< weight of the temporal-distance loss (seconds to the goal)
+  int diffusion_steps = 10;      ///< NoMaD's DDPM steps, in training and at inference
+  int unet_width = 32;  ///< channels of NoMaD's 1-D U-Net's first level (×2 at the second)
+  // Waypoints (ViNT):
+  int waypoints = 5;  ///< future positions predicted, waypoint_spacing_s apart
+  double waypoint_spacing_s = 0.2;
 };
 
 /// Which network a config trains: "skytopia" (and its ablations) or a baseline's name.
-inline constexpr const char* kMethods[] = {"skytopia", "bc", "act"};
+inline constexpr const char* kMethods[] = {"skytopia", "bc", "act", "nomad", "vint"};
 
 struct Config {
   std::string name = "skytopia";

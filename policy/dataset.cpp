@@ -158,9 +158,21 @@ void jitter_colors(float* image, int size, float strength, core::Rng* rng) {
   }
 }
 
+ExampleExtras example_extras(const Config& config) {
+  ExampleExtras e;
+  e.context_frames = config.baseline.context;
+  if (config.method == "vint") {
+    e.waypoints = config.baseline.waypoints;
+    e.waypoint_spacing = std::max(
+        1, static_cast<int>(std::lround(config.baseline.waypoint_spacing_s * eval::kDemoRateHz)));
+  }
+  return e;
+}
+
 DemoDataset::DemoDataset(const std::vector<eval::FlightInfo>& flights, int image_size,
-                         const std::function<void(const eval::FlightInfo&)>& on_flight)
-    : size_(image_size), flights_(flights.size()) {
+                         const std::function<void(const eval::FlightInfo&)>& on_flight,
+                         ExampleExtras extras)
+    : size_(image_size), extras_(extras), flights_(flights.size()) {
   const size_t frame_bytes = static_cast<size_t>(size_) * size_ * 3;
   std::mutex mutex;
   core::ThreadPool pool;
@@ -239,6 +251,24 @@ void DemoDataset::append(const Example& e, bool point_goal, bool image_goal, int
     if (rng) jitter_colors(out->goal_view.data() + at, size_, jitter, rng);
   }
 
+  for (int k = extras_.context_frames; k >= 1; --k) {
+    const size_t c = out->context.size();
+    out->context.resize(c + image);
+    to_unit(frame(f, std::max(0, e.step - k * kN)), size_, out->context.data() + c);
+    if (rng) jitter_colors(out->context.data() + c, size_, jitter, rng);
+  }
+  const int goal_step = std::min(e.step + goal_ahead_steps, f.steps.rows - 1);
+  out->goal_time.push_back(static_cast<float>(goal_step - e.step) / eval::kDemoRateHz);
+  const int x = eval::demo_column("x"), y = eval::demo_column("y");
+  const float yaw = f.steps.at(e.step, eval::demo_column("yaw"));
+  for (int k = 1; k <= extras_.waypoints; ++k) {
+    const int w = std::min(e.step + k * extras_.waypoint_spacing, f.steps.rows - 1);
+    const float dx = f.steps.at(w, x) - f.steps.at(e.step, x);
+    const float dy = f.steps.at(w, y) - f.steps.at(e.step, y);
+    out->waypoints.push_back(std::cos(yaw) * dx + std::sin(yaw) * dy);
+    out->waypoints.push_back(-std::sin(yaw) * dx + std::cos(yaw) * dy);
+  }
+
   for (int k = 0; k < kClip; ++k) {
     const size_t c = out->clip.size();
     out->clip.resize(c + image);
@@ -261,6 +291,8 @@ Batch DemoDataset::sample(int batch, const TrainConfig& train, const Normalizer&
                           core::Rng* rng) const {
   Batch out;
   out.image_size = size_;
+  out.context_frames = extras_.context_frames;
+  out.waypoint_count = extras_.waypoints;
   for (int b = 0; b < batch; ++b) {
     const Example& e = examples_[rng->integer(0, static_cast<int>(examples_.size()) - 1)];
     const int mode = draw_mode(train.goal_modes, rng);
@@ -277,6 +309,8 @@ void DemoDataset::fill(size_t index, bool point_goal, bool image_goal, int goal_
                        const Normalizer& norm, Batch* out) const {
   SKY_DEMAND(index < examples_.size());
   out->image_size = size_;
+  out->context_frames = extras_.context_frames;
+  out->waypoint_count = extras_.waypoints;
   append(examples_[index], point_goal, image_goal, goal_ahead_steps, norm, 0.f, nullptr, out);
 }
 

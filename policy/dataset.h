@@ -56,7 +56,24 @@ struct Batch {
   std::vector<float> state;      ///< [B][13] normalised; goal dims multiplied by m^p
   std::vector<float> modes;      ///< [B][2] m^p, m^g
   std::vector<float> actions;    ///< [B][7][3] a_t..a_{t+6} in [-1, 1]
+  // For the baselines (ExampleExtras):
+  int context_frames = 0;
+  int waypoint_count = 0;
+  std::vector<float>
+      context;  ///< [B][C][3][S][S] o_{t−7C}..o_{t−7}, jittered; o_0 before the start
+  std::vector<float> goal_time;  ///< [B] seconds from t to the goal view (image-goal or not)
+  std::vector<float> waypoints;  ///< [B][W][2] positions at t + k·spacing, heading frame at t, m
 };
+
+/// What examples carry beyond Skytopia's needs, for the baselines: context views one query (7
+/// steps) apart, as the agent sees them in flight, and future positions for waypoint policies.
+struct ExampleExtras {
+  int context_frames = 0;
+  int waypoints = 0;
+  int waypoint_spacing = 10;  ///< steps; positions past the flight's end stay at its last row
+};
+/// The extras a config's method trains on.
+ExampleExtras example_extras(const Config& config);
 
 /// The 13-d state the policy sees: normalised, with the goal vector (dims 6..8) zeroed unless
 /// `point_goal`, and velocity and attitude zeroed unless `n.proprioception`. Training and
@@ -77,7 +94,8 @@ class DemoDataset {
   /// Decodes every frame of `flights` at `image_size` (on all cores); `on_flight` is called after
   /// each flight is loaded. Throws core::InputError naming a flight whose files are broken.
   DemoDataset(const std::vector<eval::FlightInfo>& flights, int image_size,
-              const std::function<void(const eval::FlightInfo&)>& on_flight = {});
+              const std::function<void(const eval::FlightInfo&)>& on_flight = {},
+              ExampleExtras extras = {});
 
   int flights() const { return static_cast<int>(flights_.size()); }
   /// Steps that have a full clip and chunk ahead of them.
@@ -114,6 +132,7 @@ class DemoDataset {
   const uint8_t* frame(const Flight& f, int step) const;
 
   int size_;
+  ExampleExtras extras_;
   std::vector<Flight> flights_;
   std::vector<Example> examples_;
 };

@@ -22,6 +22,9 @@ BatchTensors to_tensors(const Batch& b) {
   t.modes = from(b.modes, {n, 2});
   t.actions = from(b.actions, {n, ModelConfig::kChunk, kA});
   if (t.modes.select(1, 1).sum().item<float>() > 0) t.goal_view = from(b.goal_view, {n, 3, s, s});
+  t.goal_time = from(b.goal_time, {n});
+  if (b.context_frames > 0) t.context = from(b.context, {n, b.context_frames, 3, s, s});
+  if (b.waypoint_count > 0) t.waypoints = from(b.waypoints, {n, b.waypoint_count, 2});
   return t;
 }
 

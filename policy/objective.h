@@ -19,8 +19,10 @@ namespace skytopia::policy {
 
 struct BatchTensors {
   torch::Tensor view, goal_view, clip, state, modes, actions;  ///< shapes as in Batch
+  torch::Tensor context, goal_time, waypoints;  ///< the baselines' ExampleExtras, as in Batch
 };
-/// Copies a Batch into tensors; goal_view is left undefined when no example has m^g = 1.
+/// Copies a Batch into tensors; goal_view is left undefined when no example has m^g = 1, and
+/// context and waypoints when the batch has none.
 BatchTensors to_tensors(const Batch& b);
 
 /// One observation as a batch of one, the way training saw it: views resized to `image_size`

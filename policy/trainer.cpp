@@ -137,9 +137,11 @@ TrainSummary train(const Config& config, const TrainOptions& options,
     if (on_progress) on_progress({.step = ++loaded, .steps = int(all.size()), .loading = true});
   };
   const int size = config.model.image_size;
-  const DemoDataset train_set(train_flights, size, on_flight);
+  const ExampleExtras extras = example_extras(config);
+  const DemoDataset train_set(train_flights, size, on_flight, extras);
   std::unique_ptr<DemoDataset> val_set;
-  if (!val_flights.empty()) val_set = std::make_unique<DemoDataset>(val_flights, size, on_flight);
+  if (!val_flights.empty())
+    val_set = std::make_unique<DemoDataset>(val_flights, size, on_flight, extras);
 
   torch::set_num_threads(t.threads > 0 ? t.threads
                                        : int(std::max(1u, std::thread::hardware_concurrency())));

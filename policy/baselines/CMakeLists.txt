@@ -5,7 +5,9 @@ add_library(skytopia_baselines STATIC
   network.cpp
   bc.cpp
   act.cpp
+  nomad.cpp
+  vint.cpp
 )
-target_link_libraries(skytopia_baselines PUBLIC skytopia_policy)
+target_link_libraries(skytopia_baselines PUBLIC skytopia_policy PRIVATE skytopia_nav)
 set_target_properties(skytopia_baselines PROPERTIES
   UNITY_BUILD ${SKYTOPIA_UNITY_TORCH} UNITY_BUILD_BATCH_SIZE 0)

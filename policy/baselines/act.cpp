@@ -118,7 +118,7 @@ std::vector<torch::Tensor> ActNetwork::losses(const BatchTensors& batch, const T
   return {act + config_.kl_weight * kl, act, kl};
 }
 
-torch::Tensor ActNetwork::act(const BatchTensors& observation, core::Rng*) {
+torch::Tensor ActNetwork::act(const BatchTensors& observation, const Normalizer&, core::Rng*) {
   const int64_t n = observation.view.size(0);
   torch::Tensor chunk = decode(observation, torch::zeros({n, config_.latent}));
   if (n != 1) return chunk;  // ensembling is per episode: batches are decoded as they are

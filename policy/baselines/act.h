@@ -36,7 +36,7 @@ class ActNetwork : public Network {
   explicit ActNetwork(const Config& config);
   std::vector<std::string> terms() const override { return {"act", "kl"}; }
   std::vector<torch::Tensor> losses(const BatchTensors& batch, const TrainConfig& t) override;
-  torch::Tensor act(const BatchTensors& observation, core::Rng* rng) override;
+  torch::Tensor act(const BatchTensors& observation, const Normalizer& n, core::Rng* rng) override;
   void reset() override { history_.clear(); }
   int commands_per_query() const override { return config_.ensemble_stride; }
 

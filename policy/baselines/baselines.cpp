@@ -26,7 +26,8 @@ class NetworkAgent : public eval::Agent {
       throw core::InternalError("image-goal mode without a goal view");
     torch::InferenceMode inference;
     const BatchTensors in = observation_tensors(o, meta_.config.model.image_size, meta_.normalizer);
-    return chunk_commands(net_->act(in, &rng_), meta_.normalizer, net_->commands_per_query());
+    return chunk_commands(net_->act(in, meta_.normalizer, &rng_), meta_.normalizer,
+                          net_->commands_per_query());
   }
 
  private:

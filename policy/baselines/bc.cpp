@@ -33,9 +33,9 @@ torch::Tensor BasicBlockImpl::forward(const torch::Tensor& x) {
   return torch::relu(y + (project ? project_norm(project(x)) : x));
 }
 
-ResNet18Impl::ResNet18Impl(int width_)
+ResNet18Impl::ResNet18Impl(int width_, int channels)
     : width(width_),
-      stem(register_module("stem", conv(3, width_, 3, 1))),
+      stem(register_module("stem", conv(channels, width_, 3, 1))),
       stem_norm(register_module("stem_norm", group_norm(width_))),
       stages(register_module("stages", nn::Sequential())) {
   int in = width;
@@ -74,7 +74,7 @@ std::vector<torch::Tensor> BcNetwork::losses(const BatchTensors& batch, const Tr
   return {act, act};
 }
 
-torch::Tensor BcNetwork::act(const BatchTensors& observation, core::Rng*) {
+torch::Tensor BcNetwork::act(const BatchTensors& observation, const Normalizer&, core::Rng*) {
   return forward(observation);
 }
 

@@ -21,9 +21,10 @@ struct BasicBlockImpl : torch::nn::Module {
 };
 TORCH_MODULE(BasicBlock);
 
-/// [B, 3, S, S] in [0, 1] → [B, 8·width] features.
+/// [B, C, S, S] in [0, 1] → [B, 8·width] features; C = `channels` (3, or 6 for a view stacked
+/// with its goal view, as ViNT's goal encoder takes them).
 struct ResNet18Impl : torch::nn::Module {
-  explicit ResNet18Impl(int width);
+  explicit ResNet18Impl(int width, int channels = 3);
   /// The last stage's map [B, 8·width, S/8, S/8], before pooling.
   torch::Tensor feature_map(const torch::Tensor& image);
   torch::Tensor forward(const torch::Tensor& image) { return feature_map(image).mean({2, 3}); }
@@ -40,7 +41,7 @@ class BcNetwork : public Network {
   explicit BcNetwork(const Config& config);
   std::vector<std::string> terms() const override { return {"act"}; }
   std::vector<torch::Tensor> losses(const BatchTensors& batch, const TrainConfig& t) override;
-  torch::Tensor act(const BatchTensors& observation, core::Rng* rng) override;
+  torch::Tensor act(const BatchTensors& observation, const Normalizer& n, core::Rng* rng) override;
   /// The regressed chunk [B, 7, 3].
   torch::Tensor forward(const BatchTensors& observation);
 

@@ -3,6 +3,8 @@
 #include "engine/core/error.h"
 #include "policy/baselines/act.h"
 #include "policy/baselines/bc.h"
+#include "policy/baselines/nomad.h"
+#include "policy/baselines/vint.h"
 
 namespace skytopia::policy::baselines {
 namespace {
@@ -37,9 +39,18 @@ std::vector<ParamGroup> Network::parameter_groups(const TrainConfig& t) {
   return {{parameters(), t.lr_backbone}};
 }
 
+torch::Tensor normal_noise(std::vector<int64_t> shape, core::Rng* rng) {
+  torch::Tensor t = torch::empty(shape);
+  float* p = t.data_ptr<float>();
+  for (int64_t i = 0; i < t.numel(); ++i) p[i] = rng->normal();
+  return t;
+}
+
 std::shared_ptr<Network> make_network(const Config& config) {
   if (config.method == "bc") return std::make_shared<BcNetwork>(config);
   if (config.method == "act") return std::make_shared<ActNetwork>(config);
+  if (config.method == "nomad") return std::make_shared<NomadNetwork>(config);
+  if (config.method == "vint") return std::make_shared<VintNetwork>(config);
   throw core::InternalError("no baseline network for method '" + config.method + "'");
 }
 

@@ -3,7 +3,7 @@
 //
 //   std::shared_ptr<baselines::Network> net = baselines::make_network(config);
 //   std::vector<torch::Tensor> l = net->losses(batch, config.train);   // total, then terms()
-//   torch::Tensor chunk = net->act(observation_tensors(o, size, norm), &rng);   // [1, 7, 3]
+//   torch::Tensor chunk = net->act(observation_tensors(o, size, norm), norm, &rng);   // [1, 7, 3]
 #pragma once
 
 #include <memory>
@@ -22,8 +22,10 @@ class Network : public torch::nn::Module {
   /// The total, then one value per terms(). `batch` is a training batch.
   virtual std::vector<torch::Tensor> losses(const BatchTensors& batch, const TrainConfig& t) = 0;
   /// The normalised chunk [B, 7, 3] for observations (view, goal_view, state, modes). Sampling
-  /// methods draw their noise from `rng`.
-  virtual torch::Tensor act(const BatchTensors& observation, core::Rng* rng) = 0;
+  /// methods draw their noise from `rng`; waypoint methods normalise their tracked commands by
+  /// `n`, the checkpoint's normalizer.
+  virtual torch::Tensor act(const BatchTensors& observation, const Normalizer& n,
+                            core::Rng* rng) = 0;
   /// Forgets what earlier queries of an episode left behind (context frames, ensembles).
   virtual void reset() {}
   /// How many of act()'s commands the agent executes before the next query.
@@ -31,6 +33,9 @@ class Network : public torch::nn::Module {
   /// Parameter groups with their peak learning rates; by default all at lr_backbone.
   virtual std::vector<ParamGroup> parameter_groups(const TrainConfig& t);
 };
+
+/// N(0, I) noise of `shape` drawn from `rng`, so an agent's seed decides its samples.
+torch::Tensor normal_noise(std::vector<int64_t> shape, core::Rng* rng);
 
 /// The network of a baseline config (config.method other than "skytopia").
 std::shared_ptr<Network> make_network(const Config& config);

@@ -147,6 +147,50 @@ TEST(DemoDataset, TheGoalViewIsTheFrameAheadOrTheFlightsGoal) {
   EXPECT_EQ(past_end.goal_view, expected);
 }
 
+TEST(DemoDataset, ExtrasCarryContextViewsAGoalTimeAndHeadingFrameWaypoints) {
+  const std::string dir = demo_dir("ds_extras", 1, 30);
+  const std::vector<eval::FlightInfo> flights = eval::list_flights(dir);
+  const DemoDataset data(flights, 16, {},
+                         {.context_frames = 2, .waypoints = 3, .waypoint_spacing = 4});
+  const Normalizer norm = data.fit_normalizer();
+  Batch b, frame0, frame3;
+  data.fill(10, false, false, 5, norm, &b);  // example 10 is step 10 of the only flight
+  data.fill(0, false, false, 0, norm, &frame0);
+  data.fill(3, false, false, 0, norm, &frame3);
+  const size_t image = 3 * 16 * 16;
+  ASSERT_EQ(b.context.size(), 2 * image);
+  // Oldest first, one query (7 steps) apart: step 10 − 14 is before the start, so frame 0.
+  EXPECT_EQ(std::vector<float>(b.context.begin(), b.context.begin() + image), frame0.view);
+  EXPECT_EQ(std::vector<float>(b.context.begin() + image, b.context.end()), frame3.view);
+  ASSERT_EQ(b.goal_time.size(), 1u);
+  EXPECT_FLOAT_EQ(b.goal_time[0], 5.f / eval::kDemoRateHz);
+
+  const eval::FlightSteps& s = data.flight_steps(0);
+  const int x = eval::demo_column("x"), y = eval::demo_column("y");
+  const float yaw = s.at(10, eval::demo_column("yaw"));
+  ASSERT_EQ(b.waypoints.size(), 3u * 2);
+  for (int k = 1; k <= 3; ++k) {
+    const float dx = s.at(10 + 4 * k, x) - s.at(10, x), dy = s.at(10 + 4 * k, y) - s.at(10, y);
+    EXPECT_NEAR(b.waypoints[2 * (k - 1)], std::cos(yaw) * dx + std::sin(yaw) * dy, 1e-5f);
+    EXPECT_NEAR(b.waypoints[2 * (k - 1) + 1], -std::sin(yaw) * dx + std::cos(yaw) * dy, 1e-5f);
+  }
+  // Near the end, waypoints and the goal stay at the last row.
+  Batch last;
+  data.fill(data.examples() - 1, false, false, 100, norm, &last);
+  EXPECT_FLOAT_EQ(last.goal_time[0], 7.f / eval::kDemoRateHz);
+  EXPECT_FLOAT_EQ(last.waypoints[4], last.waypoints[2]);
+  EXPECT_FLOAT_EQ(last.waypoints[5], last.waypoints[3]);
+
+  Config vint;
+  vint.method = "vint";
+  vint.baseline.context = 3;
+  EXPECT_EQ(example_extras(vint).waypoints, 5);
+  EXPECT_EQ(example_extras(vint).waypoint_spacing, 10);
+  vint.method = "nomad";
+  EXPECT_EQ(example_extras(vint).context_frames, 3);
+  EXPECT_EQ(example_extras(vint).waypoints, 0);
+}
+
 TEST(DemoDataset, NamesABrokenFlight) {
   const std::string dir = demo_dir("ds_broken", 1, 12);
   const std::vector<eval::FlightInfo> flights = eval::list_flights(dir);

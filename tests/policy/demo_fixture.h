@@ -40,7 +40,7 @@ inline void write_demonstrations(const std::string& dir, int flights, int steps)
     f.index = i;
     f.outcome.termination = eval::Termination::kSuccess;
     f.outcome.steps = steps;
-    float phase = 0.3f * i, forward = 0.f;
+    float phase = 0.3f * i, forward = 0.f, x = 0.f, y = 0.f;
     for (int t = 0; t < steps; ++t) {
       const float vx = 0.6f + 0.5f * std::sin(0.11f * t + i);
       const float vy = 0.3f * std::cos(0.07f * t + 2 * i);
@@ -57,8 +57,13 @@ inline void write_demonstrations(const std::string& dir, int flights, int steps)
       row[14] = vx;
       row[15] = vy;
       row[16] = yaw_rate;
+      row[17] = x;  // the true pose, on the frames' clock of 0.2 s a step
+      row[18] = y;
+      row[20] = phase;
       f.steps.push_back(row);
       f.frames.push_back(render::encode_jpeg(synthetic_view(phase, forward), 95));
+      x += (std::cos(phase) * vx - std::sin(phase) * vy) * 0.2f;
+      y += (std::sin(phase) * vx + std::cos(phase) * vy) * 0.2f;
       phase += yaw_rate * 0.2f;
       forward += vx * 0.2f;
     }

@@ -1,18 +1,23 @@
 // The baselines: each overfits a tiny set through the shared training loop, and flies as an Agent
 // with commands of the right count in the training set's range. Checkpoints of one method are
-// refused by another's loader.
+// refused by another's loader. Pieces with a reference (ACT's ensemble, the DDPM step, ViNT's
+// tracked waypoints, the context in flight) are checked against it.
 #include "policy/baselines/baselines.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "engine/core/error.h"
+#include "engine/nav/waypoint_tracker.h"
 #include "policy/baselines/act.h"
 #include "policy/baselines/bc.h"
+#include "policy/baselines/nomad.h"
+#include "policy/baselines/vint.h"
 #include "policy/checkpoint.h"
 #include "policy/skytopia_agent.h"
 #include "policy/trainer.h"
@@ -34,6 +39,9 @@ Config tiny(const std::string& method) {
   c.baseline.layers = 1;
   c.baseline.heads = 2;
   c.baseline.latent = 4;
+  c.baseline.unet_width = 8;
+  c.baseline.waypoints = 3;
+  if (method == "nomad" || method == "vint") c.baseline.context = 2;
   return c;
 }
 
@@ -46,22 +54,33 @@ const std::string& demos() {
   return dir;
 }
 
-// The mean of loss.csv's act column over training rows [from, to).
-double mean_act(const std::string& log, int from, int to) {
+std::vector<std::string> cells(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream in(line);
+  for (std::string cell; std::getline(in, cell, ',');) out.push_back(cell);
+  return out;
+}
+
+// The mean of loss.csv's `term` column over training rows [from, to).
+double mean_term(const std::string& log, const std::string& term, int from, int to) {
   std::ifstream in(log);
   std::string line;
   std::getline(in, line);
-  EXPECT_EQ(line.rfind("kind,step,lr,loss,act,", 0), 0u) << line;
+  const std::vector<std::string> header = cells(line);
+  const size_t column = std::find(header.begin(), header.end(), term) - header.begin();
+  EXPECT_LT(column, header.size()) << line;
   double sum = 0;
   int row = 0;
   while (std::getline(in, line)) {
-    std::stringstream cells(line);
-    std::string kind, step, lr, loss, act;
-    for (std::string* c : {&kind, &step, &lr, &loss, &act}) std::getline(cells, *c, ',');
-    if (kind == "train" && row >= from && row < to) sum += std::stod(act);
-    row += kind == "train";
+    const std::vector<std::string> c = cells(line);
+    if (c[0] == "train" && row >= from && row < to) sum += std::stod(c.at(column));
+    row += c[0] == "train";
   }
   return sum / (to - from);
+}
+
+double mean_act(const std::string& log, int from, int to) {
+  return mean_term(log, "act", from, to);
 }
 
 // Trains `method` on the tiny set (once per process) and returns its run folder.
@@ -183,11 +202,12 @@ TEST(Act, EnsemblesEveryChunkThatPredictedACommandOldestFirst) {
   ASSERT_FALSE(torch::allclose(c1, c2));
 
   net.reset();
-  EXPECT_TRUE(torch::allclose(net.act(first, nullptr)[0][0], c1[0][0]));
+  EXPECT_TRUE(torch::allclose(net.act(first, n, nullptr)[0][0], c1[0][0]));
   const double w = std::exp(-0.5);
-  EXPECT_TRUE(torch::allclose(net.act(second, nullptr)[0][0], (c1[0][1] + w * c2[0][0]) / (1 + w)));
+  EXPECT_TRUE(
+      torch::allclose(net.act(second, n, nullptr)[0][0], (c1[0][1] + w * c2[0][0]) / (1 + w)));
   net.reset();  // a new episode forgets the old chunks
-  EXPECT_TRUE(torch::allclose(net.act(second, nullptr)[0][0], c2[0][0]));
+  EXPECT_TRUE(torch::allclose(net.act(second, n, nullptr)[0][0], c2[0][0]));
 }
 
 TEST(Baselines, ACheckpointFliesOnlyAsItsOwnMethod) {
@@ -199,6 +219,112 @@ TEST(Baselines, ACheckpointFliesOnlyAsItsOwnMethod) {
   EXPECT_THROW(
       train_policy(tiny("bc"), {.data_dir = demos(), .out_dir = out, .steps = 1, .encoder = bc}),
       core::InputError);
+}
+
+}  // namespace
+}  // namespace skytopia::policy::baselines
+
+namespace skytopia::policy::baselines {
+namespace {
+
+TEST(Ddpm, TheScheduleRunsFromAlmostCleanToAlmostPureNoise) {
+  const DdpmSchedule s(10);
+  ASSERT_EQ(s.alpha_bar.size(), 10u);
+  EXPECT_GT(s.alpha_bar[0], 0.95);
+  EXPECT_LT(s.alpha_bar[9], 1e-3);
+  for (int k = 1; k < 10; ++k) EXPECT_LT(s.alpha_bar[k], s.alpha_bar[k - 1]);
+}
+
+// With the true noise, one reverse step from q(x_k | x_0) lands on q(x_{k−1} | x_0): mean
+// √ᾱ_{k−1}·x_0 and variance 1 − ᾱ_{k−1}. At k = 0 it returns x_0 itself.
+TEST(Ddpm, AReverseStepWithTheTrueNoiseKeepsTheForwardMarginals) {
+  const DdpmSchedule s(10);
+  torch::manual_seed(1);
+  const int64_t n = 200000;
+  const torch::Tensor x0 = torch::full({n, 1, 1}, 0.6f);
+  for (int k : {9, 5, 1}) {
+    const torch::Tensor noise = torch::randn({n, 1, 1});
+    const torch::Tensor xk = s.add_noise(x0, noise, torch::full({n}, k, torch::kLong));
+    const torch::Tensor prev = s.reverse(xk, noise, k, torch::randn({n, 1, 1}));
+    EXPECT_NEAR(prev.mean().item<double>(), std::sqrt(s.alpha_bar[k - 1]) * 0.6, 0.01) << k;
+    EXPECT_NEAR(prev.var().item<double>(), 1 - s.alpha_bar[k - 1], 0.01) << k;
+  }
+  const torch::Tensor noise = torch::randn({4, 1, 1});
+  const torch::Tensor x1 = s.add_noise(x0.slice(0, 0, 4), noise, torch::zeros({4}, torch::kLong));
+  EXPECT_TRUE(torch::allclose(s.reverse(x1, noise, 0, {}), x0.slice(0, 0, 4), 1e-5, 1e-5));
+}
+
+TEST(Nomad, ATinyOverfitRunDrivesItsLossDown) {
+  const std::string out = trained("nomad", 200);
+  const double first = mean_term(out + "/loss.csv", "diffusion", 0, 10),
+               last = mean_term(out + "/loss.csv", "diffusion", 190, 200);
+  EXPECT_LT(last, 0.7 * first) << "first " << first << " last " << last;
+  EXPECT_GT(mean_term(out + "/loss.csv", "distance", 0, 10), 0.0);
+}
+
+TEST(Nomad, FliesAWholeChunkInTheTrainingRangeInEveryMode) {
+  expect_flies(untrained("nomad"), "tiny-nomad", kN);
+}
+
+TEST(Nomad, TheSeedDecidesTheSample) {
+  NomadNetwork net(tiny("nomad"));
+  net.eval();
+  torch::NoGradGuard no_grad;
+  const BatchTensors o = observation_tensors(Query().at(eval::GoalMode::kPoint), 16, Normalizer());
+  auto chunk = [&](uint64_t seed) {
+    net.reset();
+    core::Rng rng(seed);
+    return net.act(o, Normalizer(), &rng);
+  };
+  EXPECT_TRUE(torch::equal(chunk(4), chunk(4)));
+  EXPECT_FALSE(torch::equal(chunk(4), chunk(5)));
+}
+
+TEST(Vint, ATinyOverfitRunDrivesItsLossDown) {
+  const std::string out = trained("vint", 200);
+  const double first = mean_term(out + "/loss.csv", "waypoints", 0, 10),
+               last = mean_term(out + "/loss.csv", "waypoints", 190, 200);
+  EXPECT_LT(last, 0.6 * first) << "first " << first << " last " << last;
+}
+
+TEST(Vint, FliesAWholeChunkInTheTrainingRangeInEveryMode) {
+  expect_flies(untrained("vint"), "tiny-vint", kN);
+}
+
+// act() is the tracker on forward()'s waypoints, normalised: the two held together.
+TEST(Vint, ItsCommandsAreTheTrackedWaypoints) {
+  const Config c = tiny("vint");
+  VintNetwork net(c);
+  net.eval();
+  torch::NoGradGuard no_grad;
+  Normalizer n;
+  n.action_min = {-3, -3, -2};
+  n.action_max = {3, 3, 2};
+  BatchTensors o = observation_tensors(Query().at(eval::GoalMode::kImage), 16, n);
+  o.context = torch::rand({1, 2, 3, 16, 16});
+  const torch::Tensor w = net.forward(o, o.context).first;
+  std::vector<Eigen::Vector2f> path;
+  for (int k = 0; k < 3; ++k) path.emplace_back(w[0][k][0].item<float>(), w[0][k][1].item<float>());
+  const std::vector<physics::Command> expected = nav::track_waypoints(path, 0.2f, kN);
+  const torch::Tensor chunk = net.act(o, n, nullptr);
+  for (int i = 0; i < kN; ++i) {
+    EXPECT_NEAR(n.action_from_unit(0, chunk[0][i][0].item<float>()), expected[i].vx, 1e-4f);
+    EXPECT_NEAR(n.action_from_unit(1, chunk[0][i][1].item<float>()), expected[i].vy, 1e-4f);
+    EXPECT_NEAR(n.action_from_unit(2, chunk[0][i][2].item<float>()), expected[i].yaw_rate, 1e-4f);
+  }
+}
+
+// In flight the context is the earlier queries' views, the first view standing in before there
+// are enough, as training repeats a flight's first frame; reset forgets them.
+TEST(ContextEncoder, InFlightTheContextIsTheEarlierQueriesViews) {
+  ContextEncoder encoder(tiny("vint"));
+  const torch::Tensor a = torch::full({1, 3, 4, 4}, 1.f), b = torch::full({1, 3, 4, 4}, 2.f),
+                      c = torch::full({1, 3, 4, 4}, 3.f);
+  EXPECT_TRUE(torch::equal(encoder->flight_context(a), torch::stack({a, a}, 1)));
+  EXPECT_TRUE(torch::equal(encoder->flight_context(b), torch::stack({a, a}, 1)));
+  EXPECT_TRUE(torch::equal(encoder->flight_context(c), torch::stack({a, b}, 1)));
+  encoder->forget();
+  EXPECT_TRUE(torch::equal(encoder->flight_context(c), torch::stack({c, c}, 1)));
 }
 
 }  // namespace

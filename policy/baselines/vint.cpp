@@ -1,0 +1,117 @@
+#include "policy/baselines/vint.h"
+
+#include "engine/core/error.h"
+#include "engine/nav/waypoint_tracker.h"
+
+namespace skytopia::policy::baselines {
+namespace {
+
+namespace nn = torch::nn;
+
+nn::Sequential mlp(int in, int hidden, int out) {
+  return nn::Sequential(nn::Linear(in, hidden), nn::ReLU(), nn::Linear(hidden, out));
+}
+
+}  // namespace
+
+ContextEncoderImpl::ContextEncoderImpl(const Config& config)
+    : frames(config.baseline.context), width(config.baseline.width) {
+  const BaselineConfig& b = config.baseline;
+  cnn = register_module("cnn", ResNet18(b.cnn_width));
+  goal_cnn = register_module("goal_cnn", ResNet18(b.cnn_width, 6));
+  view_in = register_module("view_in", nn::Linear(cnn->features(), width));
+  goal_in = register_module("goal_in", nn::Linear(goal_cnn->features(), width));
+  state_in = register_module("state_in", nn::Linear(kS + 2, width));
+  position = register_parameter("position", torch::randn({1, frames + 3, width}) * 0.02);
+  blocks = register_module("blocks", nn::ModuleList());
+  for (int i = 0; i < b.layers; ++i) blocks->push_back(Block(width, b.heads));
+  norm = register_module("norm", nn::LayerNorm(nn::LayerNormOptions({width})));
+}
+
+torch::Tensor ContextEncoderImpl::forward(const BatchTensors& o, const torch::Tensor& context) {
+  const int64_t n = o.view.size(0);
+  SKY_DEMAND(frames == 0 || (context.defined() && context.size(1) == frames));
+  const torch::Tensor views =
+      frames > 0 ? torch::cat({context, o.view.unsqueeze(1)}, 1) : o.view.unsqueeze(1);
+  const torch::Tensor view_tokens = view_in(cnn(views.flatten(0, 1))).view({n, frames + 1, width});
+  torch::Tensor goal_token = torch::zeros({n, 1, width});
+  torch::Tensor goal_valid = torch::zeros({n, 1}, torch::kBool);
+  if (o.goal_view.defined()) {
+    goal_token = goal_in(goal_cnn(torch::cat({o.view, o.goal_view}, 1))).unsqueeze(1);
+    goal_valid = o.modes.slice(1, 1, 2) > 0.5f;
+  }
+  const torch::Tensor state_token = state_in(torch::cat({o.state, o.modes}, 1)).unsqueeze(1);
+  torch::Tensor x = torch::cat({view_tokens, goal_token, state_token}, 1) + position;
+  const torch::Tensor valid = torch::cat(
+      {torch::ones({n, frames + 1}, torch::kBool), goal_valid, torch::ones({n, 1}, torch::kBool)},
+      1);
+  const int64_t t = valid.size(1);
+  const torch::Tensor mask = valid.view({n, 1, 1, t}).expand({n, 1, t, t});
+  for (const auto& block : *blocks) x = block->as<Block>()->forward(x, mask);
+  const torch::Tensor weight = valid.unsqueeze(-1).to(torch::kFloat);
+  return (norm(x) * weight).sum(1) / weight.sum(1);
+}
+
+torch::Tensor ContextEncoderImpl::flight_context(const torch::Tensor& view) {
+  if (frames == 0) return {};
+  SKY_DEMAND(view.size(0) == 1);
+  while (static_cast<int>(history_.size()) < frames) history_.push_back(view.clone());
+  const torch::Tensor context =
+      torch::stack(std::vector<torch::Tensor>(history_.begin(), history_.end()), 1);
+  history_.push_back(view.clone());
+  history_.pop_front();
+  return context;
+}
+
+torch::Tensor distance_loss(const torch::Tensor& predicted, const BatchTensors& batch) {
+  const torch::Tensor image_goal = batch.modes.select(1, 1);
+  const torch::Tensor count = image_goal.sum();
+  if (count.item<float>() < 0.5f) return torch::zeros({});
+  return ((predicted - batch.goal_time).pow(2) * image_goal).sum() / count;
+}
+
+VintNetwork::VintNetwork(const Config& config) : config_(config.baseline) {
+  encoder_ = register_module("encoder", ContextEncoder(config));
+  waypoint_head_ = register_module("waypoint_head",
+                                   mlp(config_.width, config_.mlp_hidden, 2 * config_.waypoints));
+  distance_head_ = register_module("distance_head", mlp(config_.width, config_.mlp_hidden, 1));
+}
+
+std::pair<torch::Tensor, torch::Tensor> VintNetwork::forward(const BatchTensors& o,
+                                                             const torch::Tensor& context) {
+  const torch::Tensor c = encoder_(o, context);
+  return {waypoint_head_->forward(c).view({-1, config_.waypoints, 2}),
+          distance_head_->forward(c).squeeze(1)};
+}
+
+std::vector<torch::Tensor> VintNetwork::losses(const BatchTensors& batch, const TrainConfig&) {
+  const auto [waypoints, distance] = forward(batch, batch.context);
+  const torch::Tensor w = (waypoints - batch.waypoints).pow(2).mean();
+  const torch::Tensor d = distance_loss(distance, batch);
+  return {w + config_.distance_weight * d, w, d};
+}
+
+torch::Tensor VintNetwork::act(const BatchTensors& o, const Normalizer& n, core::Rng*) {
+  const torch::Tensor context = o.context.defined() ? o.context : encoder_->flight_context(o.view);
+  const torch::Tensor waypoints = forward(o, context).first.to(torch::kFloat).contiguous();
+  const int64_t rows = waypoints.size(0);
+  torch::Tensor chunk = torch::empty({rows, kN, kA});
+  const float* w = waypoints.data_ptr<float>();
+  float* out = chunk.data_ptr<float>();
+  for (int64_t r = 0; r < rows; ++r) {
+    std::vector<Eigen::Vector2f> path;
+    for (int k = 0; k < config_.waypoints; ++k) {
+      const float* p = w + (r * config_.waypoints + k) * 2;
+      path.emplace_back(p[0], p[1]);
+    }
+    const std::vector<physics::Command> commands =
+        nav::track_waypoints(path, static_cast<float>(config_.waypoint_spacing_s), kN);
+    for (int i = 0; i < kN; ++i) {
+      const float a[kA] = {commands[i].vx, commands[i].vy, commands[i].yaw_rate};
+      for (int d = 0; d < kA; ++d) out[(r * kN + i) * kA + d] = n.action_to_unit(d, a[d]);
+    }
+  }
+  return chunk;
+}
+
+}  // namespace skytopia::policy::baselines
