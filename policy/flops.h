@@ -30,6 +30,13 @@ struct QueryFlops {
   }
 };
 
+/// A linear map of `tokens` rows from `in` to `out` features.
+int64_t linear_flops(int64_t tokens, int64_t in, int64_t out);
+/// Attention scores q·kᵀ and the weighted sum of v for `queries` over `keys` of `width`.
+int64_t attention_flops(int64_t queries, int64_t keys, int64_t width);
+/// A convolution with `outputs` output positions, `in` → `out` channels and `taps` kernel taps
+/// (k² in 2-D, k in 1-D).
+int64_t conv_flops(int64_t outputs, int64_t in, int64_t out, int64_t taps);
 /// FLOPs of one pre-norm transformer block over `tokens` tokens of `width`.
 int64_t block_flops(int64_t tokens, int64_t width);
 QueryFlops query_flops(const ModelConfig& m, bool goal_view);

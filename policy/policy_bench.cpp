@@ -16,8 +16,10 @@ int64_t count(const std::vector<torch::Tensor>& params) {
   return n;
 }
 
-// p50 and p95 of `iterations` timed calls of `query`, after `warmup` untimed ones.
-std::pair<double, double> time_ms(const std::function<void()>& query, int warmup, int iterations) {
+}  // namespace
+
+std::pair<double, double> latency_ms(const std::function<void()>& query, int warmup,
+                                     int iterations) {
   for (int i = 0; i < warmup; ++i) query();
   std::vector<double> ms;
   for (int i = 0; i < iterations; ++i) {
@@ -30,8 +32,6 @@ std::pair<double, double> time_ms(const std::function<void()>& query, int warmup
   auto at = [&](double q) { return ms[std::min(ms.size() - 1, size_t(q * ms.size()))]; };
   return {at(0.5), at(0.95)};
 }
-
-}  // namespace
 
 PolicyBench bench_policy(const Config& config, const PolicyBenchOptions& o) {
   torch::set_num_threads(std::max(1, o.threads));
@@ -69,9 +69,9 @@ PolicyBench bench_policy(const Config& config, const PolicyBenchOptions& o) {
     const torch::Tensor modes = torch::tensor({image ? 0.f : 1.f, image ? 1.f : 0.f}).view({1, 2});
     const QueryFlops flops = query_flops(m, image);
     const auto [d50, d95] =
-        time_ms([&] { deployed.chunk(view, g, state, modes, noise); }, o.warmup, o.iterations);
+        latency_ms([&] { deployed.chunk(view, g, state, modes, noise); }, o.warmup, o.iterations);
     // The full model's query: the same control path with z^p in the pass, plus f_φ, P_ψ, Q_ξ.
-    const auto [f50, f95] = time_ms(
+    const auto [f50, f95] = latency_ms(
         [&] {
           const BackboneOutput z = full->backbone(view, g, state, modes, full->prediction_queries);
           generate_chunk(full->head, z.control, state, modes, noise);

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <string>
 
+#include "policy/baselines/baselines.h"
 #include "policy/config.h"
 #include "policy/policy_bench.h"
 
@@ -19,16 +20,23 @@ struct BenchArgs {
 
 void run_bench_policy(const BenchArgs& a) {
   const policy::Config config = policy::read_config(a.config);
-  const policy::PolicyBench b = policy::bench_policy(
-      config, {.checkpoint = a.checkpoint, .iterations = a.iterations, .threads = a.threads});
-  std::printf("policy %s, image %d², %d torch thread(s), %d timed queries each\n\n",
-              b.config_name.c_str(), config.model.image_size, a.threads, a.iterations);
-  std::printf("| model | goal | parameters | GFLOPs / query | latency p50 | latency p95 |\n");
-  std::printf("|---|---|---:|---:|---:|---:|\n");
+  const policy::PolicyBenchOptions options{
+      .checkpoint = a.checkpoint, .iterations = a.iterations, .threads = a.threads};
+  const bool skytopia = config.method == "skytopia";
+  const policy::PolicyBench b = skytopia ? policy::bench_policy(config, options)
+                                         : policy::baselines::bench_network(config, options);
+  std::printf("policy %s (%s), image %d², %d torch thread(s), %d timed queries each\n\n",
+              b.config_name.c_str(), config.method.c_str(), config.model.image_size, a.threads,
+              a.iterations);
+  std::printf(
+      "| model | goal | parameters | GFLOPs / query | commands / query | latency p50 | latency "
+      "p95 |\n");
+  std::printf("|---|---|---:|---:|---:|---:|---:|\n");
   for (const policy::PolicyBenchRow& r : b.rows)
-    std::printf("| %s | %s | %.2f M | %.3f | %.2f ms | %.2f ms |\n", r.model.c_str(),
-                r.goal.c_str(), r.parameters / 1e6, r.flops / 1e9, r.p50_ms, r.p95_ms);
+    std::printf("| %s | %s | %.2f M | %.3f | %d | %.2f ms | %.2f ms |\n", r.model.c_str(),
+                r.goal.c_str(), r.parameters / 1e6, r.flops / 1e9, r.commands, r.p50_ms, r.p95_ms);
   std::printf("\n");
+  if (!skytopia) return;  // a baseline has one model: nothing is discarded at deployment
   for (size_t i = 0; i + 1 < b.rows.size(); i += 2) {
     const policy::PolicyBenchRow& d = b.rows[i];
     const policy::PolicyBenchRow& f = b.rows[i + 1];
@@ -47,9 +55,12 @@ void add_bench_command(CLI::App& app) {
   bench->require_subcommand(1);
   static BenchArgs ba;
   CLI::App* p = bench->add_subcommand(
-      "policy", "Parameters, FLOPs per query and latency: deployed policy against the full model");
+      "policy",
+      "Parameters, FLOPs per query and latency: the deployed Skytopia policy against the full "
+      "model, or a baseline (--config policy/configs/bc.json, ...)");
   p->add_option("--config", ba.config, "Policy config")->capture_default_str();
-  p->add_option("--checkpoint", ba.checkpoint, "Full checkpoint to load (default: random weights)");
+  p->add_option("--checkpoint", ba.checkpoint,
+                "Checkpoint of the config's method to load (default: random weights)");
   p->add_option("--iterations", ba.iterations, "Timed queries per row")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "policy/flops.h"
+
 namespace skytopia::policy::baselines {
 namespace {
 
@@ -69,6 +71,18 @@ ActNetwork::ActNetwork(const Config& config) : config_(config.baseline) {
   posterior_state_ = register_module("posterior_state", nn::Linear(kS, b.width));
   posterior_action_ = register_module("posterior_action", nn::Linear(kA, b.width));
   posterior_out_ = register_module("posterior_out", nn::Linear(b.width, 2 * b.latent));
+}
+
+int64_t ActNetwork::query_flops(int image_size, bool goal_view) const {
+  const int64_t w = config_.width, side = map_side(image_size), views = goal_view ? 2 : 1;
+  const int64_t tokens = views * side * side + 2;
+  int64_t f = views * (cnn_->flops(image_size) + conv_flops(side * side, cnn_->features(), w, 1));
+  f += linear_flops(1, kS + 2, w) + linear_flops(1, config_.latent, w);
+  f += config_.layers * block_flops(tokens, w);
+  f += config_.layers *
+       (linear_flops(kN, w, w) + linear_flops(tokens, w, 2 * w) + attention_flops(kN, tokens, w) +
+        linear_flops(kN, w, w) + block_flops(kN, w));
+  return f + linear_flops(kN, w, kA);
 }
 
 std::pair<torch::Tensor, torch::Tensor> ActNetwork::posterior(const torch::Tensor& actions,

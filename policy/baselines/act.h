@@ -39,6 +39,8 @@ class ActNetwork : public Network {
   torch::Tensor act(const BatchTensors& observation, const Normalizer& n, core::Rng* rng) override;
   void reset() override { history_.clear(); }
   int commands_per_query() const override { return config_.ensemble_stride; }
+  /// The policy's pass alone: the CVAE encoder runs only in training.
+  int64_t query_flops(int image_size, bool goal_view) const override;
 
   /// The chunk [B, 7, 3] decoded from observations and latents z [B, latent].
   torch::Tensor decode(const BatchTensors& observation, const torch::Tensor& z);

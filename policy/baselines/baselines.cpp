@@ -2,6 +2,7 @@
 
 #include "engine/core/error.h"
 #include "policy/baselines/network.h"
+#include "policy/checkpoint.h"
 #include "policy/skytopia_agent.h"
 
 namespace skytopia::policy::baselines {
@@ -37,6 +38,43 @@ class NetworkAgent : public eval::Agent {
 };
 
 }  // namespace
+
+PolicyBench bench_network(const Config& config, const PolicyBenchOptions& o) {
+  torch::set_num_threads(std::max(1, o.threads));
+  torch::manual_seed(0);
+  std::shared_ptr<Network> net = make_network(config);
+  Normalizer normalizer;
+  if (!o.checkpoint.empty()) {
+    const CheckpointMeta meta = read_meta(o.checkpoint);
+    if (meta.config.method != config.method)
+      throw core::InputError(
+          o.checkpoint, "holds a '" + meta.config.method + "' policy, not '" + config.method + "'");
+    load_net(o.checkpoint, net.get());
+    normalizer = meta.normalizer;
+  }
+  net->eval();
+  int64_t parameters = 0;
+  for (const torch::Tensor& p : net->parameters()) parameters += p.numel();
+
+  torch::InferenceMode inference;
+  const int s = config.model.image_size;
+  PolicyBench out;
+  out.config_name = config.name;
+  for (bool image : {false, true}) {
+    BatchTensors in;
+    in.view = torch::rand({1, 3, s, s});
+    if (image) in.goal_view = torch::rand({1, 3, s, s});
+    in.state = torch::randn({1, kS});
+    in.modes = torch::tensor({image ? 0.f : 1.f, image ? 1.f : 0.f}).view({1, 2});
+    core::Rng rng(1);
+    net->reset();
+    const auto [p50, p95] =
+        latency_ms([&] { net->act(in, normalizer, &rng); }, o.warmup, o.iterations);
+    out.rows.push_back({config.name, image ? "image" : "point", parameters,
+                        net->query_flops(s, image), p50, p95, net->commands_per_query()});
+  }
+  return out;
+}
 
 std::unique_ptr<Learner> make_learner(const Config& config) {
   if (config.method == "skytopia") return make_skytopia_learner(config);

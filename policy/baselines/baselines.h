@@ -14,6 +14,7 @@
 
 #include "engine/eval/agent.h"
 #include "policy/config.h"
+#include "policy/policy_bench.h"
 #include "policy/trainer.h"
 
 namespace skytopia::policy {
@@ -32,6 +33,11 @@ TrainSummary train_policy(const Config& config, const TrainOptions& options,
 /// The method a checkpoint holds ("skytopia", "bc", ...). Throws core::InputError naming the
 /// file when it is not a policy checkpoint.
 std::string checkpoint_method(const std::string& checkpoint);
+
+/// `skytopia bench policy` for a baseline config: parameters (every module the checkpoint holds),
+/// FLOPs and latency of one query as the agent flies it, with a point goal and an image goal.
+/// Each row's model is the config's name. Weights are random unless options.checkpoint is set.
+PolicyBench bench_network(const Config& config, const PolicyBenchOptions& options);
 
 struct LearnedAgentOptions {
   std::string checkpoint;  ///< full or deployed

@@ -1,5 +1,7 @@
 #include "policy/baselines/bc.h"
 
+#include "policy/flops.h"
+
 namespace skytopia::policy::baselines {
 namespace {
 
@@ -33,9 +35,10 @@ torch::Tensor BasicBlockImpl::forward(const torch::Tensor& x) {
   return torch::relu(y + (project ? project_norm(project(x)) : x));
 }
 
-ResNet18Impl::ResNet18Impl(int width_, int channels)
+ResNet18Impl::ResNet18Impl(int width_, int channels_)
     : width(width_),
-      stem(register_module("stem", conv(channels, width_, 3, 1))),
+      channels(channels_),
+      stem(register_module("stem", conv(channels_, width_, 3, 1))),
       stem_norm(register_module("stem_norm", group_norm(width_))),
       stages(register_module("stages", nn::Sequential())) {
   int in = width;
@@ -47,12 +50,27 @@ ResNet18Impl::ResNet18Impl(int width_, int channels)
   }
 }
 
+int64_t ResNet18Impl::flops(int image_size) const {
+  int64_t side = image_size;
+  int64_t f = conv_flops(side * side, channels, width, 9);
+  int in = width;
+  for (int stage = 0; stage < 4; ++stage) {
+    const int out = width << stage;
+    if (stage > 0) side = (side + 1) / 2;  // a stride-2, 3×3 convolution with padding 1
+    const int64_t at = side * side;
+    f += conv_flops(at, in, out, 9) + 3 * conv_flops(at, out, out, 9);
+    if (in != out || stage > 0) f += conv_flops(at, in, out, 1);
+    in = out;
+  }
+  return f;
+}
+
 torch::Tensor ResNet18Impl::feature_map(const torch::Tensor& image) {
   return stages->forward(torch::relu(stem_norm(stem(image * 2 - 1))));
 }
 
-BcNetwork::BcNetwork(const Config& config) {
-  const BaselineConfig& b = config.baseline;
+BcNetwork::BcNetwork(const Config& config) : config_(config.baseline) {
+  const BaselineConfig& b = config_;
   cnn_ = register_module("cnn", ResNet18(b.cnn_width));
   const int in = 2 * cnn_->features() + kS + 2;
   mlp_ = register_module("mlp", nn::Sequential(nn::Linear(in, b.mlp_hidden), nn::ReLU(),
@@ -67,6 +85,13 @@ torch::Tensor BcNetwork::forward(const BatchTensors& o) {
       o.goal_view.defined() ? cnn_(o.goal_view) * o.modes.slice(1, 1, 2) : torch::zeros_like(view);
   const torch::Tensor fused = torch::cat({view, goal, o.state, o.modes}, 1);
   return mlp_->forward(fused).view({-1, kN, kA});
+}
+
+int64_t BcNetwork::query_flops(int image_size, bool goal_view) const {
+  const int64_t h = config_.mlp_hidden;
+  return (goal_view ? 2 : 1) * cnn_->flops(image_size) +
+         linear_flops(1, 2 * cnn_->features() + kS + 2, h) + linear_flops(1, h, h) +
+         linear_flops(1, h, kN * kA);
 }
 
 std::vector<torch::Tensor> BcNetwork::losses(const BatchTensors& batch, const TrainConfig&) {

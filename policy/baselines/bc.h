@@ -29,7 +29,9 @@ struct ResNet18Impl : torch::nn::Module {
   torch::Tensor feature_map(const torch::Tensor& image);
   torch::Tensor forward(const torch::Tensor& image) { return feature_map(image).mean({2, 3}); }
   int features() const { return 8 * width; }
-  int width;
+  /// FLOPs of forward() on one image_size² image.
+  int64_t flops(int image_size) const;
+  int width, channels;
   torch::nn::Conv2d stem{nullptr};
   torch::nn::GroupNorm stem_norm{nullptr};
   torch::nn::Sequential stages{nullptr};
@@ -42,10 +44,12 @@ class BcNetwork : public Network {
   std::vector<std::string> terms() const override { return {"act"}; }
   std::vector<torch::Tensor> losses(const BatchTensors& batch, const TrainConfig& t) override;
   torch::Tensor act(const BatchTensors& observation, const Normalizer& n, core::Rng* rng) override;
+  int64_t query_flops(int image_size, bool goal_view) const override;
   /// The regressed chunk [B, 7, 3].
   torch::Tensor forward(const BatchTensors& observation);
 
  private:
+  BaselineConfig config_;
   ResNet18 cnn_{nullptr};
   torch::nn::Sequential mlp_{nullptr};
 };

@@ -30,6 +30,9 @@ class Network : public torch::nn::Module {
   virtual void reset() {}
   /// How many of act()'s commands the agent executes before the next query.
   virtual int commands_per_query() const { return kN; }
+  /// FLOPs of one query at `image_size`, with or without a goal view, counted as policy/flops.h
+  /// counts them (products and convolutions; norms and activations are left out).
+  virtual int64_t query_flops(int image_size, bool goal_view) const = 0;
   /// Parameter groups with their peak learning rates; by default all at lr_backbone.
   virtual std::vector<ParamGroup> parameter_groups(const TrainConfig& t);
 };

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "engine/core/error.h"
+#include "policy/flops.h"
 
 namespace skytopia::policy::baselines {
 namespace {
@@ -75,8 +76,15 @@ torch::Tensor FilmBlockImpl::forward(const torch::Tensor& x, const torch::Tensor
   return h + (skip ? skip(x) : x);
 }
 
+int64_t FilmBlockImpl::flops(int64_t length) const {
+  const int64_t in = conv1->options.in_channels(), out = conv1->options.out_channels();
+  return conv_flops(length, in, out, 3) + conv_flops(length, out, out, 3) +
+         linear_flops(1, film->options.in_features(), 2 * out) +
+         (skip ? conv_flops(length, in, out, 1) : 0);
+}
+
 Unet1dImpl::Unet1dImpl(int w, int context, int diffusion_steps_)
-    : diffusion_steps(diffusion_steps_) {
+    : diffusion_steps(diffusion_steps_), width(w) {
   step_mlp = register_module(
       "step_mlp", nn::Sequential(nn::Linear(kStepFeatures, 2 * kStepFeatures), nn::Mish(),
                                  nn::Linear(2 * kStepFeatures, kStepFeatures)));
@@ -95,6 +103,15 @@ Unet1dImpl::Unet1dImpl(int w, int context, int diffusion_steps_)
   upsample1 = register_module("upsample1", up(2 * w));
   upsample0 = register_module("upsample0", up(2 * w));
   out = register_module("out", nn::Conv1d(nn::Conv1dOptions(w, kA, 1)));
+}
+
+int64_t Unet1dImpl::flops() const {
+  const int64_t w = width;
+  return linear_flops(1, kStepFeatures, 2 * kStepFeatures) +
+         linear_flops(1, 2 * kStepFeatures, kStepFeatures) + down0->flops(8) +
+         conv_flops(4, w, w, 3) + down1->flops(4) + conv_flops(2, 2 * w, 2 * w, 3) +
+         middle->flops(2) + conv_flops(2, 2 * w, 2 * w, 4) + up1->flops(4) +
+         conv_flops(4, 2 * w, 2 * w, 4) + up0->flops(8) + conv_flops(8, w, kA, 1);
 }
 
 torch::Tensor Unet1dImpl::forward(const torch::Tensor& x, const torch::Tensor& step,
@@ -119,6 +136,10 @@ NomadNetwork::NomadNetwork(const Config& config)
   distance_head_ = register_module(
       "distance_head", nn::Sequential(nn::Linear(config_.width, config_.mlp_hidden), nn::ReLU(),
                                       nn::Linear(config_.mlp_hidden, 1)));
+}
+
+int64_t NomadNetwork::query_flops(int image_size, bool goal_view) const {
+  return encoder_->flops(image_size, goal_view) + schedule_.steps * unet_->flops();
 }
 
 std::vector<torch::Tensor> NomadNetwork::losses(const BatchTensors& batch, const TrainConfig&) {

@@ -38,6 +38,8 @@ struct DdpmSchedule {
 struct FilmBlockImpl : torch::nn::Module {
   FilmBlockImpl(int in, int out, int condition);
   torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& condition);
+  /// FLOPs of forward() over `length` positions.
+  int64_t flops(int64_t length) const;
   torch::nn::Conv1d conv1{nullptr}, conv2{nullptr}, skip{nullptr};
   torch::nn::GroupNorm norm1{nullptr}, norm2{nullptr};
   torch::nn::Linear film{nullptr};
@@ -49,7 +51,9 @@ struct Unet1dImpl : torch::nn::Module {
   Unet1dImpl(int width, int context, int diffusion_steps);
   torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& step,
                         const torch::Tensor& context);
-  int diffusion_steps;
+  /// FLOPs of one forward() on one example.
+  int64_t flops() const;
+  int diffusion_steps, width;
   torch::nn::Sequential step_mlp{nullptr};
   FilmBlock down0{nullptr}, down1{nullptr}, middle{nullptr}, up1{nullptr}, up0{nullptr};
   torch::nn::Conv1d downsample0{nullptr}, downsample1{nullptr}, out{nullptr};
@@ -65,6 +69,8 @@ class NomadNetwork : public Network {
   /// diffusion_steps reverse steps from noise drawn from `rng`.
   torch::Tensor act(const BatchTensors& observation, const Normalizer& n, core::Rng* rng) override;
   void reset() override { encoder_->forget(); }
+  /// The encoder and diffusion_steps U-Net passes (the distance head is not used in flight).
+  int64_t query_flops(int image_size, bool goal_view) const override;
 
   /// The reverse chain from x_{K−1} = `noise` [B, 7, 3], with one z per step drawn from `rng`.
   torch::Tensor sample(const torch::Tensor& context, const torch::Tensor& noise, core::Rng* rng);

@@ -2,6 +2,7 @@
 
 #include "engine/core/error.h"
 #include "engine/nav/waypoint_tracker.h"
+#include "policy/flops.h"
 
 namespace skytopia::policy::baselines {
 namespace {
@@ -52,6 +53,13 @@ torch::Tensor ContextEncoderImpl::forward(const BatchTensors& o, const torch::Te
   return (norm(x) * weight).sum(1) / weight.sum(1);
 }
 
+int64_t ContextEncoderImpl::flops(int image_size, bool goal_view) const {
+  int64_t f = (frames + 1) * (cnn->flops(image_size) + linear_flops(1, cnn->features(), width));
+  if (goal_view) f += goal_cnn->flops(image_size) + linear_flops(1, goal_cnn->features(), width);
+  f += linear_flops(1, kS + 2, width);
+  return f + static_cast<int64_t>(blocks->size()) * block_flops(frames + 3, width);
+}
+
 torch::Tensor ContextEncoderImpl::flight_context(const torch::Tensor& view) {
   if (frames == 0) return {};
   SKY_DEMAND(view.size(0) == 1);
@@ -75,6 +83,12 @@ VintNetwork::VintNetwork(const Config& config) : config_(config.baseline) {
   waypoint_head_ = register_module("waypoint_head",
                                    mlp(config_.width, config_.mlp_hidden, 2 * config_.waypoints));
   distance_head_ = register_module("distance_head", mlp(config_.width, config_.mlp_hidden, 1));
+}
+
+int64_t VintNetwork::query_flops(int image_size, bool goal_view) const {
+  return encoder_->flops(image_size, goal_view) +
+         linear_flops(1, config_.width, config_.mlp_hidden) +
+         linear_flops(1, config_.mlp_hidden, 2 * config_.waypoints);
 }
 
 std::pair<torch::Tensor, torch::Tensor> VintNetwork::forward(const BatchTensors& o,

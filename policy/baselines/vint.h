@@ -34,6 +34,8 @@ struct ContextEncoderImpl : torch::nn::Module {
   torch::Tensor flight_context(const torch::Tensor& view);
   /// Forgets the views of the last episode.
   void forget() { history_.clear(); }
+  /// FLOPs of forward() on one example: every context view goes through the CNN again.
+  int64_t flops(int image_size, bool goal_view) const;
 
   int frames;  ///< C
   int width;
@@ -56,6 +58,8 @@ class VintNetwork : public Network {
   /// The tracked commands of each example's waypoints, normalised by `n`.
   torch::Tensor act(const BatchTensors& observation, const Normalizer& n, core::Rng* rng) override;
   void reset() override { encoder_->forget(); }
+  /// The encoder and the waypoint head (the distance head is not used in flight).
+  int64_t query_flops(int image_size, bool goal_view) const override;
 
   /// Waypoints [B, W, 2] (m) and distance [B] (s) from observations and their context.
   std::pair<torch::Tensor, torch::Tensor> forward(const BatchTensors& observation,

@@ -119,6 +119,13 @@ TEST_F(PolicyCli, TrainsABaselineAndEvalFliesIt) {
   // A baseline's weights fly only under its own method, and it has no f_phi or real-time chunking.
   expect_bad_input(eval + " --agent skytopia", "bc_run");
   expect_bad_input(eval + " --agent bc --rtc 2", "--rtc");
+
+  r = run("bench policy --config '" + bc.string() + "' --checkpoint '" + deployed +
+          "' --iterations 2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("| tiny-bc | point |"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("| tiny-bc | image |"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("deployment removes"), std::string::npos) << r.out;
   expect_bad_input("train --config '" + bc.string() + "' --data '" + demos_.string() + "' --out '" +
                        (dir_ / "r").string() + "' --encoder '" + deployed + "'",
                    "--encoder");

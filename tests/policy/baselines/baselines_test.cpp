@@ -227,6 +227,29 @@ TEST(Baselines, ACheckpointFliesOnlyAsItsOwnMethod) {
 namespace skytopia::policy::baselines {
 namespace {
 
+// The analytic count against the shapes the network produces: every convolution costs 2 × its
+// output elements × input channels × kernel taps.
+TEST(ResNet18, ItsFlopsCountEveryConvolutionAtTheShapesItMakes) {
+  ResNet18 net(4, 6);
+  torch::NoGradGuard no_grad;
+  int64_t measured = 0;
+  auto conv = [&](torch::nn::Conv2d& c, const torch::Tensor& x) {
+    const torch::Tensor y = c(x);
+    const auto k = c->options.kernel_size();
+    measured += 2 * y.numel() * c->options.in_channels() * k->at(0) * k->at(1);
+    return y;
+  };
+  torch::Tensor x = torch::relu(net->stem_norm(conv(net->stem, torch::rand({1, 6, 10, 10}))));
+  for (const auto& module : *net->stages) {
+    BasicBlockImpl& b = *module.get<BasicBlock>();
+    conv(b.conv2, torch::relu(b.norm1(conv(b.conv1, x))));
+    if (b.project) conv(b.project, x);
+    x = b.forward(x);
+  }
+  EXPECT_EQ(x.size(2), 2);  // 10 → 5 → 3 → 2
+  EXPECT_EQ(net->flops(10), measured);
+}
+
 TEST(Ddpm, TheScheduleRunsFromAlmostCleanToAlmostPureNoise) {
   const DdpmSchedule s(10);
   ASSERT_EQ(s.alpha_bar.size(), 10u);
