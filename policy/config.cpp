@@ -150,6 +150,14 @@ void baseline_fields(Visitor& v, BaselineConfig* b) {
   v.integer("unet_width", &b->unet_width, 8, 1024);
   v.integer("waypoints", &b->waypoints, 1, 32);
   v.number("waypoint_spacing_s", &b->waypoint_spacing_s, 0.02, 2);
+  v.integer("plan_chunks", &b->plan_chunks, 1, 32);
+  v.integer("cem_population", &b->cem_population, 2, 4096);
+  v.integer("cem_elites", &b->cem_elites, 1, 4096);
+  v.integer("cem_iterations", &b->cem_iterations, 1, 100);
+  v.integer("memory_slots", &b->memory_slots, 1, 1024);
+  v.integer("memory_top_k", &b->memory_top_k, 1, 1024);
+  v.number("memory_rate", &b->memory_rate, 0, 1);
+  v.number("state_kl_weight", &b->state_kl_weight, 0, 1e4);
 }
 
 void parse_model(const nlohmann::json& j, const std::string& source, ModelConfig* m) {
@@ -211,6 +219,10 @@ Config parse_config(const nlohmann::json& j, const std::string& source) {
       throw core::InputError(source, "'baseline.heads' must divide baseline.width");
     if (c.baseline.unet_width % 8 != 0)
       throw core::InputError(source, "'baseline.unet_width' must be a multiple of 8");
+    if (c.baseline.cem_elites > c.baseline.cem_population)
+      throw core::InputError(source, "'baseline.cem_elites' must not exceed cem_population");
+    if (c.baseline.memory_top_k > c.baseline.memory_slots)
+      throw core::InputError(source, "'baseline.memory_top_k' must not exceed memory_slots");
   }
   if (const nlohmann::json* m = s.find("model")) parse_model(*m, source, &c.model);
   if (const nlohmann::json* t = s.find("train")) parse_train(*t, source, &c.train);

@@ -116,10 +116,20 @@ struct BaselineConfig {
   // Waypoints (ViNT):
   int waypoints = 5;  ///< future positions predicted, waypoint_spacing_s apart
   double waypoint_spacing_s = 0.2;
+  // World models (NWM, NavMorph); their latent has `width` features:
+  int plan_chunks = 4;      ///< NWM's planning horizon, in chunks of 7 commands
+  int cem_population = 64;  ///< NWM's CEM candidates per iteration
+  int cem_elites = 8;
+  int cem_iterations = 3;
+  int memory_slots = 16;         ///< NavMorph's key–value bank
+  int memory_top_k = 4;          ///< slots each read attends to
+  double memory_rate = 0.1;      ///< EMA rate of a memory write
+  double state_kl_weight = 0.1;  ///< NavMorph's weight on KL(posterior ‖ prior)
 };
 
 /// Which network a config trains: "skytopia" (and its ablations) or a baseline's name.
-inline constexpr const char* kMethods[] = {"skytopia", "bc", "act", "nomad", "vint"};
+inline constexpr const char* kMethods[] = {"skytopia", "bc",  "act",     "nomad",
+                                           "vint",     "nwm", "navmorph"};
 
 struct Config {
   std::string name = "skytopia";

@@ -161,7 +161,8 @@ void jitter_colors(float* image, int size, float strength, core::Rng* rng) {
 ExampleExtras example_extras(const Config& config) {
   ExampleExtras e;
   e.context_frames = config.baseline.context;
-  if (config.method == "vint") {
+  e.context_actions = config.method == "navmorph";
+  if (config.method == "vint" || config.method == "navmorph") {
     e.waypoints = config.baseline.waypoints;
     e.waypoint_spacing = std::max(
         1, static_cast<int>(std::lround(config.baseline.waypoint_spacing_s * eval::kDemoRateHz)));
@@ -257,6 +258,14 @@ void DemoDataset::append(const Example& e, bool point_goal, bool image_goal, int
     to_unit(frame(f, std::max(0, e.step - k * kN)), size_, out->context.data() + c);
     if (rng) jitter_colors(out->context.data() + c, size_, jitter, rng);
   }
+  if (extras_.context_actions)
+    for (int k = extras_.context_frames; k >= 1; --k)
+      for (int i = 0; i < kN; ++i) {
+        const int step = e.step - k * kN + i;
+        for (int d = 0; d < kA; ++d)
+          out->context_actions.push_back(
+              step < 0 ? 0.f : norm.action_to_unit(d, f.steps.at(step, kActionColumn + d)));
+      }
   const int goal_step = std::min(e.step + goal_ahead_steps, f.steps.rows - 1);
   out->goal_time.push_back(static_cast<float>(goal_step - e.step) / eval::kDemoRateHz);
   const int x = eval::demo_column("x"), y = eval::demo_column("y");

@@ -63,6 +63,9 @@ struct Batch {
       context;  ///< [B][C][3][S][S] o_{t−7C}..o_{t−7}, jittered; o_0 before the start
   std::vector<float> goal_time;  ///< [B] seconds from t to the goal view (image-goal or not)
   std::vector<float> waypoints;  ///< [B][W][2] positions at t + k·spacing, heading frame at t, m
+  /// [B][C][7][3] in [-1, 1]: the chunk flown into each later context view and into o_t, from
+  /// t − 7C on (zero commands before the flight's start); empty unless asked for.
+  std::vector<float> context_actions;
 };
 
 /// What examples carry beyond Skytopia's needs, for the baselines: context views one query (7
@@ -70,7 +73,8 @@ struct Batch {
 struct ExampleExtras {
   int context_frames = 0;
   int waypoints = 0;
-  int waypoint_spacing = 10;  ///< steps; positions past the flight's end stay at its last row
+  int waypoint_spacing = 10;     ///< steps; positions past the flight's end stay at its last row
+  bool context_actions = false;  ///< for recurrent models, which step through the context
 };
 /// The extras a config's method trains on.
 ExampleExtras example_extras(const Config& config);

@@ -25,6 +25,8 @@ BatchTensors to_tensors(const Batch& b) {
   t.goal_time = from(b.goal_time, {n});
   if (b.context_frames > 0) t.context = from(b.context, {n, b.context_frames, 3, s, s});
   if (b.waypoint_count > 0) t.waypoints = from(b.waypoints, {n, b.waypoint_count, 2});
+  if (!b.context_actions.empty())
+    t.context_actions = from(b.context_actions, {n, b.context_frames, kN, kA});
   return t;
 }
 

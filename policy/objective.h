@@ -18,8 +18,8 @@
 namespace skytopia::policy {
 
 struct BatchTensors {
-  torch::Tensor view, goal_view, clip, state, modes, actions;  ///< shapes as in Batch
-  torch::Tensor context, goal_time, waypoints;  ///< the baselines' ExampleExtras, as in Batch
+  torch::Tensor view, goal_view, clip, state, modes, actions;    ///< shapes as in Batch
+  torch::Tensor context, goal_time, waypoints, context_actions;  ///< ExampleExtras, as in Batch
 };
 /// Copies a Batch into tensors; goal_view is left undefined when no example has m^g = 1, and
 /// context and waypoints when the batch has none.

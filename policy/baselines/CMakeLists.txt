@@ -5,7 +5,9 @@ add_library(skytopia_baselines STATIC
   network.cpp
   bc.cpp
   act.cpp
+  navmorph.cpp
   nomad.cpp
+  nwm.cpp
   vint.cpp
 )
 target_link_libraries(skytopia_baselines PUBLIC skytopia_policy PRIVATE skytopia_nav)

@@ -3,7 +3,9 @@
 #include "engine/core/error.h"
 #include "policy/baselines/act.h"
 #include "policy/baselines/bc.h"
+#include "policy/baselines/navmorph.h"
 #include "policy/baselines/nomad.h"
+#include "policy/baselines/nwm.h"
 #include "policy/baselines/vint.h"
 
 namespace skytopia::policy::baselines {
@@ -51,6 +53,8 @@ std::shared_ptr<Network> make_network(const Config& config) {
   if (config.method == "act") return std::make_shared<ActNetwork>(config);
   if (config.method == "nomad") return std::make_shared<NomadNetwork>(config);
   if (config.method == "vint") return std::make_shared<VintNetwork>(config);
+  if (config.method == "nwm") return std::make_shared<NwmNetwork>(config);
+  if (config.method == "navmorph") return std::make_shared<NavmorphNetwork>(config);
   throw core::InternalError("no baseline network for method '" + config.method + "'");
 }
 

@@ -181,6 +181,20 @@ TEST(DemoDataset, ExtrasCarryContextViewsAGoalTimeAndHeadingFrameWaypoints) {
   EXPECT_FLOAT_EQ(last.waypoints[4], last.waypoints[2]);
   EXPECT_FLOAT_EQ(last.waypoints[5], last.waypoints[3]);
 
+  // A recurrent model's context also carries the chunks flown between the views.
+  const DemoDataset recurrent(flights, 16, {}, {.context_frames = 2, .context_actions = true});
+  Batch r;
+  recurrent.fill(10, false, false, 0, norm, &r);
+  ASSERT_EQ(r.context_actions.size(), 2u * 7 * 3);
+  for (int i = 0; i < 7; ++i)
+    for (int d = 0; d < 3; ++d) {
+      const int from_oldest = 10 - 14 + i, into_now = 10 - 7 + i;
+      EXPECT_FLOAT_EQ(r.context_actions[i * 3 + d],
+                      from_oldest < 0 ? 0.f : norm.action_to_unit(d, s.at(from_oldest, 14 + d)));
+      EXPECT_FLOAT_EQ(r.context_actions[(7 + i) * 3 + d],
+                      norm.action_to_unit(d, s.at(into_now, 14 + d)));
+    }
+
   Config vint;
   vint.method = "vint";
   vint.baseline.context = 3;
@@ -189,6 +203,10 @@ TEST(DemoDataset, ExtrasCarryContextViewsAGoalTimeAndHeadingFrameWaypoints) {
   vint.method = "nomad";
   EXPECT_EQ(example_extras(vint).context_frames, 3);
   EXPECT_EQ(example_extras(vint).waypoints, 0);
+  EXPECT_FALSE(example_extras(vint).context_actions);
+  vint.method = "navmorph";
+  EXPECT_TRUE(example_extras(vint).context_actions);
+  EXPECT_EQ(example_extras(vint).waypoints, 5);
 }
 
 TEST(DemoDataset, NamesABrokenFlight) {

@@ -16,7 +16,9 @@
 #include "engine/nav/waypoint_tracker.h"
 #include "policy/baselines/act.h"
 #include "policy/baselines/bc.h"
+#include "policy/baselines/navmorph.h"
 #include "policy/baselines/nomad.h"
+#include "policy/baselines/nwm.h"
 #include "policy/baselines/vint.h"
 #include "policy/checkpoint.h"
 #include "policy/skytopia_agent.h"
@@ -41,7 +43,12 @@ Config tiny(const std::string& method) {
   c.baseline.latent = 4;
   c.baseline.unet_width = 8;
   c.baseline.waypoints = 3;
-  if (method == "nomad" || method == "vint") c.baseline.context = 2;
+  if (method == "nomad" || method == "vint" || method == "navmorph") c.baseline.context = 2;
+  c.baseline.cem_population = 16;
+  c.baseline.cem_elites = 4;
+  c.baseline.plan_chunks = 2;
+  c.baseline.memory_slots = 6;
+  c.baseline.memory_top_k = 2;
   return c;
 }
 
@@ -348,6 +355,78 @@ TEST(ContextEncoder, InFlightTheContextIsTheEarlierQueriesViews) {
   EXPECT_TRUE(torch::equal(encoder->flight_context(c), torch::stack({a, b}, 1)));
   encoder->forget();
   EXPECT_TRUE(torch::equal(encoder->flight_context(c), torch::stack({c, c}, 1)));
+}
+
+TEST(Nwm, ATinyOverfitRunDrivesItsLossesDown) {
+  const std::string out = trained("nwm", 200);
+  for (const char* term : {"recon", "predict"}) {
+    const double first = mean_term(out + "/loss.csv", term, 0, 10),
+                 last = mean_term(out + "/loss.csv", term, 190, 200);
+    EXPECT_LT(last, 0.7 * first) << term << ": first " << first << " last " << last;
+  }
+}
+
+TEST(Nwm, FliesAWholeChunkInTheTrainingRangeInEveryMode) {
+  expect_flies(untrained("nwm"), "tiny-nwm", kN);
+}
+
+// CEM finds the commands whose imagined outcome is the goal: the goal latent is the roll-out of a
+// known constant command, and the plan's mean converges to it.
+TEST(Nwm, CemFindsTheCommandsThatLeadToTheGoalLatent) {
+  Config c = tiny("nwm");
+  c.baseline.cem_population = 256;
+  c.baseline.cem_elites = 16;
+  c.baseline.cem_iterations = 8;
+  torch::manual_seed(2);
+  NwmNetwork net(c);
+  net.eval();
+  torch::NoGradGuard no_grad;
+  const torch::Tensor latent = net.encode(torch::rand({1, 3, 16, 16}));
+  const torch::Tensor target = torch::tensor({0.5f, -0.3f, 0.4f});
+  const torch::Tensor chunks = target.view({1, 1, kA}).expand({2, kN, kA});
+  const torch::Tensor goal = net.roll_out(latent, chunks);
+  core::Rng rng(7);
+  const torch::Tensor plan = net.plan(latent, goal, &rng);
+  ASSERT_EQ(plan.sizes(), (std::vector<int64_t>{2, kA}));
+  EXPECT_LT((plan - target).abs().max().item<float>(), 0.2f) << plan;
+  // And a different goal gives a different plan.
+  const torch::Tensor other = net.roll_out(latent, (-target).view({1, 1, kA}).expand({2, kN, kA}));
+  EXPECT_GT((net.plan(latent, other, &rng) - target).abs().max().item<float>(), 0.3f);
+}
+
+TEST(Navmorph, ATinyOverfitRunDrivesItsLossDown) {
+  const std::string out = trained("navmorph", 200);
+  const double first = mean_term(out + "/loss.csv", "waypoints", 0, 10),
+               last = mean_term(out + "/loss.csv", "waypoints", 190, 200);
+  EXPECT_LT(last, 0.6 * first) << "first " << first << " last " << last;
+}
+
+TEST(Navmorph, FliesAWholeChunkInTheTrainingRangeInEveryMode) {
+  expect_flies(untrained("navmorph"), "tiny-navmorph", kN);
+}
+
+// The memory evolves: a write moves only the nearest slot, by memory_rate, and the state carries
+// over from query to query in flight until reset.
+TEST(Navmorph, AWriteMovesOneSlotAndFlightCarriesTheState) {
+  const Config c = tiny("navmorph");
+  torch::manual_seed(4);
+  NavmorphNetwork net(c);
+  net.eval();
+  torch::NoGradGuard no_grad;
+  NavmorphNetwork::Memory m = net.initial(1);
+  const torch::Tensor keys = m.keys.clone();
+  net.step(&m, torch::rand({1, 3, 16, 16}), torch::zeros({1, kN, kA}), false);
+  const torch::Tensor moved = (m.keys - keys).abs().sum(2)[0] > 0;
+  EXPECT_EQ(moved.sum().item<int64_t>(), 1);
+
+  const Query q;
+  const BatchTensors o = observation_tensors(q.at(eval::GoalMode::kPoint), 16, Normalizer());
+  net.reset();
+  const torch::Tensor first = net.act(o, Normalizer(), nullptr);
+  const torch::Tensor second = net.act(o, Normalizer(), nullptr);
+  EXPECT_FALSE(torch::allclose(first, second));  // the same view, a different state
+  net.reset();
+  EXPECT_TRUE(torch::allclose(net.act(o, Normalizer(), nullptr), first));
 }
 
 }  // namespace
