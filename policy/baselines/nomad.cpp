@@ -166,8 +166,7 @@ torch::Tensor NomadNetwork::sample(const torch::Tensor& context, const torch::Te
 
 torch::Tensor NomadNetwork::act(const BatchTensors& o, const Normalizer&, core::Rng* rng) {
   SKY_DEMAND(rng != nullptr);
-  const torch::Tensor context = o.context.defined() ? o.context : encoder_->flight_context(o.view);
-  const torch::Tensor c = encoder_(o, context);
+  const torch::Tensor c = o.context.defined() ? encoder_(o, o.context) : encoder_->flight(o);
   return sample(c, normal_noise({o.view.size(0), kN, kA}, rng), rng);
 }
 

@@ -30,11 +30,31 @@ ContextEncoderImpl::ContextEncoderImpl(const Config& config)
 }
 
 torch::Tensor ContextEncoderImpl::forward(const BatchTensors& o, const torch::Tensor& context) {
-  const int64_t n = o.view.size(0);
   SKY_DEMAND(frames == 0 || (context.defined() && context.size(1) == frames));
   const torch::Tensor views =
       frames > 0 ? torch::cat({context, o.view.unsqueeze(1)}, 1) : o.view.unsqueeze(1);
-  const torch::Tensor view_tokens = view_in(cnn(views.flatten(0, 1))).view({n, frames + 1, width});
+  return pool(o, tokens(views));
+}
+
+torch::Tensor ContextEncoderImpl::tokens(const torch::Tensor& views) {
+  return view_in(cnn(views.flatten(0, 1))).view({views.size(0), views.size(1), width});
+}
+
+torch::Tensor ContextEncoderImpl::flight(const BatchTensors& o) {
+  SKY_DEMAND(o.view.size(0) == 1);
+  const torch::Tensor token = tokens(o.view.unsqueeze(1));
+  while (static_cast<int>(history_.size()) < frames) history_.push_back(token);
+  std::vector<torch::Tensor> all(history_.begin(), history_.end());
+  all.push_back(token);
+  if (frames > 0) {
+    history_.push_back(token);
+    history_.pop_front();
+  }
+  return pool(o, torch::cat(all, 1));
+}
+
+torch::Tensor ContextEncoderImpl::pool(const BatchTensors& o, const torch::Tensor& view_tokens) {
+  const int64_t n = o.view.size(0);
   torch::Tensor goal_token = torch::zeros({n, 1, width});
   torch::Tensor goal_valid = torch::zeros({n, 1}, torch::kBool);
   if (o.goal_view.defined()) {
@@ -54,21 +74,10 @@ torch::Tensor ContextEncoderImpl::forward(const BatchTensors& o, const torch::Te
 }
 
 int64_t ContextEncoderImpl::flops(int image_size, bool goal_view) const {
-  int64_t f = (frames + 1) * (cnn->flops(image_size) + linear_flops(1, cnn->features(), width));
+  int64_t f = cnn->flops(image_size) + linear_flops(1, cnn->features(), width);
   if (goal_view) f += goal_cnn->flops(image_size) + linear_flops(1, goal_cnn->features(), width);
   f += linear_flops(1, kS + 2, width);
   return f + static_cast<int64_t>(blocks->size()) * block_flops(frames + 3, width);
-}
-
-torch::Tensor ContextEncoderImpl::flight_context(const torch::Tensor& view) {
-  if (frames == 0) return {};
-  SKY_DEMAND(view.size(0) == 1);
-  while (static_cast<int>(history_.size()) < frames) history_.push_back(view.clone());
-  const torch::Tensor context =
-      torch::stack(std::vector<torch::Tensor>(history_.begin(), history_.end()), 1);
-  history_.push_back(view.clone());
-  history_.pop_front();
-  return context;
 }
 
 torch::Tensor distance_loss(const torch::Tensor& predicted, const BatchTensors& batch) {
@@ -94,8 +103,11 @@ int64_t VintNetwork::query_flops(int image_size, bool goal_view) const {
 std::pair<torch::Tensor, torch::Tensor> VintNetwork::forward(const BatchTensors& o,
                                                              const torch::Tensor& context) {
   const torch::Tensor c = encoder_(o, context);
-  return {waypoint_head_->forward(c).view({-1, config_.waypoints, 2}),
-          distance_head_->forward(c).squeeze(1)};
+  return {waypoints(c), distance_head_->forward(c).squeeze(1)};
+}
+
+torch::Tensor VintNetwork::waypoints(const torch::Tensor& c) {
+  return waypoint_head_->forward(c).view({-1, config_.waypoints, 2});
 }
 
 std::vector<torch::Tensor> VintNetwork::losses(const BatchTensors& batch, const TrainConfig&) {
@@ -106,11 +118,11 @@ std::vector<torch::Tensor> VintNetwork::losses(const BatchTensors& batch, const 
 }
 
 torch::Tensor VintNetwork::act(const BatchTensors& o, const Normalizer& n, core::Rng*) {
-  const torch::Tensor context = o.context.defined() ? o.context : encoder_->flight_context(o.view);
-  const torch::Tensor waypoints = forward(o, context).first.to(torch::kFloat).contiguous();
-  const int64_t rows = waypoints.size(0);
+  const torch::Tensor c = o.context.defined() ? encoder_(o, o.context) : encoder_->flight(o);
+  const torch::Tensor predicted = waypoints(c).to(torch::kFloat).contiguous();
+  const int64_t rows = predicted.size(0);
   torch::Tensor chunk = torch::empty({rows, kN, kA});
-  const float* w = waypoints.data_ptr<float>();
+  const float* w = predicted.data_ptr<float>();
   float* out = chunk.data_ptr<float>();
   for (int64_t r = 0; r < rows; ++r) {
     std::vector<Eigen::Vector2f> path;

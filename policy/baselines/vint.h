@@ -28,14 +28,19 @@ struct ContextEncoderImpl : torch::nn::Module {
   /// The pooled context [B, width]. `context` is [B, C, 3, S, S] (C = baseline.context), or
   /// undefined when C = 0.
   torch::Tensor forward(const BatchTensors& observation, const torch::Tensor& context);
-  /// In flight: the context for this query's view [1, C, 3, S, S] from the views of earlier
-  /// queries, the first view repeated before there are enough (as training repeats a flight's
-  /// first frame); then remembers `view`.
-  torch::Tensor flight_context(const torch::Tensor& view);
+  /// In flight (a batch of one): forward() with the views of the earlier queries as the context,
+  /// the first view standing in before there are enough (as training repeats a flight's first
+  /// frame). Each view's token is computed once and kept, so a query runs the CNN on its own
+  /// view alone.
+  torch::Tensor flight(const BatchTensors& observation);
   /// Forgets the views of the last episode.
   void forget() { history_.clear(); }
-  /// FLOPs of forward() on one example: every context view goes through the CNN again.
+  /// FLOPs of flight(): one view through the CNN, then the transformer over every token.
   int64_t flops(int image_size, bool goal_view) const;
+  /// View tokens [B, T, width] of views [B, T, 3, S, S].
+  torch::Tensor tokens(const torch::Tensor& views);
+  /// The pooled context from view tokens [B, C + 1, width], the current view's last.
+  torch::Tensor pool(const BatchTensors& observation, const torch::Tensor& view_tokens);
 
   int frames;  ///< C
   int width;
@@ -46,7 +51,7 @@ struct ContextEncoderImpl : torch::nn::Module {
   torch::nn::LayerNorm norm{nullptr};
 
  private:
-  std::deque<torch::Tensor> history_;
+  std::deque<torch::Tensor> history_;  ///< tokens [1, 1, width] of the last C queries' views
 };
 TORCH_MODULE(ContextEncoder);
 
@@ -66,6 +71,8 @@ class VintNetwork : public Network {
                                                   const torch::Tensor& context);
 
  private:
+  torch::Tensor waypoints(const torch::Tensor& context);
+
   BaselineConfig config_;
   ContextEncoder encoder_{nullptr};
   torch::nn::Sequential waypoint_head_{nullptr}, distance_head_{nullptr};

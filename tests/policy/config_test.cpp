@@ -64,6 +64,13 @@ TEST(PolicyConfig, RefusesTyposAndOutOfRangeValues) {
             std::string::npos);
   EXPECT_NE(error_of(R"({"baseline": {"ensemble_stride": 8}})").find("'baseline.ensemble_stride'"),
             std::string::npos);
+  EXPECT_NE(error_of(R"({"baseline": {"unet_width": 12}})").find("'baseline.unet_width'"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"baseline": {"cem_population": 4, "cem_elites": 5}})")
+                .find("'baseline.cem_elites'"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"baseline": {"memory_slots": 2}})").find("'baseline.memory_top_k'"),
+            std::string::npos);
 }
 
 TEST(PolicyConfig, ABaselineIsAMethodWithItsOwnSizes) {
@@ -72,6 +79,11 @@ TEST(PolicyConfig, ABaselineIsAMethodWithItsOwnSizes) {
   const Config act = read_config(std::string(SKYTOPIA_POLICY_CONFIGS) + "/act.json");
   EXPECT_EQ(act.method, "act");
   EXPECT_EQ(act.baseline.ensemble_stride, 1);
+  for (const char* method : {"nomad", "vint", "nwm", "navmorph"}) {
+    const Config m = read_config(std::string(SKYTOPIA_POLICY_CONFIGS) + "/" + method + ".json");
+    EXPECT_EQ(m.method, method);
+    EXPECT_EQ(m.name, method);
+  }
   EXPECT_EQ(parse("{}").method, "skytopia");
   const Config c = parse(R"({"method": "bc", "baseline": {"cnn_width": 8, "mlp_hidden": 64}})");
   EXPECT_EQ(c.baseline.cnn_width, 8);

@@ -345,16 +345,29 @@ TEST(Vint, ItsCommandsAreTheTrackedWaypoints) {
 }
 
 // In flight the context is the earlier queries' views, the first view standing in before there
-// are enough, as training repeats a flight's first frame; reset forgets them.
+// are enough, as training repeats a flight's first frame; reset forgets them. The cached tokens
+// give what forward() gives on the views themselves.
 TEST(ContextEncoder, InFlightTheContextIsTheEarlierQueriesViews) {
   ContextEncoder encoder(tiny("vint"));
-  const torch::Tensor a = torch::full({1, 3, 4, 4}, 1.f), b = torch::full({1, 3, 4, 4}, 2.f),
-                      c = torch::full({1, 3, 4, 4}, 3.f);
-  EXPECT_TRUE(torch::equal(encoder->flight_context(a), torch::stack({a, a}, 1)));
-  EXPECT_TRUE(torch::equal(encoder->flight_context(b), torch::stack({a, a}, 1)));
-  EXPECT_TRUE(torch::equal(encoder->flight_context(c), torch::stack({a, b}, 1)));
+  encoder->eval();
+  torch::NoGradGuard no_grad;
+  const Query q;
+  const BatchTensors first = observation_tensors(q.at(eval::GoalMode::kImage), 16, Normalizer());
+  std::vector<BatchTensors> o(3, first);
+  o[1].view = first.view.flip({3});
+  o[2].view = first.view.flip({2});
+  const torch::Tensor a = o[0].view, b = o[1].view, c = o[2].view;
+  // The cached tokens came from batches of one, the reference's from one batch: equal up to
+  // rounding.
+  auto same = [](const torch::Tensor& x, const torch::Tensor& y) {
+    return (x - y).abs().max().item<float>() < 1e-5f;
+  };
+  EXPECT_TRUE(same(encoder->flight(o[0]), encoder(o[0], torch::stack({a, a}, 1))));
+  EXPECT_TRUE(same(encoder->flight(o[1]), encoder(o[1], torch::stack({a, a}, 1))));
+  EXPECT_TRUE(same(encoder->flight(o[2]), encoder(o[2], torch::stack({a, b}, 1))));
+  EXPECT_FALSE(same(encoder->flight(o[2]), encoder(o[2], torch::stack({a, b}, 1))));
   encoder->forget();
-  EXPECT_TRUE(torch::equal(encoder->flight_context(c), torch::stack({c, c}, 1)));
+  EXPECT_TRUE(same(encoder->flight(o[2]), encoder(o[2], torch::stack({c, c}, 1))));
 }
 
 TEST(Nwm, ATinyOverfitRunDrivesItsLossesDown) {
