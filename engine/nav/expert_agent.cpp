@@ -13,12 +13,6 @@ namespace {
 
 constexpr float kPi = 3.14159265358979f;
 
-float wrap_angle(float a) {
-  while (a > kPi) a -= 2.f * kPi;
-  while (a < -kPi) a += 2.f * kPi;
-  return a;
-}
-
 float heading(const Eigen::Vector3f& d) { return std::atan2(d.y(), d.x()); }
 
 }  // namespace

@@ -11,18 +11,18 @@ namespace {
 
 constexpr float kPi = 3.14159265358979f;
 
-float wrap_angle(float a) {
-  while (a > kPi) a -= 2.f * kPi;
-  while (a < -kPi) a += 2.f * kPi;
-  return a;
-}
-
 Eigen::Vector2f rotate(const Eigen::Vector2f& v, float angle) {
   const float c = std::cos(angle), s = std::sin(angle);
   return {c * v.x() - s * v.y(), s * v.x() + c * v.y()};
 }
 
 }  // namespace
+
+float wrap_angle(float a) {
+  while (a > kPi) a -= 2.f * kPi;
+  while (a < -kPi) a += 2.f * kPi;
+  return a;
+}
 
 physics::Command steer(const Eigen::Vector2f& direction, float speed, float yaw_error,
                        const SteeringGains& gains) {

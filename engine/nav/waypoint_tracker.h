@@ -16,6 +16,9 @@
 
 namespace skytopia::nav {
 
+/// `angle` (rad) wrapped into [−π, π].
+float wrap_angle(float angle);
+
 struct SteeringGains {
   float yaw_gain = 2.5f;      ///< 1/s, heading error to yaw rate
   float max_yaw_rate = 1.0f;  ///< rad/s

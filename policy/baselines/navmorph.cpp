@@ -1,7 +1,7 @@
 #include "policy/baselines/navmorph.h"
 
 #include "engine/core/error.h"
-#include "engine/nav/waypoint_tracker.h"
+#include "policy/baselines/vint.h"
 #include "policy/flops.h"
 
 namespace skytopia::policy::baselines {
@@ -122,17 +122,8 @@ torch::Tensor NavmorphNetwork::act(const BatchTensors& o, const Normalizer& n, c
     last_chunk_ = torch::zeros({1, kN, kA});
   }
   const torch::Tensor read = step(&flight_, o.view, last_chunk_, false).second;
-  const torch::Tensor w = waypoints(flight_, read, o).contiguous();
-  std::vector<Eigen::Vector2f> path;
-  for (int k = 0; k < config_.waypoints; ++k)
-    path.emplace_back(w[0][k][0].item<float>(), w[0][k][1].item<float>());
-  const std::vector<physics::Command> commands =
-      nav::track_waypoints(path, static_cast<float>(config_.waypoint_spacing_s), kN);
-  torch::Tensor chunk = torch::empty({1, kN, kA});
-  for (int i = 0; i < kN; ++i) {
-    const float a[kA] = {commands[i].vx, commands[i].vy, commands[i].yaw_rate};
-    for (int d = 0; d < kA; ++d) chunk[0][i][d] = n.action_to_unit(d, a[d]);
-  }
+  const torch::Tensor chunk =
+      tracked_chunk(waypoints(flight_, read, o), config_.waypoint_spacing_s, n);
   last_chunk_ = chunk.clamp(-1, 1);  // what flies: chunk_commands clamps the same way
   return chunk;
 }

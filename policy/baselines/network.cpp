@@ -48,6 +48,17 @@ torch::Tensor normal_noise(std::vector<int64_t> shape, core::Rng* rng) {
   return t;
 }
 
+torch::Tensor unit_commands(const std::vector<physics::Command>& commands, const Normalizer& n) {
+  torch::Tensor out = torch::empty({static_cast<int64_t>(commands.size()), kA});
+  float* p = out.data_ptr<float>();
+  for (const physics::Command& c : commands) {
+    *p++ = n.action_to_unit(0, c.vx);
+    *p++ = n.action_to_unit(1, c.vy);
+    *p++ = n.action_to_unit(2, c.yaw_rate);
+  }
+  return out;
+}
+
 std::shared_ptr<Network> make_network(const Config& config) {
   if (config.method == "bc") return std::make_shared<BcNetwork>(config);
   if (config.method == "act") return std::make_shared<ActNetwork>(config);

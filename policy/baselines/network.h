@@ -40,6 +40,9 @@ class Network : public torch::nn::Module {
 /// N(0, I) noise of `shape` drawn from `rng`, so an agent's seed decides its samples.
 torch::Tensor normal_noise(std::vector<int64_t> shape, core::Rng* rng);
 
+/// Commands in m/s and rad/s as normalised actions [count, 3] (not clamped).
+torch::Tensor unit_commands(const std::vector<physics::Command>& commands, const Normalizer& n);
+
 /// The network of a baseline config (config.method other than "skytopia").
 std::shared_ptr<Network> make_network(const Config& config);
 

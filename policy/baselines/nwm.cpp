@@ -118,13 +118,7 @@ torch::Tensor NwmNetwork::act(const BatchTensors& o, const Normalizer& n, core::
       path.push_back(std::min(k * kImaginedSpacing * kImaginedSpeed, g.norm()) * toward);
     const std::vector<physics::Command> commands =
         nav::track_waypoints(path, kImaginedSpacing, steps);
-    torch::Tensor chunks = torch::empty({config_.plan_chunks, kN, kA});
-    for (int i = 0; i < steps; ++i) {
-      const float a[kA] = {commands[i].vx, commands[i].vy, commands[i].yaw_rate};
-      for (int d = 0; d < kA; ++d)
-        chunks[i / kN][i % kN][d] = std::clamp(n.action_to_unit(d, a[d]), -1.f, 1.f);
-    }
-    goal = roll_out(latent, chunks);
+    goal = roll_out(latent, unit_commands(commands, n).clamp(-1, 1).view({-1, kN, kA}));
   } else {
     goal = encode(torch::zeros_like(o.view));  // goal-free: a black goal image
   }

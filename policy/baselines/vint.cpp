@@ -80,6 +80,18 @@ int64_t ContextEncoderImpl::flops(int image_size, bool goal_view) const {
   return f + static_cast<int64_t>(blocks->size()) * block_flops(frames + 3, width);
 }
 
+torch::Tensor tracked_chunk(const torch::Tensor& waypoints, double spacing_s, const Normalizer& n) {
+  const torch::Tensor w = waypoints.to(torch::kFloat).contiguous();
+  std::vector<torch::Tensor> rows;
+  for (int64_t r = 0; r < w.size(0); ++r) {
+    std::vector<Eigen::Vector2f> path;
+    for (int64_t k = 0; k < w.size(1); ++k)
+      path.emplace_back(w[r][k][0].item<float>(), w[r][k][1].item<float>());
+    rows.push_back(unit_commands(nav::track_waypoints(path, static_cast<float>(spacing_s), kN), n));
+  }
+  return torch::stack(rows);
+}
+
 torch::Tensor distance_loss(const torch::Tensor& predicted, const BatchTensors& batch) {
   const torch::Tensor image_goal = batch.modes.select(1, 1);
   const torch::Tensor count = image_goal.sum();
@@ -119,25 +131,7 @@ std::vector<torch::Tensor> VintNetwork::losses(const BatchTensors& batch, const 
 
 torch::Tensor VintNetwork::act(const BatchTensors& o, const Normalizer& n, core::Rng*) {
   const torch::Tensor c = o.context.defined() ? encoder_(o, o.context) : encoder_->flight(o);
-  const torch::Tensor predicted = waypoints(c).to(torch::kFloat).contiguous();
-  const int64_t rows = predicted.size(0);
-  torch::Tensor chunk = torch::empty({rows, kN, kA});
-  const float* w = predicted.data_ptr<float>();
-  float* out = chunk.data_ptr<float>();
-  for (int64_t r = 0; r < rows; ++r) {
-    std::vector<Eigen::Vector2f> path;
-    for (int k = 0; k < config_.waypoints; ++k) {
-      const float* p = w + (r * config_.waypoints + k) * 2;
-      path.emplace_back(p[0], p[1]);
-    }
-    const std::vector<physics::Command> commands =
-        nav::track_waypoints(path, static_cast<float>(config_.waypoint_spacing_s), kN);
-    for (int i = 0; i < kN; ++i) {
-      const float a[kA] = {commands[i].vx, commands[i].vy, commands[i].yaw_rate};
-      for (int d = 0; d < kA; ++d) out[(r * kN + i) * kA + d] = n.action_to_unit(d, a[d]);
-    }
-  }
-  return chunk;
+  return tracked_chunk(waypoints(c), config_.waypoint_spacing_s, n);
 }
 
 }  // namespace skytopia::policy::baselines

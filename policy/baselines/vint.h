@@ -78,6 +78,10 @@ class VintNetwork : public Network {
   torch::nn::Sequential waypoint_head_{nullptr}, distance_head_{nullptr};
 };
 
+/// The demonstration controller's chunk for each row of `waypoints` [B, W, 2] (metres, heading
+/// frame, spacing_s apart), normalised by `n`: [B, 7, 3]. Shared by the waypoint methods.
+torch::Tensor tracked_chunk(const torch::Tensor& waypoints, double spacing_s, const Normalizer& n);
+
 /// Mean squared error of `predicted` [B] against the goal_time of the image-goal examples (m^g =
 /// 1); zero when the batch has none. Shared by ViNT and NoMaD.
 torch::Tensor distance_loss(const torch::Tensor& predicted, const BatchTensors& batch);

@@ -86,9 +86,9 @@ double mean_term(const std::string& log, const std::string& term, int from, int 
   return sum / (to - from);
 }
 
-double mean_act(const std::string& log, int from, int to) {
-  return mean_term(log, "act", from, to);
-}
+// Trains `method` on the tiny set for 200 steps and checks that `term` falls below `ratio` × its
+// start (the mean of the first 10 rows against the last 10).
+void expect_overfits(const std::string& method, const std::string& term, double ratio);
 
 // Trains `method` on the tiny set (once per process) and returns its run folder.
 std::string trained(const std::string& method, int steps) {
@@ -97,6 +97,13 @@ std::string trained(const std::string& method, int steps) {
     train_policy(tiny(method),
                  {.data_dir = demos(), .out_dir = out, .steps = steps, .holdout_every = 0});
   return out;
+}
+
+void expect_overfits(const std::string& method, const std::string& term, double ratio) {
+  const std::string log = trained(method, 200) + "/loss.csv";
+  const double first = mean_term(log, term, 0, 10), last = mean_term(log, term, 190, 200);
+  EXPECT_LT(last, ratio * first) << method << " " << term << ": first " << first << " last "
+                                 << last;
 }
 
 // A fresh network of `method` saved as a deployed checkpoint, with a lopsided action range.
@@ -151,11 +158,8 @@ void expect_flies(const std::string& checkpoint, const std::string& name, size_t
 }
 
 TEST(Bc, ATinyOverfitRunDrivesItsLossDown) {
-  const std::string out = trained("bc", 200);
-  const double first = mean_act(out + "/loss.csv", 0, 10),
-               last = mean_act(out + "/loss.csv", 190, 200);
-  EXPECT_LT(last, 0.6 * first) << "first " << first << " last " << last;
-  EXPECT_EQ(read_meta(out + "/checkpoint.pt").config.method, "bc");
+  expect_overfits("bc", "act", 0.6);
+  EXPECT_EQ(read_meta(trained("bc", 200) + "/checkpoint.pt").config.method, "bc");
 }
 
 TEST(Bc, FliesAWholeChunkInTheTrainingRangeInEveryMode) {
@@ -178,11 +182,8 @@ TEST(Bc, SeesTheGoalViewOnlyInImageGoalMode) {
 }
 
 TEST(Act, ATinyOverfitRunDrivesItsLossDown) {
-  const std::string out = trained("act", 200);
-  const double first = mean_act(out + "/loss.csv", 0, 10),
-               last = mean_act(out + "/loss.csv", 190, 200);
-  EXPECT_LT(last, 0.7 * first) << "first " << first << " last " << last;
-  std::ifstream log(out + "/loss.csv");
+  expect_overfits("act", "act", 0.7);
+  std::ifstream log(trained("act", 200) + "/loss.csv");
   std::string header;
   std::getline(log, header);
   EXPECT_EQ(header, "kind,step,lr,loss,act,kl,grad_norm,seconds");
@@ -285,11 +286,8 @@ TEST(Ddpm, AReverseStepWithTheTrueNoiseKeepsTheForwardMarginals) {
 }
 
 TEST(Nomad, ATinyOverfitRunDrivesItsLossDown) {
-  const std::string out = trained("nomad", 200);
-  const double first = mean_term(out + "/loss.csv", "diffusion", 0, 10),
-               last = mean_term(out + "/loss.csv", "diffusion", 190, 200);
-  EXPECT_LT(last, 0.7 * first) << "first " << first << " last " << last;
-  EXPECT_GT(mean_term(out + "/loss.csv", "distance", 0, 10), 0.0);
+  expect_overfits("nomad", "diffusion", 0.7);
+  EXPECT_GT(mean_term(trained("nomad", 200) + "/loss.csv", "distance", 0, 10), 0.0);
 }
 
 TEST(Nomad, FliesAWholeChunkInTheTrainingRangeInEveryMode) {
@@ -310,12 +308,7 @@ TEST(Nomad, TheSeedDecidesTheSample) {
   EXPECT_FALSE(torch::equal(chunk(4), chunk(5)));
 }
 
-TEST(Vint, ATinyOverfitRunDrivesItsLossDown) {
-  const std::string out = trained("vint", 200);
-  const double first = mean_term(out + "/loss.csv", "waypoints", 0, 10),
-               last = mean_term(out + "/loss.csv", "waypoints", 190, 200);
-  EXPECT_LT(last, 0.6 * first) << "first " << first << " last " << last;
-}
+TEST(Vint, ATinyOverfitRunDrivesItsLossDown) { expect_overfits("vint", "waypoints", 0.6); }
 
 TEST(Vint, FliesAWholeChunkInTheTrainingRangeInEveryMode) {
   expect_flies(untrained("vint"), "tiny-vint", kN);
@@ -371,12 +364,8 @@ TEST(ContextEncoder, InFlightTheContextIsTheEarlierQueriesViews) {
 }
 
 TEST(Nwm, ATinyOverfitRunDrivesItsLossesDown) {
-  const std::string out = trained("nwm", 200);
-  for (const char* term : {"recon", "predict"}) {
-    const double first = mean_term(out + "/loss.csv", term, 0, 10),
-                 last = mean_term(out + "/loss.csv", term, 190, 200);
-    EXPECT_LT(last, 0.7 * first) << term << ": first " << first << " last " << last;
-  }
+  expect_overfits("nwm", "recon", 0.7);
+  expect_overfits("nwm", "predict", 0.7);
 }
 
 TEST(Nwm, FliesAWholeChunkInTheTrainingRangeInEveryMode) {
@@ -407,12 +396,7 @@ TEST(Nwm, CemFindsTheCommandsThatLeadToTheGoalLatent) {
   EXPECT_GT((net.plan(latent, other, &rng) - target).abs().max().item<float>(), 0.3f);
 }
 
-TEST(Navmorph, ATinyOverfitRunDrivesItsLossDown) {
-  const std::string out = trained("navmorph", 200);
-  const double first = mean_term(out + "/loss.csv", "waypoints", 0, 10),
-               last = mean_term(out + "/loss.csv", "waypoints", 190, 200);
-  EXPECT_LT(last, 0.6 * first) << "first " << first << " last " << last;
-}
+TEST(Navmorph, ATinyOverfitRunDrivesItsLossDown) { expect_overfits("navmorph", "waypoints", 0.6); }
 
 TEST(Navmorph, FliesAWholeChunkInTheTrainingRangeInEveryMode) {
   expect_flies(untrained("navmorph"), "tiny-navmorph", kN);
