@@ -1,6 +1,7 @@
 #include "server/eval_commands.h"
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -26,6 +27,14 @@ namespace skytopia::server {
 namespace {
 
 namespace fs = std::filesystem;
+
+// Writes Table 1 in Markdown, CSV and JSON into `out`.
+void write_tables(const std::vector<eval::TableRow>& rows, const std::string& out) {
+  fs::create_directories(out);
+  core::write_text_atomic((fs::path(out) / "table.md").string(), eval::format_markdown(rows));
+  core::write_text_atomic((fs::path(out) / "table.csv").string(), eval::format_csv(rows));
+  core::write_text_atomic((fs::path(out) / "table.json").string(), eval::format_table_json(rows));
+}
 
 struct SampleArgs {
   std::string scene;
@@ -178,14 +187,54 @@ void run_eval(const EvalArgs& a) {
   bar.finish();
   const std::vector<eval::TableRow> rows = eval::aggregate(results);
   const std::string md = eval::format_markdown(rows);
-  core::write_text_atomic((fs::path(a.out) / "table.md").string(), md);
-  core::write_text_atomic((fs::path(a.out) / "table.csv").string(), eval::format_csv(rows));
-  core::write_text_atomic((fs::path(a.out) / "table.json").string(), eval::format_table_json(rows));
+  write_tables(rows, a.out);
   std::printf("%s\n%zu episode runs (%zu episodes x %zu modes x %zu seeds) -> %s\n", md.c_str(),
               results.size(), episodes.size(), modes.size(), seeds.size(), a.out.c_str());
   if (errors)
     throw core::InputError(a.episodes.empty() ? "--episodes" : a.episodes.front(),
                            std::to_string(errors) + " episode(s) could not be run (see above)");
+}
+
+struct MergeArgs {
+  std::vector<std::string> dirs;
+  std::string out;
+};
+
+// One Table 1 from the per-episode results of several eval folders: other agents' runs, or the
+// shards of one run. A result found twice (the same agent, mode, seed and episode) counts once.
+void run_merge(const MergeArgs& a) {
+  std::vector<eval::EpisodeResult> results;
+  std::map<std::string, std::string> seen;  // key → the file it was read from
+  size_t duplicates = 0;
+  for (const std::string& dir : a.dirs) {
+    const fs::path root = fs::path(dir) / "episodes";
+    if (!fs::is_directory(root))
+      throw core::InputError(dir, "has no episodes/ folder: not the --out of `skytopia eval`");
+    std::vector<fs::path> files;
+    for (const auto& e : fs::recursive_directory_iterator(root))
+      if (e.is_regular_file() && e.path().extension() == ".json") files.push_back(e.path());
+    std::sort(files.begin(), files.end());
+    if (files.empty()) throw core::InputError(dir, "holds no episode results");
+    for (const fs::path& f : files) {
+      eval::EpisodeResult r =
+          eval::parse_episode_result(core::read_text_file(f.string()), f.string());
+      const std::string key = r.agent + "\n" + std::string(eval::goal_mode_name(r.mode)) + "\n" +
+                              std::to_string(r.seed) + "\n" + r.episode_id;
+      if (!seen.emplace(key, f.string()).second) {
+        ++duplicates;
+        continue;
+      }
+      results.push_back(std::move(r));
+    }
+  }
+  const std::vector<eval::TableRow> rows = eval::aggregate(results);
+  if (!a.out.empty()) write_tables(rows, a.out);
+  std::printf("%s\n%zu episode runs from %zu folder(s)%s%s\n", eval::format_markdown(rows).c_str(),
+              results.size(), a.dirs.size(), a.out.empty() ? "" : " -> ", a.out.c_str());
+  if (duplicates)
+    std::fprintf(stderr,
+                 "skytopia: %zu result(s) appeared in more than one folder and counted once\n",
+                 duplicates);
 }
 
 }  // namespace
@@ -227,10 +276,11 @@ void add_eval_commands(CLI::App& app) {
                 "Real-time chunking: commands the Skytopia policy holds back (0-3)")
       ->check(CLI::Range(0, 3))
       ->capture_default_str();
-  e->add_option("--episodes", ea.episodes, "Episode file(s) (JSON)")->required()->delimiter(',');
+  // Required unless the merge verb runs instead (checked in the callback).
+  e->add_option("--episodes", ea.episodes, "Episode file(s) (JSON); required")->delimiter(',');
   e->add_option("--modes", ea.modes, "Goal modes: point,image,free")->capture_default_str();
   e->add_option("--seeds", ea.seeds, "Seeds, comma-separated")->capture_default_str();
-  e->add_option("--out", ea.out, "Folder for per-episode JSON and the tables")->required();
+  e->add_option("--out", ea.out, "Folder for per-episode JSON and the tables; required");
   e->add_option("--renderer", ea.renderer, "auto, cpu or gl")->capture_default_str();
   e->add_option("--threads", ea.threads, "CPU renderer threads (0: all cores)")
       ->check(CLI::Range(0, 256));
@@ -243,7 +293,22 @@ void add_eval_commands(CLI::App& app) {
       ->capture_default_str();
   e->add_option("--limit", ea.limit, "Run only the first N episodes")
       ->check(CLI::Range(0, 1000000));
-  e->callback([] { run_eval(ea); });
+  static MergeArgs ma;
+  CLI::App* merge = e->add_subcommand(
+      "merge",
+      "One Table 1 from several eval --out folders (other agents, or shards of one run); a result "
+      "found twice counts once");
+  merge->add_option("dirs", ma.dirs, "Eval output folders")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  merge->add_option("--out", ma.out, "Also write table.md, table.csv and table.json here");
+  merge->callback([] { run_merge(ma); });
+  e->callback([merge] {
+    if (merge->parsed()) return;
+    if (ea.episodes.empty()) throw CLI::RequiredError("--episodes");
+    if (ea.out.empty()) throw CLI::RequiredError("--out");
+    run_eval(ea);
+  });
 
   add_collect_command(app);
 }

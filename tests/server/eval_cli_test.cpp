@@ -33,7 +33,8 @@ class EvalCli : public skytopia::testing::CliTest {
 };
 
 TEST_F(EvalCli, HelpOnEveryVerb) {
-  for (const std::string verb : {"episodes ", "episodes sample ", "eval ", "collect "}) {
+  for (const std::string verb :
+       {"episodes ", "episodes sample ", "eval ", "eval merge ", "collect "}) {
     const Result r = run(verb + "--help");
     EXPECT_EQ(r.code, 0) << verb;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << verb << r.out;
@@ -103,6 +104,45 @@ TEST_F(EvalCli, BadArgumentsExitTwoNamingThem) {
   expect_bad_input("episodes sample --scene indoor-01 --count 0 --out x.json", "--count");
   expect_bad_input("collect --split ood --out " + (dir_ / "d").string(), "--split");
   expect_bad_input("collect --scenes indoor-07 --out " + (dir_ / "d").string(), "OOD");
+  expect_bad_input("eval --agent expert" + o, "--episodes");
+  expect_bad_input("eval --agent expert --episodes x.json", "--out");
+}
+
+TEST_F(EvalCli, MergeMakesOneTableOfSeveralRunsAndCountsAResultOnce) {
+  generate();
+  const fs::path episodes = sample(2);
+  const fs::path a = dir_ / "a", b = dir_ / "b", merged = dir_ / "merged";
+  for (const auto& [agent, out] : {std::pair{"expert", a}, std::pair{"goal-follower", b}})
+    ASSERT_EQ(run(std::string("eval --agent ") + agent + " --episodes '" + episodes.string() +
+                  "' --modes point,free --seeds 0,1 --out '" + out.string() + "'")
+                  .code,
+              0);
+  Result r =
+      run("eval merge '" + a.string() + "' '" + b.string() + "' --out '" + merged.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("| expert |"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("| goal-follower |"), std::string::npos) << r.out;
+  const nlohmann::json table = nlohmann::json::parse(slurp(merged / "table.json"));
+  ASSERT_EQ(table["rows"].size(), 4u);  // two agents, two modes
+  // Each agent's rows are exactly its own run's.
+  const nlohmann::json own = nlohmann::json::parse(slurp(a / "table.json"));
+  EXPECT_EQ(table["rows"][0], own["rows"][0]);
+  EXPECT_EQ(table["rows"][1], own["rows"][1]);
+
+  r = run("eval merge '" + a.string() + "' '" + a.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("8 episode runs"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("8 result(s) appeared in more than one folder"), std::string::npos) << r.err;
+
+  fs::create_directories(dir_ / "empty");
+  expect_bad_input("eval merge '" + (dir_ / "empty").string() + "'", "empty");
+  expect_bad_input("eval merge '" + (dir_ / "nowhere").string() + "'", "nowhere");
+  fs::copy(a, dir_ / "broken", fs::copy_options::recursive);
+  fs::path one;
+  for (const auto& e : fs::recursive_directory_iterator(dir_ / "broken" / "episodes"))
+    if (e.is_regular_file()) one = e.path();
+  write(fs::relative(one, dir_).string(), "{ not a result");
+  expect_bad_input("eval merge '" + (dir_ / "broken").string() + "'", one.filename().string());
 }
 
 }  // namespace
