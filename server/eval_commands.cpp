@@ -80,7 +80,25 @@ struct EvalArgs {
   std::string limits = "expert";
   int max_steps = eval::kMaxSteps;
   int limit = 0;
+  std::string shard;  ///< "I/N", or empty for the whole evaluation
 };
+
+// Which runs of an evaluation this process flies: run r (episodes × modes × seeds, in that
+// order) belongs to shard r mod N, so the N shards split it deterministically and evenly.
+struct Shard {
+  size_t index = 0, count = 1;
+  bool has(size_t run) const { return run % count == index; }
+};
+
+Shard parse_shard(const std::string& text) {
+  if (text.empty()) return {};
+  size_t i = 0, n = 0;
+  char slash = 0, extra = 0;
+  if (std::sscanf(text.c_str(), "%zu%c%zu%c", &i, &slash, &n, &extra) != 3 || slash != '/' ||
+      n < 1 || n > 100000 || i >= n)
+    throw core::InputError("--shard", "'" + text + "' is not I/N with 0 <= I < N <= 100000");
+  return {i, n};
+}
 
 // A scene loaded once for every episode that uses it, with the renderer holding its cloud.
 struct LoadedScene {
@@ -119,6 +137,7 @@ void run_eval(const EvalArgs& a) {
     options.limits = physics::CommandLimits::deployment();
   else if (a.limits != "expert")
     throw core::InputError("--limits", "'" + a.limits + "' is not expert or deployment");
+  const Shard shard = parse_shard(a.shard);
   const AgentOverrides overrides{.checkpoint = a.checkpoint, .rtc_frozen = a.rtc};
   check_agent(a.agent, overrides);  // before any scene is loaded
 
@@ -137,8 +156,17 @@ void run_eval(const EvalArgs& a) {
   std::unique_ptr<render::Renderer> renderer;
   std::map<std::string, std::unique_ptr<LoadedScene>> scenes;
   std::vector<eval::EpisodeResult> results;
-  Progress bar("eval " + a.agent, episodes.size() * modes.size() * seeds.size());
+  const size_t per_episode = modes.size() * seeds.size();
+  size_t mine = 0;
+  for (size_t r = 0; r < episodes.size() * per_episode; ++r) mine += shard.has(r);
+  Progress bar("eval " + a.agent, mine);
+  size_t run = 0;  // the index of the episode's first run
   for (const eval::Episode& episode : episodes) {
+    const size_t first = run;
+    run += per_episode;
+    size_t here = 0;
+    for (size_t r = first; r < run; ++r) here += shard.has(r);
+    if (here == 0) continue;  // another shard's episode: load nothing for it
     LoadedScene* loaded = nullptr;
     try {
       auto& slot = scenes[episode.scene_id];
@@ -153,7 +181,7 @@ void run_eval(const EvalArgs& a) {
                    episode.episode_id.c_str(), e.what());
       ++errors;
       scenes.erase(episode.scene_id);
-      for (size_t k = 0; k < modes.size() * seeds.size(); ++k) bar.step(episode.episode_id);
+      for (size_t k = 0; k < here; ++k) bar.step(episode.episode_id);
       continue;
     }
     std::unique_ptr<eval::Agent> agent = make_agent(a.agent, loaded->scene, overrides);
@@ -166,8 +194,10 @@ void run_eval(const EvalArgs& a) {
       }
     }
     eval::EpisodeRunner runner(loaded->scene, renderer.get(), options);
+    size_t r = first;
     for (eval::GoalMode mode : modes)
       for (uint64_t seed : seeds) {
+        if (!shard.has(r++)) continue;
         try {
           eval::EpisodeResult r = runner.run(episode, *agent, mode, seed);
           const fs::path dir = fs::path(a.out) / "episodes" / agent->name() /
@@ -188,8 +218,10 @@ void run_eval(const EvalArgs& a) {
   const std::vector<eval::TableRow> rows = eval::aggregate(results);
   const std::string md = eval::format_markdown(rows);
   write_tables(rows, a.out);
-  std::printf("%s\n%zu episode runs (%zu episodes x %zu modes x %zu seeds) -> %s\n", md.c_str(),
-              results.size(), episodes.size(), modes.size(), seeds.size(), a.out.c_str());
+  std::printf("%s\n%zu episode runs (%zu episodes x %zu modes x %zu seeds", md.c_str(),
+              results.size(), episodes.size(), modes.size(), seeds.size());
+  if (shard.count > 1) std::printf(", shard %zu/%zu: %zu of them", shard.index, shard.count, mine);
+  std::printf(") -> %s\n", a.out.c_str());
   if (errors)
     throw core::InputError(a.episodes.empty() ? "--episodes" : a.episodes.front(),
                            std::to_string(errors) + " episode(s) could not be run (see above)");
@@ -293,6 +325,9 @@ void add_eval_commands(CLI::App& app) {
       ->capture_default_str();
   e->add_option("--limit", ea.limit, "Run only the first N episodes")
       ->check(CLI::Range(0, 1000000));
+  e->add_option("--shard", ea.shard,
+                "I/N: fly only the I-th of N deterministic slices of the runs (for a job array); "
+                "`eval merge` joins the slices' folders");
   static MergeArgs ma;
   CLI::App* merge = e->add_subcommand(
       "merge",

@@ -106,6 +106,47 @@ TEST_F(EvalCli, BadArgumentsExitTwoNamingThem) {
   expect_bad_input("collect --scenes indoor-07 --out " + (dir_ / "d").string(), "OOD");
   expect_bad_input("eval --agent expert" + o, "--episodes");
   expect_bad_input("eval --agent expert --episodes x.json", "--out");
+  for (const char* bad : {"3/3", "1/3x"})
+    expect_bad_input(std::string("eval --agent expert --shard ") + bad + " --episodes x.json" + o,
+                     "--shard");
+}
+
+// Shards 0/3, 1/3 and 2/3, merged, give the table of the unsharded run (issue: cluster batch runs).
+TEST_F(EvalCli, ShardsMergedGiveTheUnshardedTable) {
+  generate();
+  const std::string run_all = "eval --agent expert --episodes '" + sample(2).string() +
+                              "' --modes point,free --seeds 0,1 --out '";
+  ASSERT_EQ(run(run_all + (dir_ / "whole").string() + "'").code, 0);
+  std::string dirs;
+  size_t files = 0;
+  for (int i = 0; i < 3; ++i) {
+    const fs::path part = dir_ / ("part" + std::to_string(i));
+    const Result r = run(run_all + part.string() + "' --shard " + std::to_string(i) + "/3");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.out.find("shard " + std::to_string(i) + "/3"), std::string::npos) << r.out;
+    files += count_files(part / "episodes");
+    dirs += " '" + part.string() + "'";
+  }
+  EXPECT_EQ(files, 8u);  // 2 episodes × 2 modes × 2 seeds, each flown by exactly one shard
+  const Result r = run("eval merge" + dirs + " --out '" + (dir_ / "merged").string() + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err.find("more than one folder"), std::string::npos) << r.err;
+  const nlohmann::json whole = nlohmann::json::parse(slurp(dir_ / "whole" / "table.json"));
+  const nlohmann::json merged = nlohmann::json::parse(slurp(dir_ / "merged" / "table.json"));
+  ASSERT_EQ(merged["rows"].size(), whole["rows"].size());
+  for (size_t i = 0; i < whole["rows"].size(); ++i) {
+    const nlohmann::json &w = whole["rows"][i], &m = merged["rows"][i];
+    EXPECT_EQ(m["agent"], w["agent"]);
+    EXPECT_EQ(m["mode"], w["mode"]);
+    EXPECT_EQ(m["episodes"], w["episodes"]);
+    for (const auto& [metric, value] : w["mean"].items()) {
+      if (value.is_null()) {
+        EXPECT_TRUE(m["mean"][metric].is_null()) << metric;
+      } else {
+        EXPECT_NEAR(m["mean"][metric].get<double>(), value.get<double>(), 1e-9) << metric;
+      }
+    }
+  }
 }
 
 TEST_F(EvalCli, MergeMakesOneTableOfSeveralRunsAndCountsAResultOnce) {
