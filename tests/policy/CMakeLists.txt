@@ -10,5 +10,6 @@ sky_test(policy_model_test
 set_target_properties(policy_model_test PROPERTIES
   UNITY_BUILD ${SKYTOPIA_UNITY_TORCH} UNITY_BUILD_BATCH_SIZE 0)
 sky_test(trainer_test SOURCES trainer_test.cpp LIBS skytopia_policy LABELS integration)
-# The baselines: one binary, one unit, every method's overfit and inference tests.
+# The baselines: inference and reference checks, and (slow under the sanitizers) the overfit runs.
 sky_test(baselines_test SOURCES baselines/baselines_test.cpp LIBS skytopia_baselines skytopia_nav LABELS integration)
+sky_test(baselines_training_test SOURCES baselines/baselines_training_test.cpp LIBS skytopia_baselines LABELS integration slow)

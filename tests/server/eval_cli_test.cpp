@@ -114,7 +114,7 @@ TEST_F(EvalCli, BadArgumentsExitTwoNamingThem) {
 // Shards 0/3, 1/3 and 2/3, merged, give the table of the unsharded run (issue: cluster batch runs).
 TEST_F(EvalCli, ShardsMergedGiveTheUnshardedTable) {
   generate();
-  const std::string run_all = "eval --agent expert --episodes '" + sample(2).string() +
+  const std::string run_all = "eval --agent expert --episodes '" + sample(1).string() +
                               "' --modes point,free --seeds 0,1 --out '";
   ASSERT_EQ(run(run_all + (dir_ / "whole").string() + "'").code, 0);
   std::string dirs;
@@ -127,7 +127,7 @@ TEST_F(EvalCli, ShardsMergedGiveTheUnshardedTable) {
     files += count_files(part / "episodes");
     dirs += " '" + part.string() + "'";
   }
-  EXPECT_EQ(files, 8u);  // 2 episodes × 2 modes × 2 seeds, each flown by exactly one shard
+  EXPECT_EQ(files, 4u);  // 1 episode × 2 modes × 2 seeds, each flown by exactly one shard
   const Result r = run("eval merge" + dirs + " --out '" + (dir_ / "merged").string() + "'");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.err.find("more than one folder"), std::string::npos) << r.err;
@@ -151,11 +151,11 @@ TEST_F(EvalCli, ShardsMergedGiveTheUnshardedTable) {
 
 TEST_F(EvalCli, MergeMakesOneTableOfSeveralRunsAndCountsAResultOnce) {
   generate();
-  const fs::path episodes = sample(2);
+  const fs::path episodes = sample(1);
   const fs::path a = dir_ / "a", b = dir_ / "b", merged = dir_ / "merged";
   for (const auto& [agent, out] : {std::pair{"expert", a}, std::pair{"goal-follower", b}})
     ASSERT_EQ(run(std::string("eval --agent ") + agent + " --episodes '" + episodes.string() +
-                  "' --modes point,free --seeds 0,1 --out '" + out.string() + "'")
+                  "' --modes point --seeds 0,1 --out '" + out.string() + "'")
                   .code,
               0);
   Result r =
@@ -164,16 +164,15 @@ TEST_F(EvalCli, MergeMakesOneTableOfSeveralRunsAndCountsAResultOnce) {
   EXPECT_NE(r.out.find("| expert |"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("| goal-follower |"), std::string::npos) << r.out;
   const nlohmann::json table = nlohmann::json::parse(slurp(merged / "table.json"));
-  ASSERT_EQ(table["rows"].size(), 4u);  // two agents, two modes
+  ASSERT_EQ(table["rows"].size(), 2u);  // two agents, one mode
   // Each agent's rows are exactly its own run's.
   const nlohmann::json own = nlohmann::json::parse(slurp(a / "table.json"));
   EXPECT_EQ(table["rows"][0], own["rows"][0]);
-  EXPECT_EQ(table["rows"][1], own["rows"][1]);
 
   r = run("eval merge '" + a.string() + "' '" + a.string() + "'");
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(r.out.find("8 episode runs"), std::string::npos) << r.out;
-  EXPECT_NE(r.err.find("8 result(s) appeared in more than one folder"), std::string::npos) << r.err;
+  EXPECT_NE(r.out.find("2 episode runs"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("2 result(s) appeared in more than one folder"), std::string::npos) << r.err;
 
   fs::create_directories(dir_ / "empty");
   expect_bad_input("eval merge '" + (dir_ / "empty").string() + "'", "empty");

@@ -1,7 +1,7 @@
-// The baselines: each overfits a tiny set through the shared training loop, and flies as an Agent
-// with commands of the right count in the training set's range. Checkpoints of one method are
-// refused by another's loader. Pieces with a reference (ACT's ensemble, the DDPM step, ViNT's
-// tracked waypoints, the context in flight) are checked against it.
+// The baselines in flight: each flies as an Agent with commands of the right count in the training
+// set's range, and checkpoints of one method are refused by another's loader. Pieces with a
+// reference (ACT's ensemble, the DDPM step, ViNT's tracked waypoints, the context in flight, the
+// FLOP count) are checked against it. Training runs are in baselines_training_test.cpp.
 #include "policy/baselines/baselines.h"
 
 #include <gtest/gtest.h>
@@ -23,144 +23,17 @@
 #include "policy/checkpoint.h"
 #include "policy/skytopia_agent.h"
 #include "policy/trainer.h"
-#include "tests/policy/demo_fixture.h"
-#include "tests/policy/tiny_config.h"
+#include "tests/policy/baselines/baselines_fixture.h"
 
 namespace skytopia::policy::baselines {
 namespace {
 
-namespace fs = std::filesystem;
-
-Config tiny(const std::string& method) {
-  Config c = policy::testing::tiny_config();
-  c.name = "tiny-" + method;
-  c.method = method;
-  c.baseline.cnn_width = 4;
-  c.baseline.mlp_hidden = 32;
-  c.baseline.width = 16;
-  c.baseline.layers = 1;
-  c.baseline.heads = 2;
-  c.baseline.latent = 4;
-  c.baseline.unet_width = 8;
-  c.baseline.waypoints = 3;
-  if (method == "nomad" || method == "vint" || method == "navmorph") c.baseline.context = 2;
-  c.baseline.cem_population = 16;
-  c.baseline.cem_elites = 4;
-  c.baseline.plan_chunks = 2;
-  c.baseline.memory_slots = 6;
-  c.baseline.memory_top_k = 2;
-  return c;
-}
-
-const std::string& demos() {
-  static const std::string dir = [] {
-    const std::string d = ::testing::TempDir() + "/baseline_demos";
-    policy::testing::write_demonstrations(d, 2, 40);
-    return d;
-  }();
-  return dir;
-}
-
-std::vector<std::string> cells(const std::string& line) {
-  std::vector<std::string> out;
-  std::stringstream in(line);
-  for (std::string cell; std::getline(in, cell, ',');) out.push_back(cell);
-  return out;
-}
-
-// The mean of loss.csv's `term` column over training rows [from, to).
-double mean_term(const std::string& log, const std::string& term, int from, int to) {
-  std::ifstream in(log);
-  std::string line;
-  std::getline(in, line);
-  const std::vector<std::string> header = cells(line);
-  const size_t column = std::find(header.begin(), header.end(), term) - header.begin();
-  EXPECT_LT(column, header.size()) << line;
-  double sum = 0;
-  int row = 0;
-  while (std::getline(in, line)) {
-    const std::vector<std::string> c = cells(line);
-    if (c[0] == "train" && row >= from && row < to) sum += std::stod(c.at(column));
-    row += c[0] == "train";
-  }
-  return sum / (to - from);
-}
-
-// Trains `method` on the tiny set for 200 steps and checks that `term` falls below `ratio` × its
-// start (the mean of the first 10 rows against the last 10).
-void expect_overfits(const std::string& method, const std::string& term, double ratio);
-
-// Trains `method` on the tiny set (once per process) and returns its run folder.
-std::string trained(const std::string& method, int steps) {
-  const std::string out = ::testing::TempDir() + "/run_" + method;
-  if (!fs::exists(out + "/deployed.pt"))
-    train_policy(tiny(method),
-                 {.data_dir = demos(), .out_dir = out, .steps = steps, .holdout_every = 0});
-  return out;
-}
-
-void expect_overfits(const std::string& method, const std::string& term, double ratio) {
-  const std::string log = trained(method, 200) + "/loss.csv";
-  const double first = mean_term(log, term, 0, 10), last = mean_term(log, term, 190, 200);
-  EXPECT_LT(last, ratio * first) << method << " " << term << ": first " << first << " last "
-                                 << last;
-}
-
-// A fresh network of `method` saved as a deployed checkpoint, with a lopsided action range.
-std::string untrained(const std::string& method) {
-  const std::string path = ::testing::TempDir() + "/untrained_" + method + ".pt";
-  torch::manual_seed(5);
-  CheckpointMeta meta;
-  meta.config = tiny(method);
-  meta.normalizer.action_min = {-0.5f, -1.f, -0.8f};
-  meta.normalizer.action_max = {2.5f, 1.f, 0.8f};
-  meta.deployed = true;
-  save_net(path, *make_network(meta.config), meta);
-  return path;
-}
-
-struct Query {
-  render::Frame view = policy::testing::synthetic_view(0.4f, 1.f);
-  render::Frame goal = policy::testing::synthetic_view(1.2f, 2.f);
-  eval::Observation at(eval::GoalMode mode) const {
-    eval::Observation o;
-    o.image = &view;
-    o.image_goal = mode == eval::GoalMode::kImage;
-    o.point_goal = mode == eval::GoalMode::kPoint;
-    o.goal_image = o.image_goal ? &goal : nullptr;
-    o.state[0] = 0.6f;
-    o.state[6] = 3.f;
-    o.state[9] = 1.f;
-    return o;
-  }
-};
-
-// Every command finite and within the training set's extrema, `per_query` of them per query.
-void expect_flies(const std::string& checkpoint, const std::string& name, size_t per_query) {
-  const CheckpointMeta meta = read_meta(checkpoint);
-  std::unique_ptr<eval::Agent> agent = make_learned_agent({.checkpoint = checkpoint});
-  EXPECT_EQ(agent->name(), name);
-  const Query q;
-  for (eval::GoalMode mode :
-       {eval::GoalMode::kPoint, eval::GoalMode::kImage, eval::GoalMode::kFree}) {
-    agent->reset({}, mode, 3);
-    const std::vector<physics::Command> chunk = agent->act(q.at(mode));
-    ASSERT_EQ(chunk.size(), per_query) << eval::goal_mode_name(mode);
-    for (const physics::Command& c : chunk) {
-      const float v[3] = {c.vx, c.vy, c.yaw_rate};
-      for (int d = 0; d < kA; ++d) {
-        EXPECT_TRUE(std::isfinite(v[d]));
-        EXPECT_GE(v[d], meta.normalizer.action_min[d] - 1e-4f) << "dim " << d;
-        EXPECT_LE(v[d], meta.normalizer.action_max[d] + 1e-4f) << "dim " << d;
-      }
-    }
-  }
-}
-
-TEST(Bc, ATinyOverfitRunDrivesItsLossDown) {
-  expect_overfits("bc", "act", 0.6);
-  EXPECT_EQ(read_meta(trained("bc", 200) + "/checkpoint.pt").config.method, "bc");
-}
+using testing::demos;
+using testing::expect_flies;
+using testing::Query;
+using testing::tiny;
+using testing::trained;
+using testing::untrained;
 
 TEST(Bc, FliesAWholeChunkInTheTrainingRangeInEveryMode) {
   expect_flies(untrained("bc"), "tiny-bc", kN);
@@ -179,14 +52,6 @@ TEST(Bc, SeesTheGoalViewOnlyInImageGoalMode) {
   with.modes.zero_();
   other.modes.zero_();
   EXPECT_TRUE(torch::allclose(net.forward(with), net.forward(other)));
-}
-
-TEST(Act, ATinyOverfitRunDrivesItsLossDown) {
-  expect_overfits("act", "act", 0.7);
-  std::ifstream log(trained("act", 200) + "/loss.csv");
-  std::string header;
-  std::getline(log, header);
-  EXPECT_EQ(header, "kind,step,lr,loss,act,kl,grad_norm,seconds");
 }
 
 TEST(Act, FliesOneEnsembledCommandPerQueryInTheTrainingRange) {
@@ -285,11 +150,6 @@ TEST(Ddpm, AReverseStepWithTheTrueNoiseKeepsTheForwardMarginals) {
   EXPECT_TRUE(torch::allclose(s.reverse(x1, noise, 0, {}), x0.slice(0, 0, 4), 1e-5, 1e-5));
 }
 
-TEST(Nomad, ATinyOverfitRunDrivesItsLossDown) {
-  expect_overfits("nomad", "diffusion", 0.7);
-  EXPECT_GT(mean_term(trained("nomad", 200) + "/loss.csv", "distance", 0, 10), 0.0);
-}
-
 TEST(Nomad, FliesAWholeChunkInTheTrainingRangeInEveryMode) {
   expect_flies(untrained("nomad"), "tiny-nomad", kN);
 }
@@ -307,8 +167,6 @@ TEST(Nomad, TheSeedDecidesTheSample) {
   EXPECT_TRUE(torch::equal(chunk(4), chunk(4)));
   EXPECT_FALSE(torch::equal(chunk(4), chunk(5)));
 }
-
-TEST(Vint, ATinyOverfitRunDrivesItsLossDown) { expect_overfits("vint", "waypoints", 0.6); }
 
 TEST(Vint, FliesAWholeChunkInTheTrainingRangeInEveryMode) {
   expect_flies(untrained("vint"), "tiny-vint", kN);
@@ -363,11 +221,6 @@ TEST(ContextEncoder, InFlightTheContextIsTheEarlierQueriesViews) {
   EXPECT_TRUE(same(encoder->flight(o[2]), encoder(o[2], torch::stack({c, c}, 1))));
 }
 
-TEST(Nwm, ATinyOverfitRunDrivesItsLossesDown) {
-  expect_overfits("nwm", "recon", 0.7);
-  expect_overfits("nwm", "predict", 0.7);
-}
-
 TEST(Nwm, FliesAWholeChunkInTheTrainingRangeInEveryMode) {
   expect_flies(untrained("nwm"), "tiny-nwm", kN);
 }
@@ -395,8 +248,6 @@ TEST(Nwm, CemFindsTheCommandsThatLeadToTheGoalLatent) {
   const torch::Tensor other = net.roll_out(latent, (-target).view({1, 1, kA}).expand({2, kN, kA}));
   EXPECT_GT((net.plan(latent, other, &rng) - target).abs().max().item<float>(), 0.3f);
 }
-
-TEST(Navmorph, ATinyOverfitRunDrivesItsLossDown) { expect_overfits("navmorph", "waypoints", 0.6); }
 
 TEST(Navmorph, FliesAWholeChunkInTheTrainingRangeInEveryMode) {
   expect_flies(untrained("navmorph"), "tiny-navmorph", kN);
