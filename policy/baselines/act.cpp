@@ -13,13 +13,6 @@ torch::Tensor learned(nn::Module* m, const std::string& name, std::vector<int64_
   return m->register_parameter(name, torch::randn(shape) * 0.02);
 }
 
-// Tokens per side of the CNN's map: the stem keeps the size, three stages halve it (rounding up).
-int map_side(int image_size) {
-  int side = image_size;
-  for (int i = 0; i < 3; ++i) side = (side + 1) / 2;
-  return side;
-}
-
 // [B, T] validity → the [B, 1, T, T] key mask Block and attention take.
 torch::Tensor key_mask(const torch::Tensor& valid) {
   const int64_t b = valid.size(0), t = valid.size(1);
@@ -46,7 +39,7 @@ torch::Tensor DecoderBlockImpl::forward(torch::Tensor x, const torch::Tensor& me
 
 ActNetwork::ActNetwork(const Config& config) : config_(config.baseline) {
   const BaselineConfig& b = config_;
-  const int side = map_side(config.model.image_size), tokens = side * side;
+  const int side = ResNet18Impl::map_side(config.model.image_size), tokens = side * side;
   cnn_ = register_module("cnn", ResNet18(b.cnn_width));
   project_ =
       register_module("project", nn::Conv2d(nn::Conv2dOptions(cnn_->features(), b.width, 1)));
@@ -74,7 +67,8 @@ ActNetwork::ActNetwork(const Config& config) : config_(config.baseline) {
 }
 
 int64_t ActNetwork::query_flops(int image_size, bool goal_view) const {
-  const int64_t w = config_.width, side = map_side(image_size), views = goal_view ? 2 : 1;
+  const int64_t w = config_.width, side = ResNet18Impl::map_side(image_size),
+                views = goal_view ? 2 : 1;
   const int64_t tokens = views * side * side + 2;
   int64_t f = views * (cnn_->flops(image_size) + conv_flops(side * side, cnn_->features(), w, 1));
   f += linear_flops(1, kS + 2, w) + linear_flops(1, config_.latent, w);

@@ -50,6 +50,12 @@ ResNet18Impl::ResNet18Impl(int width_, int channels_)
   }
 }
 
+int ResNet18Impl::map_side(int image_size) {
+  int side = image_size;
+  for (int i = 0; i < 3; ++i) side = (side + 1) / 2;
+  return side;
+}
+
 int64_t ResNet18Impl::flops(int image_size) const {
   int64_t side = image_size;
   int64_t f = conv_flops(side * side, channels, width, 9);

@@ -29,6 +29,9 @@ struct ResNet18Impl : torch::nn::Module {
   torch::Tensor feature_map(const torch::Tensor& image);
   torch::Tensor forward(const torch::Tensor& image) { return feature_map(image).mean({2, 3}); }
   int features() const { return 8 * width; }
+  /// The side of feature_map() for an image_size² image: the stem keeps the size, three stride-2
+  /// stages halve it, rounding up.
+  static int map_side(int image_size);
   /// FLOPs of forward() on one image_size² image.
   int64_t flops(int image_size) const;
   int width, channels;

@@ -11,12 +11,6 @@ namespace nn = torch::nn;
 
 constexpr double kReadSharpness = 10;  // cosine similarities × this, then softmax over the top k
 
-int map_tokens(int image_size) {
-  int side = image_size;
-  for (int i = 0; i < 3; ++i) side = (side + 1) / 2;
-  return side * side;
-}
-
 }  // namespace
 
 NavmorphNetwork::NavmorphNetwork(const Config& config) : config_(config.baseline) {
@@ -129,7 +123,8 @@ torch::Tensor NavmorphNetwork::act(const BatchTensors& o, const Normalizer& n, c
 }
 
 int64_t NavmorphNetwork::query_flops(int image_size, bool goal_view) const {
-  const int64_t w = config_.width, z = config_.latent, tokens = map_tokens(image_size);
+  const int64_t w = config_.width, z = config_.latent, side = ResNet18Impl::map_side(image_size),
+                tokens = side * side;
   const int64_t slots = config_.memory_slots;
   int64_t f = cnn_->flops(image_size) + conv_flops(tokens, cnn_->features(), w, 1);
   f += linear_flops(1, z + kN * kA, 3 * w) + linear_flops(1, w, 3 * w);  // GRU gates
