@@ -6,6 +6,7 @@ add_library(skytopia_eval
   metrics.cpp
   perturbation.cpp
   episode_runner.cpp
+  vehicle.cpp
   goal_follower.cpp
   results_table.cpp
   demonstrations.cpp

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <limits>
 #include <memory>
+#include <optional>
 
 #include "engine/core/error.h"
 #include "engine/physics/contact.h"
@@ -28,12 +29,6 @@ EpisodeRunner::EpisodeRunner(const scene::Scene& scene, render::Renderer* render
                              RunnerOptions options)
     : scene_(scene), renderer_(renderer), options_(std::move(options)) {}
 
-render::Frame EpisodeRunner::render_view(const Eigen::Vector3f& position,
-                                         const Eigen::Quaternionf& q) {
-  SKY_DEMAND(renderer_ != nullptr);
-  return renderer_->render(render::Camera::from_body(options_.camera, position, q, options_.mount));
-}
-
 render::Frame render_goal_view(render::Renderer& renderer, const RunnerOptions& options,
                                const Eigen::Vector3f& position, float yaw) {
   const Eigen::Quaternionf level(Eigen::AngleAxisf(yaw, Eigen::Vector3f::UnitZ()));
@@ -41,7 +36,8 @@ render::Frame render_goal_view(render::Renderer& renderer, const RunnerOptions& 
 }
 
 EpisodeResult EpisodeRunner::run(const Episode& episode, Agent& agent, GoalMode mode, uint64_t seed,
-                                 const std::function<bool(const StepRecord&)>& on_step) {
+                                 const std::function<bool(const StepRecord&)>& on_step,
+                                 Vehicle* remote) {
   const std::string where = "episode " + episode.episode_id;
   if (episode.scene_id != scene_.spec.id)
     throw core::InputError(
@@ -61,11 +57,13 @@ EpisodeResult EpisodeRunner::run(const Episode& episode, Agent& agent, GoalMode 
       break;
   }
   const bool images = agent.uses_images() || options_.render_every > 0;
-  if (images && renderer_ == nullptr)
+  if (images && renderer_ == nullptr && remote == nullptr)
     throw core::InputError(where, "agent " + agent.name() + " needs a renderer");
 
-  physics::Quadrotor drone(options_.vehicle, options_.limits);
-  drone.reset(episode.start_position, episode.start_yaw);
+  std::optional<SimVehicle> local;
+  if (!remote) local.emplace(scene_, renderer_, options_);
+  Vehicle& drone = remote ? *remote : *local;
+  drone.reset(episode);
   agent.reset(episode, mode, seed);
   Perturber perturber(options_.perturbation, core::Rng(seed).fork(0x9e7).next());
 
@@ -96,7 +94,7 @@ EpisodeResult EpisodeRunner::run(const Episode& episode, Agent& agent, GoalMode 
                             (options_.render_every > 0 && step % options_.render_every == 0);
     render::Frame view;
     if (render_now) {
-      view = render_view(before.position, before.orientation);
+      view = drone.view();
       perturber.apply(&view, before.body_velocity());
     }
     const render::Frame* goal_view = nullptr;
@@ -127,21 +125,16 @@ EpisodeResult EpisodeRunner::run(const Episode& episode, Agent& agent, GoalMode 
       next = 0;
       ++result.queries;
     }
-    drone.set_command(chunk[next++]);
     bool contact = false;
-    for (int k = 0; k < physics::kPhysicsStepsPerControl && !contact; ++k) {
-      drone.step();
-      switch (
-          physics::check_contact(scene_.sdf, scene_.spec.bounds, drone.state().position, radius)) {
-        case physics::Contact::kCollision:
-          end = Termination::kCollision, contact = true;
-          break;
-        case physics::Contact::kOutOfBounds:
-          end = Termination::kOutOfBounds, contact = true;
-          break;
-        case physics::Contact::kNone:
-          break;
-      }
+    switch (drone.step(chunk[next++])) {
+      case physics::Contact::kCollision:
+        end = Termination::kCollision, contact = true;
+        break;
+      case physics::Contact::kOutOfBounds:
+        end = Termination::kOutOfBounds, contact = true;
+        break;
+      case physics::Contact::kNone:
+        break;
     }
     ++step;
     const physics::State after = drone.state();

@@ -20,6 +20,7 @@
 #include "engine/eval/agent.h"
 #include "engine/eval/metrics.h"
 #include "engine/eval/perturbation.h"
+#include "engine/eval/vehicle.h"
 #include "engine/physics/quadrotor.h"
 #include "engine/render/camera.h"
 #include "engine/render/renderer.h"
@@ -74,14 +75,15 @@ class EpisodeRunner {
 
   /// Throws core::InputError naming the episode when it belongs to another scene or its start is
   /// inside an obstacle or out of bounds. `on_step` may return false to stop the episode
-  /// (Termination::kStopped).
+  /// (Termination::kStopped). `remote` flies another vehicle instead of the simulated one (its
+  /// views replace the renderer's; the renderer still draws image-goal views, when there is one).
   EpisodeResult run(const Episode& episode, Agent& agent, GoalMode mode, uint64_t seed,
-                    const std::function<bool(const StepRecord&)>& on_step = {});
+                    const std::function<bool(const StepRecord&)>& on_step = {},
+                    Vehicle* remote = nullptr);
 
   const RunnerOptions& options() const { return options_; }
 
  private:
-  render::Frame render_view(const Eigen::Vector3f& position, const Eigen::Quaternionf& q);
   const scene::Scene& scene_;
   render::Renderer* renderer_;
   RunnerOptions options_;

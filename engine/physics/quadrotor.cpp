@@ -120,18 +120,20 @@ void Quadrotor::reset(const Eigen::Vector3f& position, float yaw) {
   torque_.setZero();
 }
 
-void Quadrotor::set_command(const Command& command) {
+Command limit_command(const Command& command, const CommandLimits& limits) {
   Command c{finite_or_zero(command.vx), finite_or_zero(command.vy),
             finite_or_zero(command.yaw_rate)};
   const float speed = std::hypot(c.vx, c.vy);
-  if (speed > limits_.max_speed) {
-    const float s = limits_.max_speed / speed;
+  if (speed > limits.max_speed) {
+    const float s = limits.max_speed / speed;
     c.vx *= s;
     c.vy *= s;
   }
-  c.yaw_rate = std::clamp(c.yaw_rate, -limits_.max_yaw_rate, limits_.max_yaw_rate);
-  command_ = c;
+  c.yaw_rate = std::clamp(c.yaw_rate, -limits.max_yaw_rate, limits.max_yaw_rate);
+  return c;
 }
+
+void Quadrotor::set_command(const Command& command) { command_ = limit_command(command, limits_); }
 
 void Quadrotor::step() {
   const QuadrotorParams& p = params_;

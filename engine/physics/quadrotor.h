@@ -72,6 +72,10 @@ struct Command {
   float yaw_rate = 0.f;
 };
 
+/// `command` within `limits`: non-finite parts become 0, the speed is scaled down to max_speed by
+/// its norm, the yaw rate clamped. What Quadrotor::set_command and remote vehicles apply.
+Command limit_command(const Command& command, const CommandLimits& limits);
+
 struct State {
   Eigen::Vector3f position = Eigen::Vector3f::Zero();               ///< world, m
   Eigen::Quaternionf orientation = Eigen::Quaternionf::Identity();  ///< world from body (FLU)
