@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(skytopia VERSION 0.1.0 LANGUAGES CXX)
+project(skytopia VERSION 0.1.0 LANGUAGES C CXX)  # C: the DDS types idlc generates
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -34,6 +34,7 @@ find_package(Torch REQUIRED)  # policy/ only; its imported targets must be visib
 add_subdirectory(engine)
 add_subdirectory(policy)
 add_subdirectory(policy/baselines)
+add_subdirectory(server/dds)
 add_subdirectory(server)
 
 if(SKYTOPIA_BUILD_TESTS)

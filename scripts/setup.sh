@@ -18,6 +18,7 @@ packages=(
   libegl-mesa0 libgl1-mesa-dri       # Mesa's EGL and llvmpipe: GL without a GPU (CI)
   libopencv-imgcodecs-dev libopencv-imgproc-dev  # PNG and JPEG images
   libtorch-dev       # the policies (policy/): libtorch 1.13
+  cyclonedds-dev cyclonedds-tools  # Cyclone DDS 0.10 and idlc: the DDS topics (server/dds)
   libopenblas0-openmp  # BLAS for libtorch: about 10x the reference BLAS on its layers
 )
 # The web client is built with Node.js and npm; a machine that has them already keeps its own.
