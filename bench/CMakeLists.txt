@@ -17,3 +17,8 @@ set_target_properties(bench_render PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_B
 add_executable(bench_sim bench_sim.cpp)
 target_link_libraries(bench_sim PRIVATE skytopia_nav skytopia_eval skytopia_physics skytopia_render skytopia_scene CLI11::CLI11)
 set_target_properties(bench_sim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+
+# The DDS camera topic between two processes (bench_dds.cpp says what it prints).
+add_executable(bench_dds bench_dds.cpp)
+target_link_libraries(bench_dds PRIVATE skytopia_dds skytopia_scene skytopia_render CLI11::CLI11)
+set_target_properties(bench_dds PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)

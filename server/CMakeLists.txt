@@ -12,6 +12,9 @@ add_library(skytopia_server STATIC
   train_command.cpp
   bench_command.cpp
   probe_command.cpp
+  eval_runs.cpp
+  eval_workers.cpp
+  dds_commands.cpp
   # ground station
   topic_bus.cpp
   episode_store.cpp
@@ -20,6 +23,7 @@ add_library(skytopia_server STATIC
   scene_assets.cpp
   ground_station.cpp
   serve_command.cpp
+  dds_bridge.cpp
 )
 # Where the bundled policies and the shipped configs are.
 set_source_files_properties(agents.cpp PROPERTIES COMPILE_DEFINITIONS
@@ -51,7 +55,7 @@ configure_file(protocol_constants.h.in
   ${CMAKE_CURRENT_BINARY_DIR}/generated/server/protocol_constants.h @ONLY)
 target_include_directories(skytopia_server PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(skytopia_server
-  PUBLIC skytopia_scene skytopia_render skytopia_physics skytopia_eval skytopia_nav skytopia_policy skytopia_baselines
+  PUBLIC skytopia_scene skytopia_render skytopia_physics skytopia_eval skytopia_nav skytopia_policy skytopia_baselines skytopia_dds
          CLI11::CLI11 nlohmann_json::nlohmann_json SQLite::SQLite3 Threads::Threads)
 
 add_executable(skytopia main.cpp)

@@ -19,6 +19,9 @@
 #include "policy/config.h"
 #include "server/agents.h"
 #include "server/collect_command.h"
+#include "server/dds/messages.h"
+#include "server/eval_runs.h"
+#include "server/eval_workers.h"
 #include "server/progress.h"
 #include "server/scene_args.h"
 
@@ -74,13 +77,14 @@ struct EvalArgs {
   std::string modes = "point,image,free";
   std::string seeds = "0,1,2";
   std::string out;
-  std::string renderer = "auto";
-  int threads = 0;
-  std::string perturbation = "none";
-  std::string limits = "expert";
-  int max_steps = eval::kMaxSteps;
+  RunSettings settings;
   int limit = 0;
-  std::string shard;  ///< "I/N", or empty for the whole evaluation
+  std::string shard;    ///< "I/N", or empty for the whole evaluation
+  std::string workers;  ///< "dds": hand the runs to `skytopia worker`s; empty: fly them here
+  std::string vehicle;  ///< "dds:NAME": fly a sim-node's vehicle; empty: simulate one here
+  int domain = 0;
+  double worker_timeout_s = 5.0;
+  double worker_wait_s = 120.0;
 };
 
 // Which runs of an evaluation this process flies: run r (episodes × modes × seeds, in that
@@ -100,17 +104,10 @@ Shard parse_shard(const std::string& text) {
   return {i, n};
 }
 
-// A scene loaded once for every episode that uses it, with the renderer holding its cloud.
-struct LoadedScene {
-  scene::Scene scene;
-  bool cloud_set = false;
-};
-
-std::string file_name(const std::string& episode_id) {
-  std::string s = episode_id;
-  for (char& c : s)
-    if (c == '/' || c == '\\' || c == ' ') c = '_';
-  return s + ".json";
+void write_result(const std::string& out, const eval::EpisodeResult& r, const std::string& json) {
+  const std::string path = result_path(out, r);
+  fs::create_directories(fs::path(path).parent_path());
+  core::write_text_atomic(path, json);
 }
 
 void run_eval(const EvalArgs& a) {
@@ -126,18 +123,18 @@ void run_eval(const EvalArgs& a) {
     if (s < 0 || s != std::floor(s)) throw core::InputError("--seeds", "seeds are integers >= 0");
     seeds.push_back(static_cast<uint64_t>(s));
   }
-  const auto perturbation = eval::parse_perturbation(a.perturbation);
-  if (!perturbation)
-    throw core::InputError("--perturb",
-                           "'" + a.perturbation + "' is not none, illumination, noise or blur");
-  eval::RunnerOptions options;
-  options.max_steps = a.max_steps;
-  options.perturbation = *perturbation;
-  if (a.limits == "deployment")
-    options.limits = physics::CommandLimits::deployment();
-  else if (a.limits != "expert")
-    throw core::InputError("--limits", "'" + a.limits + "' is not expert or deployment");
+  runner_options(a.settings);  // checks --perturb, --limits and --max-steps
   const Shard shard = parse_shard(a.shard);
+  if (!a.workers.empty() && a.workers != "dds")
+    throw core::InputError("--workers", "'" + a.workers + "' is not dds");
+  if (!a.workers.empty()) dds::check_domain(a.domain, "--domain");
+  std::string vehicle;
+  if (!a.vehicle.empty()) {
+    vehicle = dds::parse_vehicle(a.vehicle, "--vehicle");
+    if (!a.workers.empty())
+      throw core::InputError("--vehicle",
+                             "a remote vehicle flies one run at a time: not with --workers");
+  }
   const AgentOverrides overrides{.checkpoint = a.checkpoint, .rtc_frozen = a.rtc};
   check_agent(a.agent, overrides);  // before any scene is loaded
 
@@ -152,67 +149,73 @@ void run_eval(const EvalArgs& a) {
   }
   if (a.limit > 0 && static_cast<int>(episodes.size()) > a.limit) episodes.resize(a.limit);
 
-  fs::create_directories(a.out);
-  std::unique_ptr<render::Renderer> renderer;
-  std::map<std::string, std::unique_ptr<LoadedScene>> scenes;
-  std::vector<eval::EpisodeResult> results;
-  const size_t per_episode = modes.size() * seeds.size();
-  size_t mine = 0;
-  for (size_t r = 0; r < episodes.size() * per_episode; ++r) mine += shard.has(r);
-  Progress bar("eval " + a.agent, mine);
-  size_t run = 0;  // the index of the episode's first run
-  for (const eval::Episode& episode : episodes) {
-    const size_t first = run;
-    run += per_episode;
-    size_t here = 0;
-    for (size_t r = first; r < run; ++r) here += shard.has(r);
-    if (here == 0) continue;  // another shard's episode: load nothing for it
-    LoadedScene* loaded = nullptr;
-    try {
-      auto& slot = scenes[episode.scene_id];
-      if (!slot) {
-        auto l = std::make_unique<LoadedScene>();
-        l->scene = scene::load_scene(scene_dir(episode.scene_id));
-        slot = std::move(l);
-      }
-      loaded = slot.get();
-    } catch (const core::InputError& e) {
-      std::fprintf(stderr, "skytopia: episode %s: unknown or unreadable scene: %s\n",
-                   episode.episode_id.c_str(), e.what());
-      ++errors;
-      scenes.erase(episode.scene_id);
-      for (size_t k = 0; k < here; ++k) bar.step(episode.episode_id);
-      continue;
-    }
-    std::unique_ptr<eval::Agent> agent = make_agent(a.agent, loaded->scene, overrides);
-    if (agent->uses_images()) {
-      if (!renderer) renderer = render::make_renderer(render::parse_backend(a.renderer), a.threads);
-      if (!loaded->cloud_set) {
-        for (auto& [id, other] : scenes) other->cloud_set = false;
-        renderer->set_cloud(loaded->scene.gaussians, loaded->scene.spec.transform);
-        loaded->cloud_set = true;
-      }
-    }
-    eval::EpisodeRunner runner(loaded->scene, renderer.get(), options);
-    size_t r = first;
+  // This shard's runs, in the order of the whole evaluation.
+  std::vector<RunSpec> runs;
+  size_t r = 0;
+  for (const eval::Episode& episode : episodes)
     for (eval::GoalMode mode : modes)
-      for (uint64_t seed : seeds) {
-        if (!shard.has(r++)) continue;
-        try {
-          eval::EpisodeResult r = runner.run(episode, *agent, mode, seed);
-          const fs::path dir = fs::path(a.out) / "episodes" / agent->name() /
-                               std::string(eval::goal_mode_name(mode)) /
-                               ("seed" + std::to_string(seed));
-          fs::create_directories(dir);
-          core::write_text_atomic((dir / file_name(episode.episode_id)).string(),
-                                  eval::format_episode_result(r));
-          results.push_back(std::move(r));
-        } catch (const core::InputError& e) {
-          std::fprintf(stderr, "skytopia: %s\n", e.what());
-          ++errors;
-        }
-        bar.step(episode.episode_id);
+      for (uint64_t seed : seeds)
+        if (shard.has(r++)) runs.push_back({episode, a.agent, overrides, mode, seed});
+
+  fs::create_directories(a.out);
+  std::vector<eval::EpisodeResult> results;
+  Progress bar("eval " + a.agent, runs.size());
+  if (a.workers.empty()) {
+    RunCache cache(a.settings);
+    if (!vehicle.empty()) cache.use_remote_vehicle(vehicle, a.domain);
+    const eval::Episode* unloadable = nullptr;  // its scene failed: its other runs are skipped
+    for (const RunSpec& run : runs) {
+      const std::string& id = run.episode.episode_id;
+      if (unloadable && unloadable->episode_id == id) {
+        bar.step(id);
+        continue;
       }
+      try {
+        cache.load(run.episode.scene_id, id);
+      } catch (const core::InputError& e) {
+        std::fprintf(stderr, "skytopia: %s\n", e.what());
+        ++errors;
+        unloadable = &run.episode;
+        bar.step(id);
+        continue;
+      }
+      // Outside the run's try: a wrong --agent, --checkpoint or --rtc stops the evaluation.
+      const std::unique_ptr<eval::Agent> agent = cache.agent(run);
+      try {
+        eval::EpisodeResult result = cache.fly(run, *agent);
+        write_result(a.out, result, eval::format_episode_result(result));
+        results.push_back(std::move(result));
+      } catch (const core::InputError& e) {
+        std::fprintf(stderr, "skytopia: %s\n", e.what());
+        ++errors;
+      }
+      bar.step(id);
+    }
+  } else {
+    CoordinatorOptions co;
+    co.domain = a.domain;
+    co.settings = a.settings;
+    co.worker_timeout = std::chrono::milliseconds(static_cast<int64_t>(a.worker_timeout_s * 1000));
+    co.worker_wait = std::chrono::milliseconds(static_cast<int64_t>(a.worker_wait_s * 1000));
+    CoordinatorReport report;
+    const std::vector<RunOutcome> outcomes = distribute(
+        runs, co, &bar,
+        [&](size_t, const RunOutcome& o) {
+          if (o.result) write_result(a.out, *o.result, o.json);
+        },
+        &report);
+    for (const RunOutcome& o : outcomes) {
+      if (o.result) {
+        results.push_back(*o.result);
+      } else {
+        std::fprintf(stderr, "skytopia: %s (worker %s)\n", o.error.c_str(), o.worker.c_str());
+        ++errors;
+      }
+    }
+    std::fprintf(stderr,
+                 "skytopia: %zu worker(s) flew the runs; %zu job(s) handed out again, %zu "
+                 "duplicate result(s) dropped\n",
+                 report.workers, report.reassigned, report.duplicates);
   }
   bar.finish();
   const std::vector<eval::TableRow> rows = eval::aggregate(results);
@@ -220,7 +223,8 @@ void run_eval(const EvalArgs& a) {
   write_tables(rows, a.out);
   std::printf("%s\n%zu episode runs (%zu episodes x %zu modes x %zu seeds", md.c_str(),
               results.size(), episodes.size(), modes.size(), seeds.size());
-  if (shard.count > 1) std::printf(", shard %zu/%zu: %zu of them", shard.index, shard.count, mine);
+  if (shard.count > 1)
+    std::printf(", shard %zu/%zu: %zu of them", shard.index, shard.count, runs.size());
   std::printf(") -> %s\n", a.out.c_str());
   if (errors)
     throw core::InputError(a.episodes.empty() ? "--episodes" : a.episodes.front(),
@@ -313,14 +317,15 @@ void add_eval_commands(CLI::App& app) {
   e->add_option("--modes", ea.modes, "Goal modes: point,image,free")->capture_default_str();
   e->add_option("--seeds", ea.seeds, "Seeds, comma-separated")->capture_default_str();
   e->add_option("--out", ea.out, "Folder for per-episode JSON and the tables; required");
-  e->add_option("--renderer", ea.renderer, "auto, cpu or gl")->capture_default_str();
-  e->add_option("--threads", ea.threads, "CPU renderer threads (0: all cores)")
+  e->add_option("--renderer", ea.settings.renderer, "auto, cpu or gl")->capture_default_str();
+  e->add_option("--threads", ea.settings.threads, "CPU renderer threads (0: all cores)")
       ->check(CLI::Range(0, 256));
-  e->add_option("--perturb", ea.perturbation, "none, illumination, noise or blur")
+  e->add_option("--perturb", ea.settings.perturbation, "none, illumination, noise or blur")
       ->capture_default_str();
-  e->add_option("--limits", ea.limits, "Command limits: expert (2.5 m/s) or deployment (1 m/s)")
+  e->add_option("--limits", ea.settings.limits,
+                "Command limits: expert (2.5 m/s) or deployment (1 m/s)")
       ->capture_default_str();
-  e->add_option("--max-steps", ea.max_steps, "Timeout, control steps")
+  e->add_option("--max-steps", ea.settings.max_steps, "Timeout, control steps")
       ->check(CLI::Range(1, 1000000))
       ->capture_default_str();
   e->add_option("--limit", ea.limit, "Run only the first N episodes")
@@ -328,6 +333,23 @@ void add_eval_commands(CLI::App& app) {
   e->add_option("--shard", ea.shard,
                 "I/N: fly only the I-th of N deterministic slices of the runs (for a job array); "
                 "`eval merge` joins the slices' folders");
+  e->add_option("--workers", ea.workers,
+                "dds: hand the runs to `skytopia worker` processes on the DDS domain (same "
+                "results as flying them here)");
+  e->add_option(
+      "--vehicle", ea.vehicle,
+      "dds:NAME: fly the vehicle of `skytopia sim-node --name NAME` instead of a local one");
+  e->add_option("--domain", ea.domain, "DDS domain of the workers or the vehicle")
+      ->check(CLI::Range(0, 230))
+      ->capture_default_str();
+  e->add_option("--worker-timeout", ea.worker_timeout_s,
+                "Seconds of silence after which a worker is lost and its job run elsewhere")
+      ->check(CLI::Range(0.5, 3600.0))
+      ->capture_default_str();
+  e->add_option("--worker-wait", ea.worker_wait_s,
+                "Seconds to wait for a first worker before giving up")
+      ->check(CLI::Range(1.0, 86400.0))
+      ->capture_default_str();
   static MergeArgs ma;
   CLI::App* merge = e->add_subcommand(
       "merge",

@@ -20,6 +20,8 @@
 #include "engine/render/top_down_map.h"
 #include "engine/scene/catalogue.h"
 #include "server/agents.h"
+#include "server/dds/dds.h"
+#include "server/dds/remote_vehicle.h"
 #include "server/frame_message.h"
 #include "server/protocol_constants.h"
 #include "server/scene_args.h"
@@ -135,6 +137,11 @@ struct GroundStation::Flight {
 
 GroundStation::GroundStation(StationOptions options, EpisodeStore* store)
     : options_(std::move(options)), store_(store) {
+  if (!options_.vehicle.empty()) {
+    dds::check_name(options_.vehicle, "--vehicle");
+    participant_ =
+        std::make_unique<dds::Participant>(dds::ParticipantOptions{.domain = options_.dds_domain});
+  }
   recorder_sub_ = bus_.subscribe(
       {Topic::kFrame, Topic::kTelemetry, Topic::kPlannedPath, Topic::kFlightEvent}, 1 << 14);
   fanout_sub_ = bus_.subscribe(
@@ -327,12 +334,20 @@ void GroundStation::run_flight(std::shared_ptr<Flight> f) {
     eval::RunnerOptions ro;
     ro.render_every = options_.frame_every;
     eval::EpisodeRunner runner(s, f->scene->renderer.get(), ro);
+    std::unique_lock<std::mutex> vehicle_lock;
+    std::unique_ptr<dds::RemoteVehicle> remote;
+    if (participant_) {
+      vehicle_lock = std::unique_lock<std::mutex>(vehicle_busy_);
+      remote = std::make_unique<dds::RemoteVehicle>(
+          *participant_, s, dds::RemoteVehicleOptions{.name = options_.vehicle});
+    }
     // Pacing restarts from the current step whenever the speed changes.
     Clock::time_point anchor = Clock::now();
     int anchor_step = 0;
     double pace = f->speed;
-    const eval::EpisodeResult result =
-        runner.run(f->episode, *agent, mode, f->request.seed, [&](const eval::StepRecord& rec) {
+    const eval::EpisodeResult result = runner.run(
+        f->episode, *agent, mode, f->request.seed,
+        [&](const eval::StepRecord& rec) {
           Telemetry t;
           t.flight = f->id;
           t.step = rec.step;
@@ -367,7 +382,8 @@ void GroundStation::run_flight(std::shared_ptr<Flight> f) {
                 anchor + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
                              (rec.step - anchor_step) * physics::kControlDt / pace)));
           return !f->stop.load();
-        });
+        },
+        remote.get());
     json ended = json::parse(eval::format_episode_result(result));
     if (record >= 0) ended["record"] = record;
     publish(FlightEvent{f->id, "ended", ended.dump()});

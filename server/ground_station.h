@@ -42,6 +42,10 @@
 
 namespace skytopia::server {
 
+namespace dds {
+class Participant;
+}
+
 struct StationOptions {
   std::string token;                        ///< the operator token; empty: nobody may control
   std::string version;                      ///< the build's, for /api/config
@@ -51,6 +55,9 @@ struct StationOptions {
   int render_threads = 0;
   int frame_every = 2;  ///< control steps per streamed frame: 25 fps at 1x
   int jpeg_quality = 80;
+  /// Fly this DDS vehicle (a sim-node's --name) instead of simulating one: one flight at a time.
+  std::string vehicle;
+  int dds_domain = 0;
 };
 
 struct FlightRequest {
@@ -84,6 +91,7 @@ class GroundStation : public ServerHandler {
   ~GroundStation() override;
 
   TopicBus& bus() { return bus_; }
+  const StationOptions& options() const { return options_; }
   /// Checks the request (scene, agent, mode, goal inside the bounds, in free space and reachable)
   /// and starts the flight. Throws core::InputError naming the field that is wrong.
   std::string fly(const FlightRequest& request);
@@ -128,6 +136,8 @@ class GroundStation : public ServerHandler {
 
   StationOptions options_;
   EpisodeStore* store_;
+  std::unique_ptr<dds::Participant> participant_;  // with a remote vehicle
+  std::mutex vehicle_busy_;                        // its one flight at a time
   TopicBus bus_;
   std::mutex mutex_;  // scenes_, flights_, clients_
   std::map<std::string, std::shared_ptr<LoadedScene>> scenes_;

@@ -8,6 +8,7 @@
 
 #include "engine/core/error.h"
 #include "server/bench_command.h"
+#include "server/dds_commands.h"
 #include "server/eval_commands.h"
 #include "server/probe_command.h"
 #include "server/scene_commands.h"
@@ -26,6 +27,7 @@ int main(int argc, char** argv) {
   server::add_train_command(app);
   server::add_bench_command(app);
   server::add_probe_command(app);
+  server::add_dds_commands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -12,6 +12,8 @@
 #include "engine/core/error.h"
 #include "engine/scene/catalogue.h"
 #include "server/agents.h"
+#include "server/dds/messages.h"
+#include "server/dds_bridge.h"
 #include "server/episode_store.h"
 #include "server/ground_station.h"
 #include "server/http_server.h"
@@ -34,6 +36,9 @@ struct ServeArgs {
   std::string web = SKYTOPIA_WEB_DIR;
   int frame_every = 2;
   int jpeg_quality = 80;
+  bool dds = false;
+  int domain = 0;
+  std::string vehicle;
 };
 
 std::string default_db() {
@@ -54,6 +59,7 @@ std::string random_token() {
 
 void run_serve(ServeArgs a) {
   check_agent_name(a.agent);
+  if (!a.vehicle.empty()) dds::parse_vehicle(a.vehicle, "--vehicle");
   if (!scene::find_scene(a.scene))
     throw core::InputError("--scene", "'" + a.scene + "' is not a catalogue scene");
   if (a.db.empty()) a.db = default_db();
@@ -77,7 +83,11 @@ void run_serve(ServeArgs a) {
   so.default_agent = a.agent;
   so.frame_every = a.frame_every;
   so.jpeg_quality = a.jpeg_quality;
+  if (!a.vehicle.empty()) so.vehicle = dds::parse_vehicle(a.vehicle, "--vehicle");
+  so.dds_domain = a.domain;
   auto station = std::make_unique<GroundStation>(so, &store);
+  std::unique_ptr<DdsBridge> bridge;
+  if (a.dds) bridge = std::make_unique<DdsBridge>(*station, BridgeOptions{.domain = a.domain});
   ServerOptions ho;
   ho.host = a.host;
   ho.port = a.port;
@@ -95,6 +105,11 @@ void run_serve(ServeArgs a) {
                                               " interrupted flight(s) marked incomplete)")
                                                  .c_str()
                                            : "");
+  if (bridge)
+    std::printf("DDS: domain %d, topics rt/skytopia/... (goals in on rt/skytopia/fly_to)\n",
+                a.domain);
+  if (!so.vehicle.empty())
+    std::printf("vehicle: %s over DDS domain %d\n", so.vehicle.c_str(), a.domain);
   if (!fs::is_regular_file(fs::path(a.web) / "index.html"))
     std::printf("web client not built (%s/index.html missing): the API and WebSocket work\n",
                 a.web.c_str());
@@ -105,6 +120,7 @@ void run_serve(ServeArgs a) {
   // In this order: no more client messages, then flights stopped and the recorder drained (the
   // station lets go of every connection), then the connections' I/O context goes.
   http->stop();
+  bridge.reset();
   station.reset();
   http.reset();
 }
@@ -131,6 +147,15 @@ void add_serve_command(CLI::App& app) {
       ->capture_default_str();
   s->add_option("--jpeg-quality", sa.jpeg_quality, "Quality of the streamed and recorded frames")
       ->check(CLI::Range(10, 100))
+      ->capture_default_str();
+  s->add_flag("--dds", sa.dds,
+              "Publish the streams on DDS (rt/skytopia/...) for ROS 2 tools, and take goals on "
+              "rt/skytopia/fly_to");
+  s->add_option("--vehicle", sa.vehicle,
+                "dds:NAME: fly the vehicle of `skytopia sim-node --name NAME` instead of a local "
+                "simulation");
+  s->add_option("--domain", sa.domain, "DDS domain id (with --dds or --vehicle)")
+      ->check(CLI::Range(0, 230))
       ->capture_default_str();
   s->callback([] { run_serve(sa); });
 }

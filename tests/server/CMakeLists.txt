@@ -19,3 +19,10 @@ target_compile_definitions(ground_station_test PRIVATE
   SKYTOPIA_PROTOCOL_JSON="${PROJECT_SOURCE_DIR}/server/protocol.json")
 sky_test(serve_cli_test SOURCES serve_cli_test.cpp LIBS skytopia_server sky_ws_test_client LABELS integration)
 add_dependencies(serve_cli_test skytopia)
+
+# DDS: the types and the loopback round trip, then the verbs that use it.
+sky_test(dds_test SOURCES dds/dds_test.cpp LIBS skytopia_dds LABELS unit)
+sky_test(dds_cli_test SOURCES dds_cli_test.cpp LIBS skytopia_core LABELS integration)
+add_dependencies(dds_cli_test skytopia)
+sky_test(dds_bridge_test SOURCES dds_bridge_test.cpp LIBS skytopia_server LABELS integration)
+add_dependencies(dds_bridge_test skytopia)
