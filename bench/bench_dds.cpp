@@ -133,18 +133,10 @@ int main(int argc, char** argv) {
   const int frames = static_cast<int>(seconds * rate);
   const auto period = std::chrono::duration<double>(1.0 / rate);
   const auto start = Clock::now();
-  const std::string format = "jpeg", frame = "camera";
   for (int i = 0; i < frames; ++i) {
     std::this_thread::sleep_until(start + std::chrono::duration_cast<Clock::duration>(i * period));
     const std::vector<uint8_t>& jpeg = jpegs[i % jpegs.size()];
-    dds::CompressedImage m{};
-    const int64_t ns = now_ns();
-    m.header.stamp.sec = static_cast<int32_t>(ns / 1000000000);
-    m.header.stamp.nanosec = static_cast<uint32_t>(ns % 1000000000);
-    m.header.frame_id = dds::str(frame);
-    m.format = dds::str(format);
-    m.data = dds::octets(jpeg);
-    w.write(m);
+    w.write(dds::compressed_image(jpeg, dds::time_of_ns(now_ns())));
   }
   const double sent_s = std::chrono::duration<double>(Clock::now() - start).count();
   char line[256] = {0};

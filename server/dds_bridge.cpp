@@ -10,15 +10,6 @@
 
 namespace skytopia::server {
 
-namespace {
-dds::Time time_of_us(uint64_t us) {
-  dds::Time t;
-  t.sec = static_cast<int32_t>(us / 1000000);
-  t.nanosec = static_cast<uint32_t>(us % 1000000 * 1000);
-  return t;
-}
-}  // namespace
-
 struct DdsBridge::Endpoints {
   explicit Endpoints(int domain)
       : participant({.domain = domain}),
@@ -69,12 +60,8 @@ void DdsBridge::publish_loop() {
     if (!sub_.pop(&m, std::chrono::milliseconds(100))) continue;
     try {
       if (const Frame* f = std::get_if<Frame>(&m)) {
-        dds::CompressedImage c{};
-        c.header.stamp = time_of_us(f->render_time_us);
-        c.header.frame_id = const_cast<char*>("camera");
-        c.format = const_cast<char*>("jpeg");
-        c.data = dds::octets(*f->jpeg);
-        dds_->camera.write(c);
+        dds_->camera.write(dds::compressed_image(
+            *f->jpeg, dds::time_of_ns(static_cast<int64_t>(f->render_time_us) * 1000)));
       } else if (const Telemetry* t = std::get_if<Telemetry>(&m)) {
         physics::State s;
         s.position = t->position;

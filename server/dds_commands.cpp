@@ -124,14 +124,7 @@ class SimNode {
     odom_.write(dds::odometry(s, stamp));
     if (step_ % args_.camera_every != 0) return;
     const std::vector<uint8_t> jpeg = render::encode_jpeg(vehicle_->view(), args_.jpeg_quality);
-    dds::CompressedImage m{};
-    m.header.stamp = stamp;
-    const std::string frame = "camera";
-    m.header.frame_id = dds::str(frame);
-    const std::string format = "jpeg";
-    m.format = dds::str(format);
-    m.data = dds::octets(jpeg);
-    camera_.write(m);
+    camera_.write(dds::compressed_image(jpeg, stamp));
   }
 
   void publish_status(const std::string& request, const std::string& state,

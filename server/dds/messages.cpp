@@ -10,16 +10,16 @@ namespace skytopia::server::dds {
 
 namespace {
 constexpr int64_t kStepNs = 20'000'000;  // physics::kControlDt, in integer nanoseconds
+}  // namespace
 
-Time from_ns(int64_t ns) {
+Time time_of_ns(int64_t ns) {
   Time t;
   t.sec = static_cast<int32_t>(ns / 1'000'000'000);
   t.nanosec = static_cast<uint32_t>(ns % 1'000'000'000);
   return t;
 }
-}  // namespace
 
-Time step_time(int step) { return from_ns(static_cast<int64_t>(step) * kStepNs); }
+Time step_time(int step) { return time_of_ns(static_cast<int64_t>(step) * kStepNs); }
 
 int step_of(const Time& t) {
   const int64_t ns = static_cast<int64_t>(t.sec) * 1'000'000'000 + t.nanosec;
@@ -29,7 +29,7 @@ int step_of(const Time& t) {
 Time wall_time() {
   const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
       std::chrono::system_clock::now().time_since_epoch());
-  return from_ns(ns.count());
+  return time_of_ns(ns.count());
 }
 
 Odometry odometry(const physics::State& s, const Time& stamp) {
@@ -57,6 +57,15 @@ physics::State state_of(const Odometry& m) {
   const auto& w = m.twist.twist.angular;
   s.angular_velocity = Eigen::Vector3d(w.x, w.y, w.z).cast<float>();
   return s;
+}
+
+CompressedImage compressed_image(const std::vector<uint8_t>& jpeg, const Time& stamp) {
+  CompressedImage m{};
+  m.header.stamp = stamp;
+  m.header.frame_id = const_cast<char*>("camera");
+  m.format = const_cast<char*>("jpeg");
+  m.data = octets(jpeg);
+  return m;
 }
 
 Twist twist(const physics::Command& c) {

@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "engine/physics/quadrotor.h"
 #include "server/dds/dds.h"
@@ -28,6 +29,8 @@ inline constexpr const char* kBodyFrame = "base_link";
 Time step_time(int step);
 /// The control step a stamp is for; -1 when it is not a whole step.
 int step_of(const Time& t);
+/// A stamp of nanoseconds since the Unix epoch (or since an episode's start).
+Time time_of_ns(int64_t ns);
 /// Wall-clock time now, as ROS stamps it.
 Time wall_time();
 
@@ -35,6 +38,9 @@ Time wall_time();
 Odometry odometry(const physics::State& s, const Time& stamp);
 /// The state an Odometry describes (thrust is not in it: 0).
 physics::State state_of(const Odometry& m);
+
+/// sensor_msgs/CompressedImage of a JPEG in the "camera" frame; points into `jpeg`.
+CompressedImage compressed_image(const std::vector<uint8_t>& jpeg, const Time& stamp);
 
 Twist twist(const physics::Command& c);
 physics::Command command_of(const Twist& t);

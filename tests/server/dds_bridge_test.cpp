@@ -9,7 +9,6 @@
 #include <thread>
 
 #include "engine/core/error.h"
-#include "engine/nav/episode_sampler.h"
 #include "engine/scene/scene_folder.h"
 #include "server/dds/dds.h"
 #include "server/dds/messages.h"
@@ -17,6 +16,7 @@
 #include "server/ground_station.h"
 #include "server/scene_args.h"
 #include "tests/server/background_process.h"
+#include "tests/server/sample_episode.h"
 
 namespace skytopia::server {
 namespace {
@@ -31,12 +31,7 @@ class Bridge : public ::testing::Test {
   static void SetUpTestSuite() {
     const fs::path cache = fs::path(::testing::TempDir()) / "cache";
     setenv("SKYTOPIA_CACHE_DIR", cache.c_str(), 1);
-    const scene::Scene s =
-        scene::load_scene(scene_dir("indoor-01"), scene::kSpecOnly | scene::kSdf);
-    nav::SamplerOptions o;
-    o.count = 1;
-    o.seed = 5;
-    episode_ = new eval::Episode(nav::sample_episodes(s, o).episodes[0]);
+    episode_ = new eval::Episode(skytopia::testing::sample_episode("indoor-01", 5));
   }
   static void TearDownTestSuite() { delete episode_; }
 

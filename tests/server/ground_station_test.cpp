@@ -16,6 +16,7 @@
 #include "server/frame_message.h"
 #include "server/protocol_constants.h"
 #include "server/scene_args.h"
+#include "tests/server/sample_episode.h"
 #include "tests/server/ws_test_client.h"
 
 namespace skytopia::server {
@@ -32,14 +33,7 @@ class Station : public ::testing::Test {
   static void SetUpTestSuite() {
     const fs::path cache = fs::path(::testing::TempDir()) / "ground_station_cache";
     setenv("SKYTOPIA_CACHE_DIR", cache.c_str(), 1);
-    // A free start and a reachable goal of the default scene, from the episode sampler.
-    const scene::Scene s =
-        scene::load_scene(scene_dir("indoor-01"), scene::kSpecOnly | scene::kSdf);
-    nav::SamplerOptions o;
-    o.count = 1;
-    o.seed = 5;
-    episode_ = new eval::Episode(nav::sample_episodes(s, o).episodes[0]);
-    bounds_ = s.spec.bounds;
+    episode_ = new eval::Episode(skytopia::testing::sample_episode("indoor-01", 5, &bounds_));
   }
   static void TearDownTestSuite() { delete episode_; }
 
