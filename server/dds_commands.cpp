@@ -64,7 +64,8 @@ class SimNode {
     dds::Sample<dds::EpisodeSpec> spec;
     dds::Sample<dds::Twist> twist;
     while (!g_stop) {
-      // Resets first: a command queued behind a reset belongs to the new episode.
+      // Resets before commands. A client sends a reset only once its last command has been
+      // answered, so no command of the old episode can wait behind it.
       if (reset_.take(&spec, std::chrono::milliseconds(0))) {
         on_reset(spec.value);
         continue;

@@ -10,7 +10,6 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "engine/nav/episode_sampler.h"
 #include "engine/scene/scene_folder.h"
 #include "server/agents.h"
 #include "server/frame_message.h"
