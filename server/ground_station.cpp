@@ -588,7 +588,11 @@ HttpResponse GroundStation::http(const HttpRequest& r) {
                                  {"default_agent", options_.default_agent},
                                  {"modes", {"point", "image", "free"}},
                                  {"control_rate_hz", protocol::kControlRateHz},
-                                 {"frame_every", options_.frame_every}});
+                                 {"frame_every", options_.frame_every},
+                                 {"vehicle", options_.vehicle.empty()
+                                                 ? std::string()
+                                                 : "dds:" + options_.vehicle + " (domain " +
+                                                       std::to_string(options_.dds_domain) + ")"}});
     if (path == "/api/comparisons") {
       json out = json::array();
       if (store_)

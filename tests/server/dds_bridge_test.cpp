@@ -153,6 +153,9 @@ TEST_F(Bridge, TheStationFliesASimNodesVehicle) {
   so.vehicle = "remote1";
   so.dds_domain = 50;
   GroundStation station(so, nullptr);
+  // The browser is told which vehicle it flies.
+  const HttpResponse config = station.http({"GET", "/api/config", ""});
+  EXPECT_EQ(json::parse(config.body)["vehicle"], "dds:remote1 (domain 50)");
   Subscription frames = station.bus().subscribe({Topic::kFrame, Topic::kFlightEvent}, 4096);
   station.fly(request());
   station.wait_idle();

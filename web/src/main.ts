@@ -97,6 +97,10 @@ async function boot() {
   try {
     const [config, scenes, agents] = await Promise.all([api.config(), api.scenes(), api.agents()]);
     controls.setChoices(scenes, agents, config.default_scene, config.default_agent);
+    if (config.vehicle) {
+      byId('vehicle').textContent = config.vehicle;
+      byId('vehicle-line').hidden = false;
+    }
     replay.setChoices(scenes, agents);
     compare.setAgents(agents);
     await controls.selectScene(config.default_scene);

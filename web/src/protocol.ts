@@ -26,6 +26,8 @@ export interface Config {
   modes: Mode[];
   control_rate_hz: number;
   frame_every: number;
+  /** The remote vehicle flights fly (`serve --vehicle dds:NAME`), or '' for the local simulation. */
+  vehicle: string;
 }
 
 export interface SceneEntry {
