@@ -17,6 +17,7 @@ struct DdsBridge::Endpoints {
         odom(participant, topics.odom, dds::Qos::kSensor),
         cmd_vel(participant, topics.cmd_vel, dds::Qos::kSensor),
         goal(participant, topics.goal, dds::Qos::kReliable),
+        plan(participant, topics.plan, dds::Qos::kReliable),
         events(participant, topics.events, dds::Qos::kReliable),
         fly_to(participant, topics.goal_request, dds::Qos::kReliable) {}
   dds::StationTopics topics;
@@ -25,6 +26,7 @@ struct DdsBridge::Endpoints {
   dds::Writer<dds::Odometry> odom;
   dds::Writer<dds::Twist> cmd_vel;
   dds::Writer<dds::PoseStamped> goal;
+  dds::Writer<dds::Path> plan;
   dds::Writer<dds::FlightEvent> events;
   dds::Reader<dds::PoseStamped> fly_to;
 
@@ -43,7 +45,8 @@ DdsBridge::DdsBridge(GroundStation& station, BridgeOptions options)
     : station_(station),
       options_(options),
       dds_(std::make_unique<Endpoints>(options.domain)),
-      sub_(station.bus().subscribe({Topic::kFrame, Topic::kTelemetry, Topic::kFlightEvent}, 256)) {
+      sub_(station.bus().subscribe(
+          {Topic::kFrame, Topic::kTelemetry, Topic::kPlannedPath, Topic::kFlightEvent}, 256)) {
   publisher_ = std::thread([this] { publish_loop(); });
   if (options_.accept_goals) goals_ = std::thread([this] { goal_loop(); });
 }
@@ -70,6 +73,9 @@ void DdsBridge::publish_loop() {
         const dds::Time now = dds::wall_time();
         dds_->odom.write(dds::odometry(s, now));
         dds_->cmd_vel.write(dds::twist({t->command_vx, t->command_vy, t->command_yaw_rate}));
+      } else if (const PlannedPath* path = std::get_if<PlannedPath>(&m)) {
+        const dds::RosPath plan = dds::ros_path(path->points, dds::wall_time());
+        dds_->plan.write(plan.message);
       } else if (const FlightEvent* e = std::get_if<FlightEvent>(&m)) {
         if (e->recorded) continue;  // the recorder's copy of an end already sent
         dds_->event(e->flight, e->kind, e->json);

@@ -6,7 +6,8 @@
 // Out (dds/messages.h, StationTopics): every flight's frames on rt/skytopia/camera/compressed
 // (best effort), its telemetry as nav_msgs/Odometry on rt/skytopia/odom and its commands as
 // geometry_msgs/Twist on rt/skytopia/cmd_vel, its goal as a PoseStamped on rt/skytopia/goal_pose
-// when it starts, and its events on rt/skytopia/events (reliable). The bridge takes them from its
+// and its planned path as a nav_msgs/Path on rt/skytopia/plan when it starts, and its events on
+// rt/skytopia/events (reliable). The bridge takes them from its
 // own bounded subscription to the bus, so a stalled DDS network loses messages and never slows a
 // flight.
 // In: a PoseStamped on rt/skytopia/fly_to starts a point-goal flight there, with the station's

@@ -197,6 +197,7 @@ std::string type_name() {
 SKY_DDS_TYPE(geometry_msgs_msg_dds__Twist_);
 SKY_DDS_TYPE(geometry_msgs_msg_dds__PoseStamped_);
 SKY_DDS_TYPE(nav_msgs_msg_dds__Odometry_);
+SKY_DDS_TYPE(nav_msgs_msg_dds__Path_);
 SKY_DDS_TYPE(sensor_msgs_msg_dds__CompressedImage_);
 SKY_DDS_TYPE(skytopia_msgs_msg_dds__EpisodeSpec_);
 SKY_DDS_TYPE(skytopia_msgs_msg_dds__VehicleStatus_);
@@ -210,6 +211,7 @@ SKY_DDS_TYPE(skytopia_msgs_msg_dds__EpisodeResult_);
 using Twist = geometry_msgs_msg_dds__Twist_;
 using PoseStamped = geometry_msgs_msg_dds__PoseStamped_;
 using Odometry = nav_msgs_msg_dds__Odometry_;
+using Path = nav_msgs_msg_dds__Path_;
 using CompressedImage = sensor_msgs_msg_dds__CompressedImage_;
 using EpisodeSpec = skytopia_msgs_msg_dds__EpisodeSpec_;
 using VehicleStatus = skytopia_msgs_msg_dds__VehicleStatus_;

@@ -96,6 +96,24 @@ void pose_of(const PoseStamped& m, Eigen::Vector3f* p, float* yaw) {
       std::atan2(2.0 * (o.w * o.z + o.x * o.y), 1.0 - 2.0 * (o.y * o.y + o.z * o.z)));
 }
 
+RosPath ros_path(const std::vector<Eigen::Vector3f>& points, const Time& stamp) {
+  RosPath r;
+  float yaw = 0.f;
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (i + 1 < points.size()) {
+      const Eigen::Vector3f d = points[i + 1] - points[i];
+      if (d.head<2>().squaredNorm() > 0.f) yaw = std::atan2(d.y(), d.x());
+    }
+    r.poses.push_back(pose_stamped(points[i], yaw, stamp));
+  }
+  r.message.header.stamp = stamp;
+  r.message.header.frame_id = const_cast<char*>(kWorldFrame);
+  r.message.poses._maximum = r.message.poses._length = static_cast<uint32_t>(r.poses.size());
+  r.message.poses._buffer = r.poses.data();
+  r.message.poses._release = false;
+  return r;
+}
+
 VehicleTopics vehicle_topics(const std::string& name) {
   const std::string root = "rt/" + name + "/";
   return {root + "camera/compressed", root + "odom", root + "cmd_vel", root + "reset",

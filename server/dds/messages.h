@@ -50,6 +50,14 @@ PoseStamped pose_stamped(const Eigen::Vector3f& p, float yaw, const Time& stamp)
 /// The position and heading of a pose (the yaw of its orientation).
 void pose_of(const PoseStamped& m, Eigen::Vector3f* p, float* yaw);
 
+/// nav_msgs/Path of a polyline: level poses, each heading to the next point (the last keeps the
+/// heading before it). `message` points into `poses`; moving the struct keeps it valid.
+struct RosPath {
+  std::vector<PoseStamped> poses;
+  Path message{};
+};
+RosPath ros_path(const std::vector<Eigen::Vector3f>& points, const Time& stamp);
+
 /// The topics of one vehicle, under its name.
 struct VehicleTopics {
   std::string camera;   ///< rt/NAME/camera/compressed: sensor_msgs/CompressedImage, best effort
@@ -66,6 +74,7 @@ struct StationTopics {
   std::string odom = "rt/skytopia/odom";
   std::string cmd_vel = "rt/skytopia/cmd_vel";
   std::string goal = "rt/skytopia/goal_pose";       ///< each flight's goal, at its start
+  std::string plan = "rt/skytopia/plan";            ///< nav_msgs/Path: each flight's planned path
   std::string events = "rt/skytopia/events";        ///< skytopia_msgs/FlightEvent
   std::string goal_request = "rt/skytopia/fly_to";  ///< PoseStamped in: fly the default agent there
 };

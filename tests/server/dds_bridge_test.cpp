@@ -84,9 +84,11 @@ TEST_F(Bridge, AFlightIsOnRos2Topics) {
   dds::Reader<dds::Odometry> odom(ros, t.odom, dds::Qos::kSensor);
   dds::Reader<dds::CompressedImage> camera(ros, t.camera, dds::Qos::kSensor);
   dds::Reader<dds::PoseStamped> goal(ros, t.goal, dds::Qos::kReliable);
+  dds::Reader<dds::Path> plan(ros, t.plan, dds::Qos::kReliable);
   dds::Reader<dds::FlightEvent> events(ros, t.events, dds::Qos::kReliable);
   // Once our readers see the bridge's writers, the writers see them too and nothing is missed.
-  ASSERT_TRUE(wait_matched(events) && wait_matched(goal) && wait_matched(odom));
+  ASSERT_TRUE(wait_matched(events) && wait_matched(goal) && wait_matched(plan) &&
+              wait_matched(odom));
 
   station.fly(request());
   const auto started = until_event(events, "started");
@@ -102,6 +104,12 @@ TEST_F(Bridge, AFlightIsOnRos2Topics) {
   float yaw;
   dds::pose_of(g.value, &p, &yaw);
   EXPECT_LT((p.head<2>() - episode_->goal_position.head<2>()).norm(), 1e-4f);
+  dds::Sample<dds::Path> path;
+  ASSERT_TRUE(plan.take(&path, seconds(5))) << "no planned path";
+  ASSERT_EQ(path.value.poses._length, episode_->reference_path.size());
+  const auto& end = path.value.poses._buffer[path.value.poses._length - 1].pose.position;
+  EXPECT_NEAR(end.x, episode_->reference_path.back().x(), 1e-5);
+  EXPECT_NEAR(end.y, episode_->reference_path.back().y(), 1e-5);
   dds::Sample<dds::Odometry> o;
   ASSERT_TRUE(odom.take(&o, seconds(5))) << "no odometry";
   EXPECT_STREQ(o.value.child_frame_id, "base_link");

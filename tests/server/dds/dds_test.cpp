@@ -23,6 +23,7 @@ TEST(DdsTypes, NamesAreRos2s) {
   EXPECT_EQ(type_name<Twist>(), "geometry_msgs::msg::dds_::Twist_");
   EXPECT_EQ(type_name<PoseStamped>(), "geometry_msgs::msg::dds_::PoseStamped_");
   EXPECT_EQ(type_name<Odometry>(), "nav_msgs::msg::dds_::Odometry_");
+  EXPECT_EQ(type_name<Path>(), "nav_msgs::msg::dds_::Path_");
   EXPECT_EQ(type_name<CompressedImage>(), "sensor_msgs::msg::dds_::CompressedImage_");
   EXPECT_EQ(type_name<EpisodeJob>(), "skytopia_msgs::msg::dds_::EpisodeJob_");
   // ROS 2 topics carry the rt/ prefix on the wire.
@@ -81,6 +82,19 @@ TEST(DdsMessages, TwistsAndPoses) {
   pose_of(pose_stamped({1.f, 2.f, 3.f}, -2.5f, step_time(0)), &p, &yaw);
   EXPECT_EQ(p, Eigen::Vector3f(1.f, 2.f, 3.f));
   EXPECT_NEAR(yaw, -2.5f, 1e-6f);
+}
+
+TEST(DdsMessages, APathHeadsAlongItself) {
+  const RosPath p = ros_path({{0.f, 0.f, 1.f}, {1.f, 0.f, 1.f}, {1.f, 2.f, 1.f}}, step_time(0));
+  ASSERT_EQ(p.message.poses._length, 3u);
+  EXPECT_EQ(p.message.poses._buffer, p.poses.data());
+  float yaw[3];
+  Eigen::Vector3f at;
+  for (int i = 0; i < 3; ++i) pose_of(p.poses[i], &at, &yaw[i]);
+  EXPECT_NEAR(yaw[0], 0.f, 1e-6f);
+  EXPECT_NEAR(yaw[1], static_cast<float>(M_PI / 2), 1e-6f);
+  EXPECT_NEAR(yaw[2], static_cast<float>(M_PI / 2), 1e-6f);  // the last keeps the heading
+  EXPECT_EQ(at, Eigen::Vector3f(1.f, 2.f, 1.f));
 }
 
 TEST(DdsMessages, VehicleNamesAreRosTokens) {
