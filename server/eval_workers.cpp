@@ -22,6 +22,9 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using std::chrono::milliseconds;
 
+// A worker still idle this long after its job was sent never saw it (four default heartbeats).
+constexpr milliseconds kResendAfter{2000};
+
 std::string unique_id(const std::string& prefix) {
   char host[64] = {0};
   gethostname(host, sizeof host - 1);
@@ -31,33 +34,24 @@ std::string unique_id(const std::string& prefix) {
   return buf;
 }
 
-// A job's strings, kept alive while the sample that points at them is written.
-struct JobText {
-  std::string job_id, evaluation, worker, agent, checkpoint, mode, episode_id, scene_id, episode,
-      settings, request_id;
-};
-
-void write_job(dds::Writer<dds::EpisodeJob>& w, const JobText& t, const RunSpec& run,
-               uint32_t attempt) {
+// A job for `worker`; the sample points into the strings given and into `run`.
+void write_job(dds::Writer<dds::EpisodeJob>& w, const RunSpec& run, uint32_t attempt,
+               const std::string& job_id, const std::string& evaluation, const std::string& worker,
+               const std::string& episode_json, const std::string& settings) {
+  const std::string mode(eval::goal_mode_name(run.mode));
+  const std::string no_request;
   dds::EpisodeJob j{};
-  j.job_id = dds::str(t.job_id);
-  j.evaluation = dds::str(t.evaluation);
-  j.worker = dds::str(t.worker);
+  j.job_id = dds::str(job_id);
+  j.evaluation = dds::str(evaluation);
+  j.worker = dds::str(worker);
   j.attempt = attempt;
-  j.agent = dds::str(t.agent);
-  j.checkpoint = dds::str(t.checkpoint);
+  j.agent = dds::str(run.agent);
+  j.checkpoint = dds::str(run.overrides.checkpoint);
   j.rtc = run.overrides.rtc_frozen;
-  j.mode = dds::str(t.mode);
+  j.mode = dds::str(mode);
   j.seed = run.seed;
-  const eval::Episode& e = run.episode;
-  j.episode.request_id = dds::str(t.request_id);
-  j.episode.episode_id = dds::str(t.episode_id);
-  j.episode.scene_id = dds::str(t.scene_id);
-  j.episode.start = {e.start_position.x(), e.start_position.y(), e.start_position.z()};
-  j.episode.start_yaw = e.start_yaw;
-  j.episode.goal = {e.goal_position.x(), e.goal_position.y(), e.goal_position.z()};
-  j.episode.json = dds::str(t.episode);
-  j.options_json = dds::str(t.settings);
+  j.episode = dds::episode_spec(run.episode, no_request, episode_json);
+  j.options_json = dds::str(settings);
   w.write(j);
 }
 
@@ -81,7 +75,6 @@ std::vector<RunOutcome> distribute(const std::vector<RunSpec>& runs,
 
   struct Out {
     size_t run;
-    uint32_t attempt;
     Clock::time_point sent;
   };
   std::deque<size_t> pending;
@@ -98,19 +91,8 @@ std::vector<RunOutcome> distribute(const std::vector<RunSpec>& runs,
   bool told_waiting = false;
 
   const auto send = [&](const std::string& worker, size_t run) {
-    const RunSpec& r = runs[run];
-    JobText t{evaluation + "/" + std::to_string(run),
-              evaluation,
-              worker,
-              r.agent,
-              r.overrides.checkpoint,
-              std::string(eval::goal_mode_name(r.mode)),
-              r.episode.episode_id,
-              r.episode.scene_id,
-              episode_json[run],
-              settings,
-              ""};
-    write_job(jobs, t, r, attempts[run]);
+    write_job(jobs, runs[run], attempts[run], evaluation + "/" + std::to_string(run), evaluation,
+              worker, episode_json[run], settings);
   };
 
   dds::Sample<dds::WorkerStatus> status;
@@ -190,7 +172,7 @@ std::vector<RunOutcome> distribute(const std::vector<RunSpec>& runs,
     for (const std::string& w : idle) {
       auto job = out.find(w);
       if (job != out.end()) {
-        if (now - job->second.sent > 4 * milliseconds(500) && !done[job->second.run]) {
+        if (now - job->second.sent > kResendAfter && !done[job->second.run]) {
           send(w, job->second.run);
           job->second.sent = now;
         }
@@ -201,7 +183,7 @@ std::vector<RunOutcome> distribute(const std::vector<RunSpec>& runs,
       const size_t run = pending.front();
       pending.pop_front();
       send(w, run);
-      out[w] = {run, attempts[run], now};
+      out[w] = {run, now};
     }
     if (last_seen.empty()) {
       if (now - last_any > options.worker_wait)

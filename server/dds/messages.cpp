@@ -114,6 +114,21 @@ RosPath ros_path(const std::vector<Eigen::Vector3f>& points, const Time& stamp) 
   return r;
 }
 
+EpisodeSpec episode_spec(const eval::Episode& episode, const std::string& request_id,
+                         const std::string& json) {
+  EpisodeSpec s{};
+  s.request_id = str(request_id);
+  s.episode_id = str(episode.episode_id);
+  s.scene_id = str(episode.scene_id);
+  const Eigen::Vector3f& p = episode.start_position;
+  s.start = {p.x(), p.y(), p.z()};
+  s.start_yaw = episode.start_yaw;
+  const Eigen::Vector3f& g = episode.goal_position;
+  s.goal = {g.x(), g.y(), g.z()};
+  s.json = str(json);
+  return s;
+}
+
 VehicleTopics vehicle_topics(const std::string& name) {
   const std::string root = "rt/" + name + "/";
   return {root + "camera/compressed", root + "odom", root + "cmd_vel", root + "reset",

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/eval/episode.h"
 #include "engine/physics/quadrotor.h"
 #include "server/dds/dds.h"
 
@@ -57,6 +58,10 @@ struct RosPath {
   Path message{};
 };
 RosPath ros_path(const std::vector<Eigen::Vector3f>& points, const Time& stamp);
+
+/// skytopia_msgs/EpisodeSpec of an episode; points into `episode`, `request_id` and `json`.
+EpisodeSpec episode_spec(const eval::Episode& episode, const std::string& request_id,
+                         const std::string& json);
 
 /// The topics of one vehicle, under its name.
 struct VehicleTopics {

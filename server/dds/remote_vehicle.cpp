@@ -9,6 +9,14 @@
 
 namespace skytopia::server::dds {
 
+namespace {
+// What is left of the time until `end` (0 or less once it has passed).
+std::chrono::milliseconds left_until(std::chrono::steady_clock::time_point end) {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(end -
+                                                               std::chrono::steady_clock::now());
+}
+}  // namespace
+
 RemoteVehicle::RemoteVehicle(const Participant& participant, const scene::Scene& scene,
                              RemoteVehicleOptions options)
     : scene_(scene),
@@ -34,15 +42,8 @@ void RemoteVehicle::reset(const eval::Episode& episode) {
   // A request id that no other ground station or earlier run of this one will use.
   const std::string id = std::to_string(::getpid()) + "-" + std::to_string(std::random_device{}()) +
                          "-" + std::to_string(++requests_);
-  EpisodeSpec spec{};
-  spec.request_id = str(id);
-  spec.episode_id = str(episode.episode_id);
-  spec.scene_id = str(episode.scene_id);
-  spec.start = {episode.start_position.x(), episode.start_position.y(), episode.start_position.z()};
-  spec.start_yaw = episode.start_yaw;
-  spec.goal = {episode.goal_position.x(), episode.goal_position.y(), episode.goal_position.z()};
-  const std::string empty;
-  spec.json = str(empty);
+  const std::string no_json;  // a bare reset: the vehicle needs only the start
+  const EpisodeSpec spec = episode_spec(episode, id, no_json);
   // What is still queued is from before this reset; the vehicle answers resets in order, so
   // everything that arrives after the write is this episode's.
   {
@@ -57,8 +58,7 @@ void RemoteVehicle::reset(const eval::Episode& episode) {
   const auto end = std::chrono::steady_clock::now() + options_.timeout;
   Sample<VehicleStatus> s;
   for (;;) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-        end - std::chrono::steady_clock::now());
+    const auto left = left_until(end);
     if (left.count() <= 0)
       throw core::InputError(where(), "did not answer the reset for episode " + episode.episode_id +
                                           " within " + std::to_string(options_.timeout.count()) +
@@ -81,8 +81,7 @@ void RemoteVehicle::reset(const eval::Episode& episode) {
 Odometry* RemoteVehicle::wait_odometry(int step) {
   const auto end = std::chrono::steady_clock::now() + options_.timeout;
   for (;;) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-        end - std::chrono::steady_clock::now());
+    const auto left = left_until(end);
     if (left.count() <= 0)
       throw core::InputError(where(), "sent no odometry for step " + std::to_string(step) +
                                           " within " + std::to_string(options_.timeout.count()) +
@@ -111,8 +110,7 @@ render::Frame RemoteVehicle::view() {
   const auto end = std::chrono::steady_clock::now() + options_.timeout;
   Sample<CompressedImage> s;
   while (latest_view_step_ < step_) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-        end - std::chrono::steady_clock::now());
+    const auto left = left_until(end);
     if (left.count() <= 0) break;
     if (!camera_.take(&s, std::min(left, std::chrono::milliseconds(200)))) {
       if (latest_view_ && camera_.matched() == 0) break;
