@@ -67,7 +67,7 @@ TEST_F(PolicyCli, TrainsResumesProbesAndFliesTheResult) {
   const std::string log = slurp(dir_ / "run" / "loss.csv");
   EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1 + 8) << log;  // 10 flights: none held out
 
-  const fs::path encoder = dir_ / "encoder.pt";
+  const fs::path encoder = dir_ / "enc" / "encoder.pt";  // its folder is made
   r = run("pretrain-encoder --config '" + config_.string() + "' --data '" + demos_.string() +
           "' --out '" + encoder.string() + "' --steps 4");
   ASSERT_EQ(r.code, 0) << r.err;
@@ -145,6 +145,13 @@ TEST_F(PolicyCli, BadInputIsNamed) {
                    "empty");
   const fs::path junk = write("junk.pt", "not a checkpoint");
   expect_bad_input("bench policy --checkpoint '" + junk.string() + "'", "junk.pt");
+  // Refused before the pretraining runs: a folder as the file, and a file as the folder.
+  expect_bad_input("pretrain-encoder --config '" + config_.string() + "' --data '" +
+                       demos_.string() + "' --out '" + (dir_ / "empty").string() + "'",
+                   "empty");
+  expect_bad_input("pretrain-encoder --config '" + config_.string() + "' --data '" +
+                       demos_.string() + "' --out '" + (junk / "encoder.pt").string() + "'",
+                   "junk.pt/encoder.pt");
   expect_bad_input("eval --agent expert --checkpoint '" + junk.string() +
                        "' --episodes x.json --out '" + (dir_ / "e").string() + "'",
                    "--checkpoint");
