@@ -105,10 +105,10 @@ step_tables() {
   for c in $BASELINES; do
     [ -f "runs/baselines/eval_${c}_s$STEPS/table.json" ] && dirs+=("runs/baselines/eval_${c}_s$STEPS")
   done
-  [ -d runs/eval_expert ] ||
+  [ -f runs/eval_expert/table.json ] ||
     "$B" eval --agent expert --episodes runs/ood/*.json --modes point,image,free --seeds 0 \
       --out runs/eval_expert > runs/eval_expert.log 2>&1
-  [ -d runs/eval_skytopia ] ||
+  [ -f runs/eval_skytopia/table.json ] ||
     "$B" eval --agent skytopia --episodes runs/ood/*.json --modes point,image,free --seeds 0,1,2 \
       --out runs/eval_skytopia > runs/eval_skytopia.log 2>&1
   "$B" eval merge runs/eval_expert runs/eval_skytopia "${dirs[@]}"
