@@ -1,5 +1,6 @@
 #include "policy/probes.h"
 
+#include <array>
 #include <cmath>
 
 #include "engine/core/error.h"
@@ -78,12 +79,16 @@ ProbeReport run_probes(const std::string& checkpoint, const DemoDataset& data,
   if (!o.encoder.empty()) load_encoder(o.encoder, model->encoder);
   model->eval();
 
-  // Windows spread evenly over the examples that have the 0.5 s displacement ahead; every fifth
-  // flight is held out.
-  Batch train_batch, test_batch;
-  std::vector<std::array<float, 3>> train_disp, test_disp;
-  std::vector<float> train_motion, test_motion;  // [windows·K][2·6] true velocities, for `ceiling`
-  std::vector<float> train_depth, test_depth;    // [windows·grid²] log depth, for the depth probe
+  if (o.splits < 1 || o.splits > 10)
+    throw core::InputError("--splits", "must be in [1, 10], not " + std::to_string(o.splits));
+
+  // Windows spread evenly over the examples that have the 0.5 s displacement ahead; the folds
+  // are chosen after the features, so that they are computed once.
+  Batch batch;
+  std::vector<int> window_flight;
+  std::vector<float> disp;    // [windows][3] forward, left, yaw over the next 0.5 s
+  std::vector<float> motion;  // [windows·K][2·6] true velocities, for `ceiling`
+  std::vector<float> depth;   // [windows·grid²] log depth, for the depth probe
   const int grid = meta.config.model.image_size / meta.config.model.patch;
   const size_t n = data.examples();
   for (int i = 0; i < o.windows; ++i) {
@@ -95,26 +100,21 @@ ProbeReport run_probes(const std::string& checkpoint, const DemoDataset& data,
     const float dx = s.at(step + kDisplacementSteps, kX) - s.at(step, kX);
     const float dy = s.at(step + kDisplacementSteps, kY) - s.at(step, kY);
     const float turn = std::remainder(s.at(step + kDisplacementSteps, kYaw) - yaw, 2 * M_PI);
-    const std::array<float, 3> d = {std::cos(yaw) * dx + std::sin(yaw) * dy,
-                                    -std::sin(yaw) * dx + std::cos(yaw) * dy, turn};
-    const bool test = flight % 5 == 0;
-    data.fill(e, false, false, 0, meta.normalizer, test ? &test_batch : &train_batch);
-    (test ? test_disp : train_disp).push_back(d);
+    disp.insert(disp.end(), {std::cos(yaw) * dx + std::sin(yaw) * dy,
+                             -std::sin(yaw) * dx + std::cos(yaw) * dy, turn});
+    data.fill(e, false, false, 0, meta.normalizer, &batch);
+    window_flight.push_back(flight);
     for (int k = 0; k < kK; ++k)
       for (int t : {step + 2 * k, step + 2 * k + 2})
-        for (int c = 0; c < kVelocities; ++c)
-          (test ? test_motion : train_motion).push_back(s.at(t, kVelocityColumn + c));
+        for (int c = 0; c < kVelocities; ++c) motion.push_back(s.at(t, kVelocityColumn + c));
     if (o.depth) {
       const std::vector<float> d = o.depth(flight, step, grid);
       if (d.size() != static_cast<size_t>(grid * grid))
         throw core::InputError("depth probe", "the depth source gave " + std::to_string(d.size()) +
                                                   " cells, not " + std::to_string(grid * grid));
-      std::vector<float>& to = test ? test_depth : train_depth;
-      to.insert(to.end(), d.begin(), d.end());
+      depth.insert(depth.end(), d.begin(), d.end());
     }
   }
-  if (train_batch.size == 0 || test_batch.size == 0)
-    throw core::InputError("--data", "too few windows for the probes");
 
   struct Features {
     torch::Tensor h_now, h_next, commands, control, flow, tokens, pixels;
@@ -149,51 +149,95 @@ ProbeReport run_probes(const std::string& checkpoint, const DemoDataset& data,
     }
     return f;
   };
-  const Features tr = features(train_batch), te = features(test_batch);
+  if (batch.size == 0) throw core::InputError("--data", "too few windows for the probes");
+  const Features all = features(batch);
+  auto rows = [](std::vector<float>& v, int64_t width) {
+    return torch::from_blob(v.data(), {int64_t(v.size()) / width, width}).clone();
+  };
+  const torch::Tensor all_disp = rows(disp, 3), all_motion = rows(motion, 2 * kVelocities);
+  const torch::Tensor all_depth = o.depth ? rows(depth, 1) : torch::Tensor();
 
   ProbeReport r;
-  r.train_windows = train_batch.size;
-  r.test_windows = test_batch.size;
-  auto unrelated = [](const torch::Tensor& next) {
-    return next.index({torch::randperm(next.size(0), torch::kLong)});
-  };
-  r.aligned = fit_mlp(torch::cat({tr.h_now, tr.h_next}, 1), tr.commands,
-                      torch::cat({te.h_now, te.h_next}, 1), te.commands, o.mlp_steps);
-  r.alone =
-      fit_mlp(torch::cat({tr.h_now, torch::zeros_like(tr.h_next)}, 1), tr.commands,
-              torch::cat({te.h_now, torch::zeros_like(te.h_next)}, 1), te.commands, o.mlp_steps);
-  r.unrelated = fit_mlp(torch::cat({tr.h_now, unrelated(tr.h_next)}, 1), tr.commands,
-                        torch::cat({te.h_now, unrelated(te.h_next)}, 1), te.commands, o.mlp_steps);
-  // Last, so the probes above draw the same random numbers as before it existed.
-  auto motion = [](std::vector<float>& v) {
-    return torch::from_blob(v.data(), {int64_t(v.size()) / (2 * kVelocities), 2 * kVelocities})
-        .clone();
-  };
-  r.ceiling =
-      fit_mlp(motion(train_motion), tr.commands, motion(test_motion), te.commands, o.mlp_steps);
-  r.flow = fit_mlp(tr.flow, tr.commands, te.flow, te.commands, o.mlp_steps);
-
-  auto to_tensor = [](const std::vector<std::array<float, 3>>& v) {
-    torch::Tensor t = torch::empty({int64_t(v.size()), 3});
-    for (size_t i = 0; i < v.size(); ++i)
-      for (int d = 0; d < 3; ++d) t[i][d] = v[i][d];
-    return t;
-  };
-  const torch::Tensor y = to_tensor(train_disp), y_test = to_tensor(test_disp);
-  const torch::Tensor predicted = ridge(tr.control, y, te.control, o.ridge);
-  for (int d = 0; d < 3; ++d)
-    r.displacement_axes[d] = score(predicted.select(1, d).unsqueeze(1),
-                                   y_test.select(1, d).unsqueeze(1), y.select(1, d).unsqueeze(1));
-  r.displacement = (r.displacement_axes[0] + r.displacement_axes[1] + r.displacement_axes[2]) / 3;
-
-  if (o.depth) {
-    auto column = [](std::vector<float>& v) {
-      return torch::from_blob(v.data(), {int64_t(v.size()), 1}).clone();
+  r.windows = batch.size;
+  r.splits = o.splits;
+  r.has_depth = static_cast<bool>(o.depth);
+  std::vector<ProbeScores> folds;
+  for (int fold = 0; fold < o.splits; ++fold) {
+    std::vector<uint8_t> held_out(window_flight.size());
+    for (size_t w = 0; w < held_out.size(); ++w)
+      held_out[w] = o.splits == 1 ? window_flight[w] % 5 == 0 : window_flight[w] % o.splits == fold;
+    const torch::Tensor test =
+        torch::from_blob(held_out.data(), {batch.size}, torch::kUInt8).to(torch::kBool);
+    const torch::Tensor train = test.logical_not();
+    const int test_windows = test.sum().item<int>();
+    if (test_windows == 0 || test_windows == batch.size)
+      throw core::InputError("--data",
+                             "too few flights for " + std::to_string(o.splits) + " probe splits");
+    if (fold == 0) {
+      r.train_windows = batch.size - test_windows;
+      r.test_windows = test_windows;
+    }
+    // The rows of the windows in `mask`, for a tensor with `per` rows a window.
+    auto pick = [](const torch::Tensor& t, const torch::Tensor& mask, int64_t per) {
+      return t.index({per == 1 ? mask : mask.repeat_interleave(per)});
     };
-    const torch::Tensor d = column(train_depth), d_test = column(test_depth);
-    r.has_depth = true;
-    r.depth = score(ridge(tr.tokens, d, te.tokens, o.ridge), d_test, d);
-    r.depth_pixels = score(ridge(tr.pixels, d, te.pixels, o.ridge), d_test, d);
+    auto tr = [&](const torch::Tensor& t, int64_t per) { return pick(t, train, per); };
+    auto te = [&](const torch::Tensor& t, int64_t per) { return pick(t, test, per); };
+    ProbeScores f;
+    const torch::Tensor commands = tr(all.commands, kK), commands_test = te(all.commands, kK);
+    const torch::Tensor now = tr(all.h_now, kK), now_test = te(all.h_now, kK);
+    const torch::Tensor next = tr(all.h_next, kK), next_test = te(all.h_next, kK);
+    auto shortcut = [&](const torch::Tensor& x, const torch::Tensor& x_test) {
+      return fit_mlp(x, commands, x_test, commands_test, o.mlp_steps);
+    };
+    auto unrelated = [](const torch::Tensor& t) {
+      return t.index({torch::randperm(t.size(0), torch::kLong)});
+    };
+    f.aligned = shortcut(torch::cat({now, next}, 1), torch::cat({now_test, next_test}, 1));
+    f.alone = shortcut(torch::cat({now, torch::zeros_like(next)}, 1),
+                       torch::cat({now_test, torch::zeros_like(next_test)}, 1));
+    f.unrelated = shortcut(torch::cat({now, unrelated(next)}, 1),
+                           torch::cat({now_test, unrelated(next_test)}, 1));
+    f.ceiling = shortcut(tr(all_motion, kK), te(all_motion, kK));
+    f.flow = shortcut(tr(all.flow, kK), te(all.flow, kK));
+
+    const torch::Tensor y = tr(all_disp, 1), y_test = te(all_disp, 1);
+    const torch::Tensor predicted = ridge(tr(all.control, 1), y, te(all.control, 1), o.ridge);
+    for (int d = 0; d < 3; ++d)
+      f.displacement_axes[d] = score(predicted.select(1, d).unsqueeze(1),
+                                     y_test.select(1, d).unsqueeze(1), y.select(1, d).unsqueeze(1));
+    f.displacement = (f.displacement_axes[0] + f.displacement_axes[1] + f.displacement_axes[2]) / 3;
+    if (o.depth) {
+      const int64_t cells = grid * grid;
+      const torch::Tensor d = tr(all_depth, cells), d_test = te(all_depth, cells);
+      f.depth = score(ridge(tr(all.tokens, cells), d, te(all.tokens, cells), o.ridge), d_test, d);
+      f.depth_pixels =
+          score(ridge(tr(all.pixels, cells), d, te(all.pixels, cells), o.ridge), d_test, d);
+    }
+    folds.push_back(f);
+  }
+
+  // Mean and (population) standard deviation of every score over the folds.
+  auto fields = [](ProbeScores& s) {
+    return std::array<double*, 11>{&s.aligned,
+                                   &s.alone,
+                                   &s.unrelated,
+                                   &s.ceiling,
+                                   &s.flow,
+                                   &s.displacement,
+                                   &s.displacement_axes[0],
+                                   &s.displacement_axes[1],
+                                   &s.displacement_axes[2],
+                                   &s.depth,
+                                   &s.depth_pixels};
+  };
+  const auto mean = fields(r.mean), sd = fields(r.sd);
+  for (size_t k = 0; k < mean.size(); ++k) {
+    double sum = 0, sum2 = 0;
+    for (ProbeScores& f : folds) sum += *fields(f)[k];
+    *mean[k] = sum / folds.size();
+    for (ProbeScores& f : folds) sum2 += std::pow(*fields(f)[k] - *mean[k], 2);
+    *sd[k] = std::sqrt(sum2 / folds.size());
   }
   return r;
 }

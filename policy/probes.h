@@ -20,8 +20,11 @@
 // from each frozen backbone view token (state zeroed) to the log depth of its cell of the view.
 // The same probe on the cell's own pixels says what appearance alone gives.
 //
-// Scores are 1 − ℓ1/ℓ1_mean on held-out flights (every fifth), where ℓ1_mean is the error of
-// predicting the training mean: 0 is no better than the mean, 1 is exact.
+// Scores are 1 − ℓ1/ℓ1_mean on held-out flights, where ℓ1_mean is the error of predicting the
+// training mean: 0 is no better than the mean, 1 is exact. By default every fifth flight is held
+// out; with `splits` = S ≥ 2 every probe is fitted S times, fold i holding out the flights whose
+// index is i modulo S, and the report gives each score's mean and standard deviation over the
+// folds (the paper's Fig. 5a uses 4 episode splits).
 #pragma once
 
 #include <functional>
@@ -43,22 +46,31 @@ struct ProbeOptions {
   uint64_t seed = 0;
   std::string encoder{};  ///< probe this pretrained f_φ instead of the checkpoint's
   DepthSource depth{};    ///< when set, the depth probe runs too
+  int splits = 1;         ///< 1: every fifth flight held out; S ≥ 2: S folds
 };
 
-struct ProbeReport {
-  int train_windows = 0, test_windows = 0;
+/// One fit of every probe (or the mean or standard deviation of several).
+struct ProbeScores {
   double aligned = 0, alone = 0, unrelated = 0;  ///< shortcut probe
   double ceiling = 0;  ///< the shortcut probe on the true velocities instead of f_φ's states
   double flow = 0;  ///< the shortcut probe on the classical flow between the states' first frames
   double displacement = 0;  ///< mean over forward, left, yaw
   double displacement_axes[3] = {0, 0, 0};
-  bool has_depth = false;
   double depth = 0;         ///< backbone view tokens → their cell's log depth
   double depth_pixels = 0;  ///< the cell's pixels → its log depth
 };
 
+struct ProbeReport {
+  int windows = 0;  ///< windows drawn that have the displacement ahead
+  int splits = 1;
+  int train_windows = 0, test_windows = 0;  ///< of the first fold
+  bool has_depth = false;
+  ProbeScores mean, sd;  ///< over the folds; sd is 0 with one split
+};
+
 /// `data` must be at the checkpoint's image size. Throws core::InputError when the checkpoint is a
-/// deployed one (it has no encoder) or the data has fewer than 10 flights.
+/// deployed one (it has no encoder), the data has fewer than 10 flights, or `splits` is not in
+/// [1, 10].
 ProbeReport run_probes(const std::string& checkpoint, const DemoDataset& data,
                        const ProbeOptions& options);
 

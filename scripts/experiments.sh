@@ -19,6 +19,9 @@ Steps (in this order; each needs the ones above it):
               runs/ablations/NAME, and evaluate each into runs/ablations/eval_NAME_sSTEPS
   baselines   train the six baselines (STEPS steps) into runs/baselines/NAME, and evaluate
               each into runs/baselines/eval_NAME_sSTEPS
+  probes      the shortcut, displacement and depth probes of each ablation run's latest
+              checkpoint, 4 splits (paper Fig. 5a), into runs/ablations/probe_NAME.md, and a
+              table of the displacement and depth scores (mean ± std over the splits)
   tables      print Table 2 and Table 1 (eval merge) from what is evaluated at STEPS so far
 
 Environment:
@@ -30,6 +33,7 @@ Environment:
              it: the cosine schedule is recomputed for the new length, so the rate rises again
              at the step the run resumes from (the same for every run of a table)
   ABLATIONS  the configs of the ablations step (default: all six, the full model first)
+  WINDOWS    windows of the probes step (default 2000)
   BASELINES  the configs of the baselines step (default: act nomad vint nwm navmorph bc; BC is
              last because its 1000-step run is bundled as assets/policy/bc.pt)
 
@@ -94,6 +98,29 @@ step_baselines() {
   printf '%s\n' $BASELINES | xargs -P "$JOBS" -I{} bash -c 'train_and_eval baselines {} {}'
 }
 
+step_probes() {
+  local c out
+  for c in $ABLATIONS; do
+    out=runs/ablations/probe_$c.md
+    [ -f "runs/ablations/$c/checkpoint.pt" ] && [ ! -s "$out" ] || continue
+    echo "$(date -u +%FT%TZ) probing runs/ablations/$c"
+    "$B" probe --checkpoint "runs/ablations/$c/checkpoint.pt" --data data/train \
+      --windows "${WINDOWS:-2000}" --splits 4 --depth > "$out.part"
+    mv "$out.part" "$out"  # only a finished probe counts as done
+  done
+  echo "| run | displacement (z^c) | depth (view tokens) | depth (pixels) |"
+  echo "| --- | ---: | ---: | ---: |"
+  for c in $ABLATIONS; do
+    out=runs/ablations/probe_$c.md
+    [ -s "$out" ] || continue
+    awk -F'|' -v run="$c" '
+      { key = $2; gsub(/^ +| +$/, "", key) }
+      key == "mean" { d = $3 } key == "backbone view tokens" { t = $3 }
+      key == "the cell\47s pixels" { p = $3 }
+      END { printf "| %s |%s|%s|%s|\n", run, d, t, p }' "$out"
+  done
+}
+
 step_tables() {
   local args=()
   for c in $ABLATIONS; do
@@ -118,7 +145,7 @@ step_tables() {
 for s in "$@"; do
   case $s in
     -h | --help) usage ;;
-    data | ood | encoder | ablations | baselines | tables) "step_$s" ;;
+    data | ood | encoder | ablations | baselines | probes | tables) "step_$s" ;;
     *) echo "experiments.sh: unknown step '$s'" >&2; usage >&2; exit 2 ;;
   esac
 done

@@ -28,6 +28,7 @@ struct ProbeArgs {
   std::string encoder;
   bool depth = false;
   std::string renderer = "auto";
+  int splits = 1;
 };
 
 // The depth probe's targets: each window's view rendered again from its scene at the recorded
@@ -98,30 +99,51 @@ void run_probe(const ProbeArgs& a) {
   std::unique_ptr<SceneDepth> depth;
   if (a.depth)
     depth = std::make_unique<SceneDepth>(flights, data, a.image_size, backend, a.windows);
-  policy::ProbeOptions options{.windows = a.windows, .seed = a.seed, .encoder = a.encoder};
+  policy::ProbeOptions options{
+      .windows = a.windows, .seed = a.seed, .encoder = a.encoder, .splits = a.splits};
   if (depth)
     options.depth = [&](int flight, int step, int grid) { return (*depth)(flight, step, grid); };
   const policy::ProbeReport r = policy::run_probes(a.checkpoint, data, options);
   depth.reset();  // ends its progress bar before the report
   if (!a.encoder.empty()) std::printf("f_phi from %s\n", a.encoder.c_str());
-  std::printf("probes of %s on %s: %d training and %d held-out windows (every fifth flight)\n",
-              a.checkpoint.c_str(), a.data.c_str(), r.train_windows, r.test_windows);
-  std::printf("score: 1 - l1 / l1 of the training mean (0: the mean, 1: exact)\n\n");
-  std::printf("| shortcut probe input (frozen f_phi, pooled) | score |\n|---|---:|\n");
-  std::printf(
-      "| (h_k, h_k+1) | %.3f |\n| h_k alone | %.3f |\n| (h_k, unrelated h_k'+1) | %.3f |\n"
-      "| ceiling: true velocities at both states | %.3f |\n"
-      "| classical optical flow between the states' first frames | %.3f |\n\n",
-      r.aligned, r.alone, r.unrelated, r.ceiling, r.flow);
-  std::printf("| displacement probe (linear, backbone z^c, next 0.5 s) | score |\n|---|---:|\n");
-  std::printf("| forward | %.3f |\n| left | %.3f |\n| yaw | %.3f |\n| mean | %.3f |\n",
-              r.displacement_axes[0], r.displacement_axes[1], r.displacement_axes[2],
-              r.displacement);
-  if (r.has_depth)
+  if (r.splits == 1)
+    std::printf("probes of %s on %s: %d training and %d held-out windows (every fifth flight)\n",
+                a.checkpoint.c_str(), a.data.c_str(), r.train_windows, r.test_windows);
+  else
     std::printf(
-        "\n| depth probe (linear per cell, log depth of the view) | score |\n|---|---:|\n"
-        "| backbone view tokens | %.3f |\n| the cell's pixels | %.3f |\n",
-        r.depth, r.depth_pixels);
+        "probes of %s on %s: %d windows, %d splits (split i holds out the flights i modulo %d); "
+        "mean ± standard deviation over the splits\n",
+        a.checkpoint.c_str(), a.data.c_str(), r.windows, r.splits, r.splits);
+  std::printf("score: 1 - l1 / l1 of the training mean (0: the mean, 1: exact)\n\n");
+  // One table row: the score, and its spread when there are splits.
+  auto row = [&](const char* name, double policy::ProbeScores::*field) {
+    if (r.splits == 1)
+      std::printf("| %s | %.3f |\n", name, r.mean.*field);
+    else
+      std::printf("| %s | %.3f ± %.3f |\n", name, r.mean.*field, r.sd.*field);
+  };
+  using S = policy::ProbeScores;
+  std::printf("| shortcut probe input (frozen f_phi, pooled) | score |\n|---|---:|\n");
+  row("(h_k, h_k+1)", &S::aligned);
+  row("h_k alone", &S::alone);
+  row("(h_k, unrelated h_k'+1)", &S::unrelated);
+  row("ceiling: true velocities at both states", &S::ceiling);
+  row("classical optical flow between the states' first frames", &S::flow);
+  std::printf("\n| displacement probe (linear, backbone z^c, next 0.5 s) | score |\n|---|---:|\n");
+  const char* axes[] = {"forward", "left", "yaw"};
+  for (int d = 0; d < 3; ++d) {
+    if (r.splits == 1)
+      std::printf("| %s | %.3f |\n", axes[d], r.mean.displacement_axes[d]);
+    else
+      std::printf("| %s | %.3f ± %.3f |\n", axes[d], r.mean.displacement_axes[d],
+                  r.sd.displacement_axes[d]);
+  }
+  row("mean", &S::displacement);
+  if (r.has_depth) {
+    std::printf("\n| depth probe (linear per cell, log depth of the view) | score |\n|---|---:|\n");
+    row("backbone view tokens", &S::depth);
+    row("the cell's pixels", &S::depth_pixels);
+  }
 }
 
 }  // namespace
@@ -142,6 +164,11 @@ void add_probe_command(CLI::App& app) {
   p->add_option("--seed", pa.seed, "Probe seed")->capture_default_str();
   p->add_option("--encoder", pa.encoder,
                 "Probe this pretrained f_phi (pretrain-encoder) in place of the checkpoint's");
+  p->add_option("--splits", pa.splits,
+                "Fit every probe this many times, split i holding out the flights i modulo N, "
+                "and give the mean and spread (1: every fifth flight held out)")
+      ->check(CLI::Range(1, 10))
+      ->capture_default_str();
   p->add_flag("--depth", pa.depth,
               "Also the depth probe: renders each window's depth from its scene (slower)");
   p->add_option("--renderer", pa.renderer, "Renderer for --depth: auto, cpu or gl")

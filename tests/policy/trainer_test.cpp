@@ -234,8 +234,9 @@ TEST(DepthProbe, ReadsADepthTheViewShowsAndNotOneItDoesNot) {
   const ProbeReport seen =
       run_probes(out + "/checkpoint.pt", data, {.windows = 200, .mlp_steps = 20, .depth = bar});
   ASSERT_TRUE(seen.has_depth);
-  EXPECT_GT(seen.depth_pixels, 0.5);
-  EXPECT_GT(seen.depth, 0.3);
+  EXPECT_GT(seen.mean.depth_pixels, 0.5);
+  EXPECT_GT(seen.mean.depth, 0.3);
+  EXPECT_EQ(seen.sd.depth, 0);  // one split
 
   core::Rng noise(3);
   const DepthSource unseen = [&](int, int, int grid) {
@@ -245,8 +246,8 @@ TEST(DepthProbe, ReadsADepthTheViewShowsAndNotOneItDoesNot) {
   };
   const ProbeReport blind =
       run_probes(out + "/checkpoint.pt", data, {.windows = 200, .mlp_steps = 20, .depth = unseen});
-  EXPECT_LT(blind.depth, 0.1);
-  EXPECT_LT(blind.depth_pixels, 0.1);
+  EXPECT_LT(blind.mean.depth, 0.1);
+  EXPECT_LT(blind.mean.depth_pixels, 0.1);
 
   const DepthSource wrong = [](int, int, int) { return std::vector<float>(3, 1.f); };
   EXPECT_THROW(
@@ -254,6 +255,21 @@ TEST(DepthProbe, ReadsADepthTheViewShowsAndNotOneItDoesNot) {
       core::InputError);
   EXPECT_FALSE(
       run_probes(out + "/checkpoint.pt", data, {.windows = 200, .mlp_steps = 20}).has_depth);
+
+  // Folds: every flight is held out once, and the scores spread over the folds.
+  const ProbeReport folds = run_probes(
+      out + "/checkpoint.pt", data, {.windows = 200, .mlp_steps = 20, .depth = bar, .splits = 4});
+  EXPECT_EQ(folds.splits, 4);
+  EXPECT_EQ(folds.train_windows + folds.test_windows, folds.windows);
+  EXPECT_GT(folds.test_windows, 0);
+  EXPECT_GT(folds.mean.depth, 0.3);
+  EXPECT_GT(folds.sd.depth, 0);
+  EXPECT_GT(folds.sd.aligned, 0);
+  EXPECT_LT(folds.sd.depth, 0.5);
+  for (int bad : {0, 11})
+    EXPECT_THROW(
+        run_probes(out + "/checkpoint.pt", data, {.windows = 200, .mlp_steps = 20, .splits = bad}),
+        core::InputError);
 }
 
 TEST(ScheduledLr, WarmsUpThenDecaysToTheFloor) {

@@ -74,10 +74,13 @@ TEST_F(PolicyCli, TrainsResumesProbesAndFliesTheResult) {
   EXPECT_TRUE(fs::exists(encoder));
 
   r = run("probe --checkpoint '" + (dir_ / "run" / "checkpoint.pt").string() + "' --data '" +
-          demos_.string() + "' --image-size 16 --windows 60 --encoder '" + encoder.string() + "'");
+          demos_.string() + "' --image-size 16 --windows 60 --encoder '" + encoder.string() +
+          "' --splits 2");
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(r.out.find("| h_k alone |"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("| yaw |"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("| h_k alone | "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("| yaw | "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("2 splits"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(" ± "), std::string::npos) << r.out;
 
   r = run("bench policy --config '" + config_.string() + "' --iterations 2");
   ASSERT_EQ(r.code, 0) << r.err;
@@ -158,6 +161,9 @@ TEST_F(PolicyCli, BadInputIsNamed) {
   expect_bad_input("probe --checkpoint '" + junk.string() + "' --data '" + demos_.string() +
                        "' --depth --renderer bogus",
                    "--renderer");
+  expect_bad_input(
+      "probe --checkpoint '" + junk.string() + "' --data '" + demos_.string() + "' --splits 11",
+      "--splits");
 }
 
 }  // namespace
