@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Bundles a baseline trained by `scripts/experiments.sh baselines` as an agent.
 
-Usage: scripts/bundle_baseline.py NAME --commit REV [--steps 1000] [--note TEXT]
+Usage: scripts/bundle_baseline.py NAME --commit REV [--steps 1000] [--seeds 0,1,2] [--note TEXT]
 
 Reads runs/baselines/NAME (config.json, loss.csv, deployed.pt) and its evaluation
 runs/baselines/eval_NAME_sSTEPS/table.json, then writes assets/policy/NAME.pt and the sidecar
@@ -57,7 +57,8 @@ def main():
     p.add_argument("name")
     p.add_argument("--commit", required=True, help="the commit of the binary that trained it")
     p.add_argument("--steps", type=int, default=1000)
-    p.add_argument("--note", default="", help="a note on how it ran, kept in the sidecar")
+    p.add_argument("--seeds", default="0,1,2", help="the seeds its evaluation flew")
+    p.add_argument("--note", default="", help="a note on the run or its evaluation, kept in the sidecar")
     a = p.parse_args()
 
     known = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--verify", "-q",
@@ -93,7 +94,8 @@ def main():
             f"skytopia train --config policy/configs/{a.name}.json --data data/train"
             f" --out runs/baselines/{a.name} --steps {a.steps} --threads 1",
             f"skytopia eval --agent {method} --checkpoint runs/baselines/{a.name}/deployed.pt"
-            " --episodes runs/ood/*.json --modes point,image,free --seeds 0,1,2 --threads 1"
+            " --episodes runs/ood/*.json --modes point,image,free --threads 1"
+            f" --seeds {a.seeds}"
             f" --out runs/baselines/eval_{a.name}_s{a.steps}",
             f"cp runs/baselines/{a.name}/deployed.pt assets/policy/{a.name}.pt",
         ],
@@ -110,7 +112,7 @@ def main():
             "steps": a.steps,
             "batch": config["train"]["batch"],
             "seconds": round(seconds),
-            "note": a.note or "one torch thread, with a second run on the other core",
+            "note": "one torch thread, with a second run on the other core",
         },
         "metrics": {
             "validation_losses": val,
@@ -122,6 +124,8 @@ def main():
             },
         },
     }
+    if a.note:
+        sidecar["note"] = a.note
     assets = ROOT / "assets" / "policy"
     shutil.copyfile(deployed, assets / f"{a.name}.pt")
     (assets / f"{a.name}.json").write_text(json.dumps(sidecar, indent=2) + "\n")
