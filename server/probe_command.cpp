@@ -116,33 +116,27 @@ void run_probe(const ProbeArgs& a) {
         a.checkpoint.c_str(), a.data.c_str(), r.windows, r.splits, r.splits);
   std::printf("score: 1 - l1 / l1 of the training mean (0: the mean, 1: exact)\n\n");
   // One table row: the score, and its spread when there are splits.
-  auto row = [&](const char* name, double policy::ProbeScores::*field) {
+  auto row = [&](const char* name, double mean, double sd) {
     if (r.splits == 1)
-      std::printf("| %s | %.3f |\n", name, r.mean.*field);
+      std::printf("| %s | %.3f |\n", name, mean);
     else
-      std::printf("| %s | %.3f ± %.3f |\n", name, r.mean.*field, r.sd.*field);
+      std::printf("| %s | %.3f ± %.3f |\n", name, mean, sd);
   };
-  using S = policy::ProbeScores;
+  const policy::ProbeScores &m = r.mean, &sd = r.sd;
   std::printf("| shortcut probe input (frozen f_phi, pooled) | score |\n|---|---:|\n");
-  row("(h_k, h_k+1)", &S::aligned);
-  row("h_k alone", &S::alone);
-  row("(h_k, unrelated h_k'+1)", &S::unrelated);
-  row("ceiling: true velocities at both states", &S::ceiling);
-  row("classical optical flow between the states' first frames", &S::flow);
+  row("(h_k, h_k+1)", m.aligned, sd.aligned);
+  row("h_k alone", m.alone, sd.alone);
+  row("(h_k, unrelated h_k'+1)", m.unrelated, sd.unrelated);
+  row("ceiling: true velocities at both states", m.ceiling, sd.ceiling);
+  row("classical optical flow between the states' first frames", m.flow, sd.flow);
   std::printf("\n| displacement probe (linear, backbone z^c, next 0.5 s) | score |\n|---|---:|\n");
   const char* axes[] = {"forward", "left", "yaw"};
-  for (int d = 0; d < 3; ++d) {
-    if (r.splits == 1)
-      std::printf("| %s | %.3f |\n", axes[d], r.mean.displacement_axes[d]);
-    else
-      std::printf("| %s | %.3f ± %.3f |\n", axes[d], r.mean.displacement_axes[d],
-                  r.sd.displacement_axes[d]);
-  }
-  row("mean", &S::displacement);
+  for (int d = 0; d < 3; ++d) row(axes[d], m.displacement_axes[d], sd.displacement_axes[d]);
+  row("mean", m.displacement, sd.displacement);
   if (r.has_depth) {
     std::printf("\n| depth probe (linear per cell, log depth of the view) | score |\n|---|---:|\n");
-    row("backbone view tokens", &S::depth);
-    row("the cell's pixels", &S::depth_pixels);
+    row("backbone view tokens", m.depth, sd.depth);
+    row("the cell's pixels", m.depth_pixels, sd.depth_pixels);
   }
 }
 
