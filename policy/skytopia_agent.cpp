@@ -27,6 +27,10 @@ SkytopiaAgent::~SkytopiaAgent() = default;
 
 std::string SkytopiaAgent::name() const { return model_->policy.config().name; }
 
+bool SkytopiaAgent::uses_seed() const {
+  return model_->policy.config().model.head != HeadKind::kRegression;
+}
+
 void SkytopiaAgent::reset(const eval::Episode&, eval::GoalMode, uint64_t seed) {
   model_->rng = core::Rng(seed).fork(0x5c7);
   model_->held = torch::Tensor();

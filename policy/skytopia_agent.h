@@ -33,6 +33,8 @@ class SkytopiaAgent : public eval::Agent {
   ~SkytopiaAgent() override;
   /// The config's name ("skytopia", or an ablation's).
   std::string name() const override;
+  /// Only the flow-matching head samples; the regression head (w/ RH) ignores the noise.
+  bool uses_seed() const override;
   void reset(const eval::Episode& episode, eval::GoalMode mode, uint64_t seed) override;
   std::vector<physics::Command> act(const eval::Observation& observation) override;
 

@@ -82,6 +82,7 @@ struct EvalArgs {
   std::string shard;    ///< "I/N", or empty for the whole evaluation
   std::string workers;  ///< "dds": hand the runs to `skytopia worker`s; empty: fly them here
   std::string vehicle;  ///< "dds:NAME": fly a sim-node's vehicle; empty: simulate one here
+  bool fly_every_seed = false;  ///< fly every seed even when the agent draws nothing from it
   int domain = 0;
   double worker_timeout_s = 5.0;
   double worker_wait_s = 120.0;
@@ -164,6 +165,12 @@ void run_eval(const EvalArgs& a) {
     RunCache cache(a.settings);
     if (!vehicle.empty()) cache.use_remote_vehicle(vehicle, a.domain);
     const eval::Episode* unloadable = nullptr;  // its scene failed: its other runs are skipped
+    // An agent that draws nothing from its seed flies every seed alike when nothing else is
+    // seeded (no perturbation, the local vehicle): its first seed is flown, the rest copied.
+    const bool may_copy = !a.fly_every_seed && a.settings.perturbation == "none" && vehicle.empty();
+    bool seedless = false;                             // known once the first agent is made
+    std::map<std::string, eval::EpisodeResult> flown;  // episode and mode → the first seed's run
+    size_t copied = 0;
     for (const RunSpec& run : runs) {
       const std::string& id = run.episode.episode_id;
       if (unloadable && unloadable->episode_id == id) {
@@ -179,11 +186,23 @@ void run_eval(const EvalArgs& a) {
         bar.step(id);
         continue;
       }
+      const std::string key = id + "\n" + std::string(eval::goal_mode_name(run.mode));
+      if (const auto first = flown.find(key); seedless && first != flown.end()) {
+        eval::EpisodeResult result = first->second;
+        result.seed = run.seed;
+        write_result(a.out, result, eval::format_episode_result(result));
+        results.push_back(std::move(result));
+        ++copied;
+        bar.step(id);
+        continue;
+      }
       // Outside the run's try: a wrong --agent, --checkpoint or --rtc stops the evaluation.
       const std::unique_ptr<eval::Agent> agent = cache.agent(run);
+      seedless = may_copy && !agent->uses_seed();
       try {
         eval::EpisodeResult result = cache.fly(run, *agent);
         write_result(a.out, result, eval::format_episode_result(result));
+        if (seedless) flown.emplace(key, result);
         results.push_back(std::move(result));
       } catch (const core::InputError& e) {
         std::fprintf(stderr, "skytopia: %s\n", e.what());
@@ -191,6 +210,11 @@ void run_eval(const EvalArgs& a) {
       }
       bar.step(id);
     }
+    if (copied)
+      std::fprintf(stderr,
+                   "skytopia: %s draws nothing from its seed, so %zu run(s) were copied from the "
+                   "same episode's first seed (--fly-every-seed flies them)\n",
+                   a.agent.c_str(), copied);
   } else {
     CoordinatorOptions co;
     co.domain = a.domain;
@@ -240,6 +264,7 @@ struct MergeArgs {
 // shards of one run. A result found twice (the same agent, mode, seed and episode) counts once.
 void run_merge(const MergeArgs& a) {
   std::vector<eval::EpisodeResult> results;
+  std::vector<std::string> texts;           // each result's file, as read
   std::map<std::string, std::string> seen;  // key → the file it was read from
   size_t duplicates = 0;
   for (const std::string& dir : a.dirs) {
@@ -252,19 +277,24 @@ void run_merge(const MergeArgs& a) {
     std::sort(files.begin(), files.end());
     if (files.empty()) throw core::InputError(dir, "holds no episode results");
     for (const fs::path& f : files) {
-      eval::EpisodeResult r =
-          eval::parse_episode_result(core::read_text_file(f.string()), f.string());
+      const std::string text = core::read_text_file(f.string());
+      eval::EpisodeResult r = eval::parse_episode_result(text, f.string());
       const std::string key = r.agent + "\n" + std::string(eval::goal_mode_name(r.mode)) + "\n" +
                               std::to_string(r.seed) + "\n" + r.episode_id;
       if (!seen.emplace(key, f.string()).second) {
         ++duplicates;
         continue;
       }
+      texts.push_back(text);
       results.push_back(std::move(r));
     }
   }
   const std::vector<eval::TableRow> rows = eval::aggregate(results);
-  if (!a.out.empty()) write_tables(rows, a.out);
+  if (!a.out.empty()) {
+    // The merged folder is an eval folder like the others: its episodes/ and its tables.
+    for (size_t i = 0; i < results.size(); ++i) write_result(a.out, results[i], texts[i]);
+    write_tables(rows, a.out);
+  }
   std::printf("%s\n%zu episode runs from %zu folder(s)%s%s\n", eval::format_markdown(rows).c_str(),
               results.size(), a.dirs.size(), a.out.empty() ? "" : " -> ", a.out.c_str());
   if (duplicates)
@@ -339,6 +369,9 @@ void add_eval_commands(CLI::App& app) {
   e->add_option(
       "--vehicle", ea.vehicle,
       "dds:NAME: fly the vehicle of `skytopia sim-node --name NAME` instead of a local one");
+  e->add_flag("--fly-every-seed", ea.fly_every_seed,
+              "Fly every seed even for an agent that draws nothing from it (expert, BC, ACT, "
+              "ViNT, NavMorph, w/ RH), whose later seeds are otherwise copied from the first");
   e->add_option("--domain", ea.domain, "DDS domain of the workers or the vehicle")
       ->check(CLI::Range(0, 230))
       ->capture_default_str();
@@ -358,7 +391,8 @@ void add_eval_commands(CLI::App& app) {
   merge->add_option("dirs", ma.dirs, "Eval output folders")
       ->required()
       ->check(CLI::ExistingDirectory);
-  merge->add_option("--out", ma.out, "Also write table.md, table.csv and table.json here");
+  merge->add_option("--out", ma.out,
+                    "Also write the merged episodes/ and table.md, table.csv and table.json here");
   merge->callback([] { run_merge(ma); });
   e->callback([merge] {
     if (merge->parsed()) return;

@@ -57,6 +57,9 @@ class Agent {
   virtual std::string name() const = 0;
   /// False for agents that never look at images (the expert), so the runner can skip rendering.
   virtual bool uses_images() const { return true; }
+  /// False for agents that draw nothing from the seed they are reset with, so that every seed
+  /// flies the same episode the same way: eval then flies one seed and copies it to the rest.
+  virtual bool uses_seed() const { return true; }
   /// Called before every episode. `seed` drives any randomness the agent has.
   virtual void reset(const Episode& episode, GoalMode mode, uint64_t seed) = 0;
   /// The next commands, at least one. The runner executes all of them before asking again.

@@ -27,6 +27,7 @@ class GoalFollowerAgent : public Agent {
   explicit GoalFollowerAgent(GoalFollowerOptions options = {}) : options_(options) {}
   std::string name() const override { return "goal-follower"; }
   bool uses_images() const override { return false; }
+  bool uses_seed() const override { return false; }
   void reset(const Episode&, GoalMode, uint64_t) override {}
   /// One command per query, from the state's goal vector (body frame).
   std::vector<physics::Command> act(const Observation& observation) override;

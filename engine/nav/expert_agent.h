@@ -41,6 +41,7 @@ class ExpertAgent : public eval::Agent {
 
   std::string name() const override { return "expert"; }
   bool uses_images() const override { return false; }
+  bool uses_seed() const override { return false; }
   void reset(const eval::Episode& episode, eval::GoalMode mode, uint64_t seed) override;
   std::vector<physics::Command> act(const eval::Observation& observation) override;
 

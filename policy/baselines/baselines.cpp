@@ -17,6 +17,7 @@ class NetworkAgent : public eval::Agent {
     net_->eval();
   }
   std::string name() const override { return meta_.config.name; }
+  bool uses_seed() const override { return net_->samples(); }
   void reset(const eval::Episode&, eval::GoalMode, uint64_t seed) override {
     rng_ = core::Rng(seed).fork(0xba5e);
     net_->reset();

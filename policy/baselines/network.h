@@ -26,6 +26,9 @@ class Network : public torch::nn::Module {
   /// `n`, the checkpoint's normalizer.
   virtual torch::Tensor act(const BatchTensors& observation, const Normalizer& n,
                             core::Rng* rng) = 0;
+  /// True for methods whose act() draws from its `rng` (diffusion, CEM); the others are
+  /// deterministic in flight.
+  virtual bool samples() const { return false; }
   /// Forgets what earlier queries of an episode left behind (context frames, ensembles).
   virtual void reset() {}
   /// How many of act()'s commands the agent executes before the next query.

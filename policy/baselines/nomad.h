@@ -68,6 +68,7 @@ class NomadNetwork : public Network {
   std::vector<torch::Tensor> losses(const BatchTensors& batch, const TrainConfig& t) override;
   /// diffusion_steps reverse steps from noise drawn from `rng`.
   torch::Tensor act(const BatchTensors& observation, const Normalizer& n, core::Rng* rng) override;
+  bool samples() const override { return true; }
   void reset() override { encoder_->forget(); }
   /// The encoder and diffusion_steps U-Net passes (the distance head is not used in flight).
   int64_t query_flops(int image_size, bool goal_view) const override;

@@ -32,6 +32,8 @@ class NwmNetwork : public Network {
   std::vector<std::string> terms() const override { return {"recon", "predict"}; }
   std::vector<torch::Tensor> losses(const BatchTensors& batch, const TrainConfig& t) override;
   torch::Tensor act(const BatchTensors& observation, const Normalizer& n, core::Rng* rng) override;
+  /// CEM draws its populations from `rng`.
+  bool samples() const override { return true; }
   int64_t query_flops(int image_size, bool goal_view) const override;
 
   /// Latents [B, width] of views [B, 3, S, S].

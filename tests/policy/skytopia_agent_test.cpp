@@ -12,20 +12,25 @@
 namespace skytopia::policy {
 namespace {
 
+// A tiny deployed model with the flow-matching head, or the regression head (w/ RH).
+std::string make_checkpoint(HeadKind head) {
+  torch::manual_seed(5);
+  CheckpointMeta meta;
+  meta.config = testing::tiny_config();
+  meta.config.model.head = head;
+  meta.normalizer.action_min = {-0.5f, -1.f, -1.f};
+  meta.normalizer.action_max = {2.5f, 1.f, 1.f};
+  SkytopiaModel m(meta.config.model);
+  torch::NoGradGuard no_grad;
+  for (torch::Tensor& p : m->parameters()) p.add_(torch::randn_like(p) * 0.05);
+  const std::string p = ::testing::TempDir() + "/agent_deployed_" +
+                        (head == HeadKind::kFlow ? "flow" : "regression") + ".pt";
+  save_deployed(p, m, meta);
+  return p;
+}
+
 const std::string& checkpoint() {
-  static const std::string path = [] {
-    torch::manual_seed(5);
-    CheckpointMeta meta;
-    meta.config = testing::tiny_config();
-    meta.normalizer.action_min = {-0.5f, -1.f, -1.f};
-    meta.normalizer.action_max = {2.5f, 1.f, 1.f};
-    SkytopiaModel m(meta.config.model);
-    torch::NoGradGuard no_grad;
-    for (torch::Tensor& p : m->parameters()) p.add_(torch::randn_like(p) * 0.05);
-    const std::string p = ::testing::TempDir() + "/agent_deployed.pt";
-    save_deployed(p, m, meta);
-    return p;
-  }();
+  static const std::string path = make_checkpoint(HeadKind::kFlow);
   return path;
 }
 
@@ -64,6 +69,24 @@ TEST(SkytopiaAgent, ActsInThePhysicalRangeAndReproducesPerSeed) {
     EXPECT_EQ(again[3].vx, a[3].vx);
     agent.reset({}, eval::GoalMode::kPoint, 8);
     EXPECT_NE(agent.act(q.at(0, image_goal))[3].vx, a[3].vx);
+  }
+  EXPECT_TRUE(agent.uses_seed());
+}
+
+// The regression head (w/ RH) ignores the noise: eval may fly one seed for all (Agent::uses_seed).
+TEST(SkytopiaAgent, TheRegressionHeadFliesEverySeedAlike) {
+  SkytopiaAgent agent({.checkpoint = make_checkpoint(HeadKind::kRegression)});
+  EXPECT_FALSE(agent.uses_seed());
+  Query q;
+  agent.reset({}, eval::GoalMode::kPoint, 7);
+  const std::vector<physics::Command> a = agent.act(q.at(0, false));
+  agent.reset({}, eval::GoalMode::kPoint, 8);
+  const std::vector<physics::Command> b = agent.act(q.at(0, false));
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].vx, b[i].vx) << i;
+    EXPECT_EQ(a[i].vy, b[i].vy) << i;
+    EXPECT_EQ(a[i].yaw_rate, b[i].yaw_rate) << i;
   }
 }
 

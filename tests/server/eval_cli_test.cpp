@@ -65,6 +65,33 @@ TEST_F(EvalCli, SampleThenEvaluateWritesEveryEpisodeAndTheTables) {
   EXPECT_NE(r.err.find("eval expert"), std::string::npos);  // the progress bar
 }
 
+// The expert draws nothing from its seed, so eval flies seed 0 and copies it to seeds 1 and 2:
+// the copies are byte for byte what flying them gives (--fly-every-seed, the reference).
+TEST_F(EvalCli, ASeedlessAgentsLaterSeedsAreCopiesOfTheFlownOnes) {
+  generate();
+  const std::string eval = "eval --agent expert --episodes '" + sample(2).string() +
+                           "' --modes point,free --seeds 0,1,2 --out '";
+  const Result copied = run(eval + (dir_ / "copied").string() + "'");
+  ASSERT_EQ(copied.code, 0) << copied.err;
+  EXPECT_NE(copied.err.find("so 8 run(s) were copied"), std::string::npos) << copied.err;
+  const Result flown = run(eval + (dir_ / "flown").string() + "' --fly-every-seed");
+  ASSERT_EQ(flown.code, 0) << flown.err;
+  EXPECT_EQ(flown.err.find("copied"), std::string::npos) << flown.err;
+  size_t files = 0;
+  for (const auto& e : fs::recursive_directory_iterator(dir_ / "flown" / "episodes")) {
+    if (!e.is_regular_file()) continue;
+    ++files;
+    const fs::path rel = fs::relative(e.path(), dir_ / "flown");
+    EXPECT_EQ(slurp(dir_ / "copied" / rel), slurp(e.path())) << rel;
+  }
+  EXPECT_EQ(files, 2u * 2 * 3);
+  EXPECT_EQ(slurp(dir_ / "copied" / "table.json"), slurp(dir_ / "flown" / "table.json"));
+  // A perturbation is seeded: then every seed is flown.
+  const Result perturbed = run(eval + (dir_ / "perturbed").string() + "' --perturb noise");
+  ASSERT_EQ(perturbed.code, 0) << perturbed.err;
+  EXPECT_EQ(perturbed.err.find("copied"), std::string::npos) << perturbed.err;
+}
+
 TEST_F(EvalCli, BadEpisodesAreNamedAndTheRestRun) {
   generate();
   nlohmann::json j = nlohmann::json::parse(slurp(sample(1)));
@@ -131,6 +158,11 @@ TEST_F(EvalCli, ShardsMergedGiveTheUnshardedTable) {
   const Result r = run("eval merge" + dirs + " --out '" + (dir_ / "merged").string() + "'");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.err.find("more than one folder"), std::string::npos) << r.err;
+  // The merged folder holds every shard's results, as the unsharded run's folder does.
+  for (const auto& e : fs::recursive_directory_iterator(dir_ / "whole" / "episodes"))
+    if (e.is_regular_file())
+      EXPECT_EQ(slurp(dir_ / "merged" / fs::relative(e.path(), dir_ / "whole")), slurp(e.path()));
+  EXPECT_EQ(count_files(dir_ / "merged" / "episodes"), 4u);
   const nlohmann::json whole = nlohmann::json::parse(slurp(dir_ / "whole" / "table.json"));
   const nlohmann::json merged = nlohmann::json::parse(slurp(dir_ / "merged" / "table.json"));
   ASSERT_EQ(merged["rows"].size(), whole["rows"].size());

@@ -94,6 +94,24 @@ TEST(Baselines, ACheckpointFliesOnlyAsItsOwnMethod) {
       core::InputError);
 }
 
+// Only NoMaD's diffusion and NWM's CEM draw from the seed; for the others two seeds give the same
+// commands, which is what lets eval fly one seed of them for all (Agent::uses_seed).
+TEST(Baselines, OnlyTheSamplingMethodsUseTheirSeed) {
+  const Query q;
+  for (const std::string method : {"bc", "act", "nomad", "vint", "nwm", "navmorph"}) {
+    std::unique_ptr<eval::Agent> agent = make_learned_agent({.checkpoint = untrained(method)});
+    const bool samples = method == "nomad" || method == "nwm";
+    EXPECT_EQ(agent->uses_seed(), samples) << method;
+    auto first_command = [&](uint64_t seed) {
+      agent->reset({}, eval::GoalMode::kPoint, seed);
+      return agent->act(q.at(eval::GoalMode::kPoint)).front();
+    };
+    const physics::Command a = first_command(1), b = first_command(2);
+    const bool same = a.vx == b.vx && a.vy == b.vy && a.yaw_rate == b.yaw_rate;
+    EXPECT_EQ(same, !samples) << method;
+  }
+}
+
 }  // namespace
 }  // namespace skytopia::policy::baselines
 
