@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Bundles a baseline trained by `scripts/experiments.sh baselines` as an agent.
 
-Usage: scripts/bundle_baseline.py NAME --commit REV [--steps 1000] [--seeds 0,1,2] [--note TEXT]
+Usage: scripts/bundle_baseline.py NAME --commit REV [--steps 1000] [--seeds 0,1,2] [--threads 1]
+                                  [--note TEXT]
 
 Reads runs/baselines/NAME (config.json, loss.csv, deployed.pt) and its evaluation
 runs/baselines/eval_NAME_sSTEPS/table.json, then writes assets/policy/NAME.pt and the sidecar
@@ -58,6 +59,8 @@ def main():
     p.add_argument("--commit", required=True, help="the commit of the binary that trained it")
     p.add_argument("--steps", type=int, default=1000)
     p.add_argument("--seeds", default="0,1,2", help="the seeds its evaluation flew")
+    p.add_argument("--threads", type=int, default=1, choices=(1, 2),
+                   help="torch threads of the training run (1: two runs side by side)")
     p.add_argument("--note", default="", help="a note on the run or its evaluation, kept in the sidecar")
     a = p.parse_args()
 
@@ -92,7 +95,7 @@ def main():
         "commands": [
             "bash scripts/experiments.sh data ood   # the expert flights and the OOD episodes",
             f"skytopia train --config policy/configs/{a.name}.json --data data/train"
-            f" --out runs/baselines/{a.name} --steps {a.steps} --threads 1",
+            f" --out runs/baselines/{a.name} --steps {a.steps} --threads {a.threads}",
             f"skytopia eval --agent {method} --checkpoint runs/baselines/{a.name}/deployed.pt"
             " --episodes runs/ood/*.json --modes point,image,free --threads 1"
             f" --seeds {a.seeds}"
@@ -112,7 +115,8 @@ def main():
             "steps": a.steps,
             "batch": config["train"]["batch"],
             "seconds": round(seconds),
-            "note": "one torch thread, with a second run on the other core",
+            "note": "one torch thread, with a second run on the other core" if a.threads == 1
+                    else "two torch threads, the run alone on the 2 cores",
         },
         "metrics": {
             "validation_losses": val,
