@@ -158,6 +158,7 @@ void baseline_fields(Visitor& v, BaselineConfig* b) {
   v.integer("memory_top_k", &b->memory_top_k, 1, 1024);
   v.number("memory_rate", &b->memory_rate, 0, 1);
   v.number("state_kl_weight", &b->state_kl_weight, 0, 1e4);
+  v.number("history_dropout", &b->history_dropout, 0, 1);
 }
 
 void parse_model(const nlohmann::json& j, const std::string& source, ModelConfig* m) {

@@ -125,6 +125,9 @@ struct BaselineConfig {
   int memory_top_k = 4;          ///< slots each read attends to
   double memory_rate = 0.1;      ///< EMA rate of a memory write
   double state_kl_weight = 0.1;  ///< NavMorph's weight on KL(posterior ‖ prior)
+  /// NavMorph, in training: the probability that an example's chunks flown between its views are
+  /// zeroed (past-motion dropout, as ChauffeurNet's), so the model cannot just repeat them.
+  double history_dropout = 0;
 };
 
 /// Which network a config trains: "skytopia" (and its ablations) or a baseline's name.

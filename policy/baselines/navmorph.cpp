@@ -41,13 +41,17 @@ NavmorphNetwork::Memory NavmorphNetwork::initial(int64_t n) const {
           initial_values_.unsqueeze(0).expand({n, slots, w})};
 }
 
-std::pair<torch::Tensor, torch::Tensor> NavmorphNetwork::step(Memory* m, const torch::Tensor& view,
+torch::Tensor NavmorphNetwork::patches(const torch::Tensor& view) {
+  return patches_(cnn_->feature_map(view)).flatten(2).transpose(1, 2);
+}
+
+std::pair<torch::Tensor, torch::Tensor> NavmorphNetwork::step(Memory* m,
+                                                              const torch::Tensor& patches,
                                                               const torch::Tensor& chunk,
                                                               bool sample) {
-  const int64_t n = view.size(0), w = config_.width;
+  const int64_t n = patches.size(0), w = config_.width;
   m->h = gru_(torch::cat({m->z, chunk.flatten(1)}, 1), m->h);
   // Spatiotemporal fusion: the state attends over the view's patches.
-  const torch::Tensor patches = patches_(cnn_->feature_map(view)).flatten(2).transpose(1, 2);
   const torch::Tensor weights =
       torch::softmax(torch::bmm(patches, fuse_query_(m->h).unsqueeze(2)).squeeze(2) /
                          std::sqrt(static_cast<double>(w)),
@@ -91,34 +95,57 @@ torch::Tensor NavmorphNetwork::waypoints(const Memory& m, const torch::Tensor& r
       .view({n, config_.waypoints, 2});
 }
 
-std::vector<torch::Tensor> NavmorphNetwork::losses(const BatchTensors& batch, const TrainConfig&) {
-  const int64_t n = batch.view.size(0);
-  Memory m = initial(n);
-  torch::Tensor kl = torch::zeros({n});
-  // The oldest context view follows no chunk of this example: a zero chunk starts the recurrence.
-  torch::Tensor chunk = torch::zeros({n, kN, kA});
-  const int frames = config_.context;
-  for (int k = 0; k < frames; ++k) {
-    kl = kl + step(&m, batch.context.select(1, k), chunk, true).first;
-    chunk = batch.context_actions.select(1, k);
+NavmorphNetwork::Rollout NavmorphNetwork::roll_out(const std::vector<torch::Tensor>& views,
+                                                   const std::vector<torch::Tensor>& chunks,
+                                                   bool sample) {
+  SKY_DEMAND(!views.empty() && chunks.size() + 1 == views.size());
+  Rollout r{initial(views[0].size(0)), torch::zeros({views[0].size(0)}), {}};
+  // The oldest view follows no chunk of this window: a zero chunk starts the recurrence.
+  torch::Tensor chunk = torch::zeros({views[0].size(0), kN, kA});
+  for (size_t k = 0; k < views.size(); ++k) {
+    if (k > 0) chunk = chunks[k - 1];
+    auto [kl, read] = step(&r.memory, views[k], chunk, sample);
+    r.kl = r.kl + kl;
+    r.read = read;
   }
-  const auto [last_kl, read] = step(&m, batch.view, chunk, true);
-  kl = (kl + last_kl) / (frames + 1);
-  const torch::Tensor w = (waypoints(m, read, batch) - batch.waypoints).pow(2).mean();
-  const torch::Tensor kl_mean = kl.mean();
+  return r;
+}
+
+std::vector<torch::Tensor> NavmorphNetwork::losses(const BatchTensors& batch, const TrainConfig&) {
+  torch::Tensor flown = batch.context_actions;
+  if (is_training() && config_.history_dropout > 0 && config_.context > 0)
+    flown = flown * (torch::rand({flown.size(0), 1, 1, 1}) >= config_.history_dropout);
+  std::vector<torch::Tensor> views, chunks;
+  for (int k = 0; k < config_.context; ++k) {
+    views.push_back(patches(batch.context.select(1, k)));
+    chunks.push_back(flown.select(1, k));
+  }
+  views.push_back(patches(batch.view));
+  const Rollout r = roll_out(views, chunks, true);
+  const torch::Tensor w = (waypoints(r.memory, r.read, batch) - batch.waypoints).pow(2).mean();
+  const torch::Tensor kl_mean = (r.kl / static_cast<double>(views.size())).mean();
   return {w + config_.state_kl_weight * kl_mean, w, kl_mean};
 }
 
 torch::Tensor NavmorphNetwork::act(const BatchTensors& o, const Normalizer& n, core::Rng*) {
   SKY_DEMAND(o.view.size(0) == 1);
-  if (!flight_.h.defined()) {
-    flight_ = initial(1);
-    last_chunk_ = torch::zeros({1, kN, kA});
+  const torch::Tensor current = patches(o.view);
+  while (static_cast<int>(history_.size()) < config_.context)
+    history_.emplace_back(current, torch::zeros({1, kN, kA}));
+  std::vector<torch::Tensor> views, chunks;
+  for (const auto& [view, chunk] : history_) {
+    views.push_back(view);
+    chunks.push_back(chunk);
   }
-  const torch::Tensor read = step(&flight_, o.view, last_chunk_, false).second;
+  views.push_back(current);
+  const Rollout r = roll_out(views, chunks, false);
   const torch::Tensor chunk =
-      tracked_chunk(waypoints(flight_, read, o), config_.waypoint_spacing_s, n);
-  last_chunk_ = chunk.clamp(-1, 1);  // what flies: chunk_commands clamps the same way
+      tracked_chunk(waypoints(r.memory, r.read, o), config_.waypoint_spacing_s, n);
+  if (config_.context > 0) {
+    // What flies: chunk_commands clamps the same way.
+    history_.emplace_back(current, chunk.clamp(-1, 1));
+    history_.pop_front();
+  }
   return chunk;
 }
 
@@ -126,12 +153,14 @@ int64_t NavmorphNetwork::query_flops(int image_size, bool goal_view) const {
   const int64_t w = config_.width, z = config_.latent, side = ResNet18Impl::map_side(image_size),
                 tokens = side * side;
   const int64_t slots = config_.memory_slots;
+  // The current view's patches; the earlier views' were computed by earlier queries.
   int64_t f = cnn_->flops(image_size) + conv_flops(tokens, cnn_->features(), w, 1);
-  f += linear_flops(1, z + kN * kA, 3 * w) + linear_flops(1, w, 3 * w);  // GRU gates
-  f += linear_flops(1, w, w) + attention_flops(1, tokens, w);            // fusion
-  f += linear_flops(1, w, 2 * z) + linear_flops(1, 2 * w, 2 * z);        // prior, posterior
-  f += 3 * linear_flops(1, w + z, w) + 2 * linear_flops(1, slots, w);    // memory
-  f += attention_flops(1, config_.memory_top_k, w) / 2;                  // the weighted read
+  int64_t step = linear_flops(1, z + kN * kA, 3 * w) + linear_flops(1, w, 3 * w);  // GRU gates
+  step += linear_flops(1, w, w) + attention_flops(1, tokens, w);                   // fusion
+  step += linear_flops(1, w, 2 * z) + linear_flops(1, 2 * w, 2 * z);      // prior, posterior
+  step += 3 * linear_flops(1, w + z, w) + 2 * linear_flops(1, slots, w);  // memory
+  step += attention_flops(1, config_.memory_top_k, w) / 2;                // the weighted read
+  f += (config_.context + 1) * step;  // the recurrence over the window, every query
   if (goal_view) f += goal_cnn_->flops(image_size) + linear_flops(1, goal_cnn_->features(), w);
   f += linear_flops(1, kS + 2, w);
   return f + linear_flops(1, 4 * w + z, config_.mlp_hidden) +

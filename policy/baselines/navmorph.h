@@ -15,10 +15,19 @@
 //
 // Training runs the recurrence over the example's context views (baseline.context of them, with
 // the chunks flown between) and the current view, from a zero state and the initial bank. Loss:
-// waypoint MSE + state_kl_weight · KL(q ‖ p) averaged over the steps. Terms: waypoints, kl. In
-// flight the state and the bank carry over from query to query until reset, with z the
-// posterior's mean.
+// waypoint MSE + state_kl_weight · KL(q ‖ p) averaged over the steps. Terms: waypoints, kl.
+// With probability history_dropout an example's chunks are zeroed (in training only).
+// In flight each query runs that same recurrence, from the zero state and the initial bank, over
+// the last baseline.context queries' views and the chunks flown after them (the first view with
+// zero chunks standing in before there are enough, as training pads a flight's start), with z the
+// posterior's mean. Carrying the state and the bank over a whole episode instead, hundreds of
+// steps where training saw context + 1, hovered near the start of 8 of the 20 OOD point-goal
+// episodes (README, Baselines).
 #pragma once
+
+#include <deque>
+#include <utility>
+#include <vector>
 
 #include "policy/baselines/bc.h"
 
@@ -30,7 +39,7 @@ class NavmorphNetwork : public Network {
   std::vector<std::string> terms() const override { return {"waypoints", "kl"}; }
   std::vector<torch::Tensor> losses(const BatchTensors& batch, const TrainConfig& t) override;
   torch::Tensor act(const BatchTensors& observation, const Normalizer& n, core::Rng* rng) override;
-  void reset() override { flight_ = {}; }
+  void reset() override { history_.clear(); }
   int64_t query_flops(int image_size, bool goal_view) const override;
 
   /// What the recurrence carries from step to step: h, z, the bank's keys and values.
@@ -39,10 +48,20 @@ class NavmorphNetwork : public Network {
   };
   /// The state before the first step for a batch of `n`.
   Memory initial(int64_t n) const;
-  /// One step: `view` [B, 3, S, S] after `chunk` [B, 7, 3] was flown. Returns the KL of the step
-  /// [B] and the bank's read [B, width]; `sample` draws z from the posterior, else its mean.
-  std::pair<torch::Tensor, torch::Tensor> step(Memory* m, const torch::Tensor& view,
+  /// A view [B, 3, S, S] as the fusion's patches [B, P, width], computed once per view.
+  torch::Tensor patches(const torch::Tensor& view);
+  /// One step: the view (its `patches`) after `chunk` [B, 7, 3] was flown. Returns the KL of the
+  /// step [B] and the bank's read [B, width]; `sample` draws z from the posterior, else its mean.
+  std::pair<torch::Tensor, torch::Tensor> step(Memory* m, const torch::Tensor& patches,
                                                const torch::Tensor& chunk, bool sample);
+  struct Rollout {
+    Memory memory;           ///< after the last view
+    torch::Tensor kl, read;  ///< the KL summed over the steps [B]; the last step's read
+  };
+  /// The recurrence from initial(): views[0], then views[i] after chunks[i − 1] was flown, for
+  /// the views' patches oldest first (the current view last; chunks has one fewer).
+  Rollout roll_out(const std::vector<torch::Tensor>& views,
+                   const std::vector<torch::Tensor>& chunks, bool sample);
   /// Waypoints [B, W, 2] from the state after the current view, and that step's read.
   torch::Tensor waypoints(const Memory& m, const torch::Tensor& read, const BatchTensors& o);
 
@@ -56,8 +75,9 @@ class NavmorphNetwork : public Network {
   torch::nn::Linear goal_in_{nullptr}, state_in_{nullptr};
   torch::nn::Sequential head_{nullptr};
   torch::Tensor initial_keys_, initial_values_;
-  Memory flight_;             ///< in flight: the state after the last query (undefined: none)
-  torch::Tensor last_chunk_;  ///< in flight: the chunk flown since the last view, normalised
+  /// In flight: the last `context` queries' patches, oldest first, and the normalised chunk flown
+  /// after each.
+  std::deque<std::pair<torch::Tensor, torch::Tensor>> history_;
 };
 
 }  // namespace skytopia::policy::baselines

@@ -271,28 +271,92 @@ TEST(Navmorph, FliesAWholeChunkInTheTrainingRangeInEveryMode) {
   expect_flies(untrained("navmorph"), "tiny-navmorph", kN);
 }
 
-// The memory evolves: a write moves only the nearest slot, by memory_rate, and the state carries
-// over from query to query in flight until reset.
-TEST(Navmorph, AWriteMovesOneSlotAndFlightCarriesTheState) {
+// The memory evolves: a write moves only the nearest slot, by memory_rate.
+TEST(Navmorph, AWriteMovesOneSlot) {
   const Config c = tiny("navmorph");
   torch::manual_seed(4);
   NavmorphNetwork net(c);
   net.eval();
   torch::NoGradGuard no_grad;
   NavmorphNetwork::Memory m = net.initial(1);
-  const torch::Tensor keys = m.keys.clone();
-  net.step(&m, torch::rand({1, 3, 16, 16}), torch::zeros({1, kN, kA}), false);
+  const torch::Tensor keys = m.keys.clone(), values = m.values.clone();
+  net.step(&m, net.patches(torch::rand({1, 3, 16, 16})), torch::zeros({1, kN, kA}), false);
   const torch::Tensor moved = (m.keys - keys).abs().sum(2)[0] > 0;
-  EXPECT_EQ(moved.sum().item<int64_t>(), 1);
+  ASSERT_EQ(moved.sum().item<int64_t>(), 1);
+  EXPECT_TRUE(((m.values - values).abs().sum(2)[0] > 0).equal(moved));
+}
 
+// Past-motion dropout: at history_dropout 1 no chunk reaches the loss; at 0 the chunks count.
+// Evaluation (validation) never drops them.
+TEST(Navmorph, HistoryDropoutZeroesTheChunksInTrainingOnly) {
+  const int64_t n = 3;
+  BatchTensors b;
+  b.view = torch::rand({n, 3, 16, 16});
+  b.context = torch::rand({n, 2, 3, 16, 16});
+  b.state = torch::rand({n, kS});
+  b.modes = torch::ones({n, 2});
+  b.waypoints = torch::rand({n, 3, 2});
+  BatchTensors moved = b;
+  b.context_actions = torch::zeros({n, 2, kN, kA});
+  moved.context_actions = torch::rand({n, 2, kN, kA}) * 2 - 1;
+  auto loss = [](NavmorphNetwork& net, const BatchTensors& batch) {
+    torch::manual_seed(9);  // the same posterior samples
+    return net.losses(batch, TrainConfig{})[1].item<float>();
+  };
+  for (const double p : {0.0, 1.0}) {
+    Config c = tiny("navmorph");
+    c.baseline.history_dropout = p;
+    torch::manual_seed(4);
+    NavmorphNetwork net(c);
+    torch::NoGradGuard no_grad;
+    net.train();
+    if (p == 1.0)
+      EXPECT_EQ(loss(net, moved), loss(net, b));
+    else
+      EXPECT_NE(loss(net, moved), loss(net, b));
+    net.eval();
+    EXPECT_NE(loss(net, moved), loss(net, b)) << p;
+  }
+}
+
+// In flight each query runs training's recurrence over the last `context` queries' views and
+// the chunks flown after them; before there are enough, the first view with zero chunks stands
+// in, as the dataset pads a flight's start. Reset forgets them.
+TEST(Navmorph, InFlightEachQueryRunsTrainingsRecurrenceOverTheLastViews) {
+  const Config c = tiny("navmorph");  // context 2
+  torch::manual_seed(4);
+  NavmorphNetwork net(c);
+  net.eval();
+  torch::NoGradGuard no_grad;
+  Normalizer n;
+  n.action_min = {-3, -3, -2};
+  n.action_max = {3, 3, 2};
   const Query q;
-  const BatchTensors o = observation_tensors(q.at(eval::GoalMode::kPoint), 16, Normalizer());
+  const BatchTensors first = observation_tensors(q.at(eval::GoalMode::kPoint), 16, n);
+  std::vector<BatchTensors> o(3, first);
+  o[1].view = first.view.flip({3});
+  o[2].view = first.view.flip({2});
+  const torch::Tensor a = net.patches(o[0].view), b = net.patches(o[1].view),
+                      cv = net.patches(o[2].view), zero = torch::zeros({1, kN, kA});
+  auto reference = [&](const BatchTensors& obs, const std::vector<torch::Tensor>& views,
+                       const std::vector<torch::Tensor>& chunks) {
+    const NavmorphNetwork::Rollout r = net.roll_out(views, chunks, false);
+    return tracked_chunk(net.waypoints(r.memory, r.read, obs), c.baseline.waypoint_spacing_s, n);
+  };
+  // Patches of a batch of one, as in flight, and of the same batch again: equal up to rounding.
+  auto same = [](const torch::Tensor& x, const torch::Tensor& y) {
+    return (x - y).abs().max().item<float>() < 1e-5f;
+  };
   net.reset();
-  const torch::Tensor first = net.act(o, Normalizer(), nullptr);
-  const torch::Tensor second = net.act(o, Normalizer(), nullptr);
-  EXPECT_FALSE(torch::allclose(first, second));  // the same view, a different state
+  const torch::Tensor c0 = net.act(o[0], n, nullptr);
+  EXPECT_TRUE(same(c0, reference(o[0], {a, a, a}, {zero, zero})));
+  const torch::Tensor c1 = net.act(o[1], n, nullptr);
+  EXPECT_TRUE(same(c1, reference(o[1], {a, a, b}, {zero, c0.clamp(-1, 1)})));
+  const torch::Tensor c2 = net.act(o[2], n, nullptr);
+  EXPECT_TRUE(same(c2, reference(o[2], {a, b, cv}, {c0.clamp(-1, 1), c1.clamp(-1, 1)})));
+  EXPECT_FALSE(same(c2, reference(o[2], {b, b, cv}, {zero, c1.clamp(-1, 1)})));
   net.reset();
-  EXPECT_TRUE(torch::allclose(net.act(o, Normalizer(), nullptr), first));
+  EXPECT_TRUE(same(net.act(o[2], n, nullptr), reference(o[2], {cv, cv, cv}, {zero, zero})));
 }
 
 }  // namespace
