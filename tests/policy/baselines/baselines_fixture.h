@@ -44,6 +44,14 @@ inline Config tiny(const std::string& method) {
   return c;
 }
 
+// Extrema wider than the unit range, so that normalising a command is not the identity.
+inline Normalizer wide_normalizer() {
+  Normalizer n;
+  n.action_min = {-3, -3, -2};
+  n.action_max = {3, 3, 2};
+  return n;
+}
+
 inline const std::string& demos() {
   static const std::string dir = [] {
     const std::string d = ::testing::TempDir() + "/baseline_demos";

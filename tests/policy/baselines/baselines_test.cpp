@@ -196,9 +196,7 @@ TEST(Vint, ItsCommandsAreTheTrackedWaypoints) {
   VintNetwork net(c);
   net.eval();
   torch::NoGradGuard no_grad;
-  Normalizer n;
-  n.action_min = {-3, -3, -2};
-  n.action_max = {3, 3, 2};
+  const Normalizer n = testing::wide_normalizer();
   BatchTensors o = observation_tensors(Query().at(eval::GoalMode::kImage), 16, n);
   o.context = torch::rand({1, 2, 3, 16, 16});
   const torch::Tensor w = net.forward(o, o.context).first;
@@ -328,9 +326,7 @@ TEST(Navmorph, InFlightEachQueryRunsTrainingsRecurrenceOverTheLastViews) {
   NavmorphNetwork net(c);
   net.eval();
   torch::NoGradGuard no_grad;
-  Normalizer n;
-  n.action_min = {-3, -3, -2};
-  n.action_max = {3, 3, 2};
+  const Normalizer n = testing::wide_normalizer();
   const Query q;
   const BatchTensors first = observation_tensors(q.at(eval::GoalMode::kPoint), 16, n);
   std::vector<BatchTensors> o(3, first);
