@@ -20,9 +20,9 @@
 // In flight each query runs that same recurrence, from the zero state and the initial bank, over
 // the last baseline.context queries' views and the chunks flown after them (the first view with
 // zero chunks standing in before there are enough, as training pads a flight's start), with z the
-// posterior's mean. Carrying the state and the bank over a whole episode instead, hundreds of
-// steps where training saw context + 1, hovered near the start of 8 of the 20 OOD point-goal
-// episodes (README, Baselines).
+// posterior's mean: flight sees what training saw. (The first trained run carried the state and
+// the bank over the whole episode, hundreds of steps where training saw context + 1; without
+// history_dropout it hovered near the start either way: README, Baselines.)
 #pragma once
 
 #include <deque>
