@@ -5,6 +5,7 @@
 
 #include "engine/core/error.h"
 #include "policy/checkpoint.h"
+#include "policy/deployed.h"
 #include "policy/objective.h"
 #include "policy/optical_flow.h"
 
@@ -12,6 +13,7 @@ namespace skytopia::policy {
 namespace {
 
 constexpr int kDisplacementSteps = 25;  // 0.5 s at 50 Hz
+constexpr int kGoalAheadSteps = 100;    // 2 s, the middle of training's U[0.5, 4] (as validation)
 constexpr int kX = eval::demo_column("x"), kY = eval::demo_column("y");
 constexpr int kYaw = eval::demo_column("yaw");
 constexpr int kVelocityColumn = eval::demo_column("vx"), kVelocities = 6;  // vx vy vz wx wy wz
@@ -240,6 +242,53 @@ ProbeReport run_probes(const std::string& checkpoint, const DemoDataset& data,
     *sd[k] = std::sqrt(sum2 / folds.size());
   }
   return r;
+}
+
+GoalProbeScores goal_probe(const std::string& checkpoint, const DemoDataset& data, int windows,
+                           uint64_t seed) {
+  DeployedPolicy policy = DeployedPolicy::load(checkpoint);
+  const Normalizer& norm = policy.normalizer();
+  if (data.image_size() != policy.config().model.image_size)
+    throw core::InputError(
+        checkpoint, "expects " + std::to_string(policy.config().model.image_size) + "² views");
+  if (windows < 2) throw core::InputError("--windows", "the goal probe needs at least 2");
+  torch::NoGradGuard no_grad;
+  torch::manual_seed(seed);
+  const torch::Tensor noise =
+      torch::randn({windows, ModelConfig::kChunk, ModelConfig::kActionDims});
+  const size_t n = data.examples();
+  auto example = [&](int w) { return static_cast<size_t>(w % windows) * n / windows; };
+  // Per goal input, every window's sampled chunk; and the expert's.
+  enum { kPoint, kImage, kUnrelated, kNone, kInputs };
+  std::vector<torch::Tensor> chunks[kInputs], expert;
+  for (int i = 0; i < windows; i += 64) {  // in slices, to bound memory
+    const int j = std::min(i + 64, windows);
+    Batch point, image, other, none;
+    for (int w = i; w < j; ++w) {
+      data.fill(example(w), true, false, 0, norm, &point);
+      data.fill(example(w), false, true, kGoalAheadSteps, norm, &image);
+      data.fill(example(w + windows / 2), false, true, kGoalAheadSteps, norm, &other);
+      data.fill(example(w), false, false, 0, norm, &none);
+    }
+    const BatchTensors p = to_tensors(point), g = to_tensors(image), u = to_tensors(other),
+                       z = to_tensors(none);
+    const torch::Tensor eps = noise.slice(0, i, j);
+    chunks[kPoint].push_back(policy.chunk(p.view, {}, p.state, p.modes, eps));
+    chunks[kImage].push_back(policy.chunk(g.view, g.goal_view, g.state, g.modes, eps));
+    chunks[kUnrelated].push_back(policy.chunk(g.view, u.goal_view, g.state, g.modes, eps));
+    chunks[kNone].push_back(policy.chunk(z.view, {}, z.state, z.modes, eps));
+    expert.push_back(z.actions);
+  }
+  const torch::Tensor target = torch::cat(expert).flatten(1);
+  auto scored = [&](int input) {
+    return score(torch::cat(chunks[input]).flatten(1), target, target);
+  };
+  return {.windows = windows,
+          .deployed = read_meta(checkpoint).deployed,
+          .point = scored(kPoint),
+          .image = scored(kImage),
+          .unrelated = scored(kUnrelated),
+          .none = scored(kNone)};
 }
 
 }  // namespace skytopia::policy

@@ -25,6 +25,13 @@
 // out; with `splits` = S ≥ 2 every probe is fitted S times, fold i holding out the flights whose
 // index is i modulo S, and the report gives each score's mean and standard deviation over the
 // folds (the paper's Fig. 5a uses 4 episode splits).
+//
+// Goal-input probe (`goal_probe`): no fitting. The deployed control path samples each window's
+// chunk (its Euler steps from fixed noise) once per goal input: the goal vector (point goal), the
+// frame 2 s ahead as the goal view (image goal), the goal view of a window from another part of
+// the data, and nothing (goal-free). Each is scored against the expert's recorded chunk as above,
+// the mean being the windows' mean chunk. When the goal view's score is no better than the
+// unrelated view's, the policy does not use what the goal view shows.
 #pragma once
 
 #include <functional>
@@ -67,6 +74,21 @@ struct ProbeReport {
   bool has_depth = false;
   ProbeScores mean, sd;  ///< over the folds; sd is 0 with one split
 };
+
+/// The goal-input probe's scores, over every window drawn.
+struct GoalProbeScores {
+  int windows = 0;
+  bool deployed = false;  ///< the checkpoint holds only the control path (no other probe runs)
+  double point = 0;       ///< m^p = 1: the goal vector
+  double image = 0;       ///< m^g = 1: the frame 2 s ahead
+  double unrelated = 0;   ///< m^g = 1: another window's goal view
+  double none = 0;        ///< goal-free
+};
+
+/// Works on a full or a deployed checkpoint. `data` must be at its image size; throws
+/// core::InputError when it is not, or when `windows` < 2.
+GoalProbeScores goal_probe(const std::string& checkpoint, const DemoDataset& data, int windows,
+                           uint64_t seed);
 
 /// `data` must be at the checkpoint's image size. Throws core::InputError when the checkpoint is a
 /// deployed one (it has no encoder), the data has fewer than 10 flights, or `splits` is not in

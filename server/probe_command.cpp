@@ -29,6 +29,7 @@ struct ProbeArgs {
   bool depth = false;
   std::string renderer = "auto";
   int splits = 1;
+  bool goals = false;
 };
 
 // The depth probe's targets: each window's view rendered again from its scene at the recorded
@@ -96,6 +97,23 @@ void run_probe(const ProbeArgs& a) {
   const policy::DemoDataset data(flights, a.image_size,
                                  [&](const eval::FlightInfo& f) { bar.step(f.episode_id); });
   bar.finish();
+  if (a.goals) {
+    const policy::GoalProbeScores g = policy::goal_probe(a.checkpoint, data, a.windows, a.seed);
+    std::printf(
+        "goal-input probe of %s on %s: %d windows, the deployed chunk against the "
+        "expert's\nscore: 1 - l1 / l1 of the windows' mean chunk (0: the mean, 1: exact)\n\n",
+        a.checkpoint.c_str(), a.data.c_str(), g.windows);
+    std::printf("| goal input | score |\n|---|---:|\n");
+    std::printf("| goal vector (point goal) | %.3f |\n", g.point);
+    std::printf("| the view 2 s ahead (image goal) | %.3f |\n", g.image);
+    std::printf("| another flight's view (image goal, unrelated) | %.3f |\n", g.unrelated);
+    std::printf("| none (goal-free) | %.3f |\n\n", g.none);
+    std::fflush(stdout);
+    if (g.deployed) {
+      std::printf("(a deployed checkpoint has no f_phi: the other probes need the full one)\n");
+      return;
+    }
+  }
   std::unique_ptr<SceneDepth> depth;
   if (a.depth)
     depth = std::make_unique<SceneDepth>(flights, data, a.image_size, backend, a.windows);
@@ -147,7 +165,9 @@ void add_probe_command(CLI::App& app) {
   CLI::App* p = app.add_subcommand(
       "probe",
       "Shortcut, displacement and (--depth) depth probes of a trained policy's frozen features");
-  p->add_option("--checkpoint", pa.checkpoint, "A full checkpoint (RUN/checkpoint.pt)")->required();
+  p->add_option("--checkpoint", pa.checkpoint,
+                "A full checkpoint (RUN/checkpoint.pt), or a deployed one with --goals")
+      ->required();
   p->add_option("--data", pa.data, "Demonstration folder")->required();
   p->add_option("--image-size", pa.image_size, "The checkpoint's image size")
       ->check(CLI::Range(16, 256))
@@ -165,6 +185,9 @@ void add_probe_command(CLI::App& app) {
       ->capture_default_str();
   p->add_flag("--depth", pa.depth,
               "Also the depth probe: renders each window's depth from its scene (slower)");
+  p->add_flag("--goals", pa.goals,
+              "First the goal-input probe: how well the deployed chunk matches the expert's with "
+              "each goal input (works on a deployed checkpoint too, which has only this probe)");
   p->add_option("--renderer", pa.renderer, "Renderer for --depth: auto, cpu or gl")
       ->capture_default_str();
   p->callback([] { run_probe(pa); });

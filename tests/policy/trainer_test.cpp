@@ -272,6 +272,37 @@ TEST(DepthProbe, ReadsADepthTheViewShowsAndNotOneItDoesNot) {
         core::InputError);
 }
 
+TEST(GoalProbe, ScoresEachGoalInputTheSameOnTheFullAndTheDeployedCheckpoint) {
+  const Config c = testing::tiny_config();
+  const std::string out = run_dir("goal_probe");
+  train(c, {.data_dir = demo_dir(), .out_dir = out, .steps = 30, .holdout_every = 0});
+  const DemoDataset data(eval::list_flights(demo_dir()), c.model.image_size);
+  const GoalProbeScores full = goal_probe(out + "/checkpoint.pt", data, 100, 0);
+  EXPECT_EQ(full.windows, 100);
+  EXPECT_FALSE(full.deployed);
+  for (double s : {full.point, full.image, full.unrelated, full.none}) {
+    EXPECT_TRUE(std::isfinite(s));
+    EXPECT_LT(s, 1);
+  }
+  // Each input reaches the policy: the goal vector, the goal view and which view it is.
+  EXPECT_NE(full.point, full.none);
+  EXPECT_NE(full.image, full.none);
+  EXPECT_NE(full.image, full.unrelated);
+
+  const GoalProbeScores deployed = goal_probe(out + "/deployed.pt", data, 100, 0);
+  EXPECT_TRUE(deployed.deployed);
+  EXPECT_DOUBLE_EQ(deployed.point, full.point);
+  EXPECT_DOUBLE_EQ(deployed.image, full.image);
+  EXPECT_DOUBLE_EQ(deployed.unrelated, full.unrelated);
+  EXPECT_DOUBLE_EQ(deployed.none, full.none);
+  // Other noise, other chunks.
+  EXPECT_NE(goal_probe(out + "/checkpoint.pt", data, 100, 1).none, full.none);
+
+  EXPECT_THROW(goal_probe(out + "/checkpoint.pt", data, 1, 0), core::InputError);
+  const DemoDataset wrong_size(eval::list_flights(demo_dir()), c.model.image_size * 2);
+  EXPECT_THROW(goal_probe(out + "/checkpoint.pt", wrong_size, 100, 0), core::InputError);
+}
+
 TEST(ScheduledLr, WarmsUpThenDecaysToTheFloor) {
   EXPECT_DOUBLE_EQ(scheduled_lr(1e-3, 1e-6, 10, 100, 0), 1e-4);
   EXPECT_DOUBLE_EQ(scheduled_lr(1e-3, 1e-6, 10, 100, 9), 1e-3);
