@@ -19,9 +19,10 @@ Steps (in this order; each needs the ones above it):
               runs/ablations/NAME, and evaluate each into runs/ablations/eval_NAME_sSTEPS
   baselines   train the six baselines (STEPS steps) into runs/baselines/NAME, and evaluate
               each into runs/baselines/eval_NAME_sSTEPS
-  probes      the shortcut, displacement and depth probes of each ablation run's latest
-              checkpoint, 4 splits (paper Fig. 5a), into runs/ablations/probe_NAME.md, and a
-              table of the displacement and depth scores (mean ± std over the splits)
+  probes      the shortcut, displacement, depth and goal-input probes of each ablation run's
+              latest checkpoint, 4 splits (paper Fig. 5a), into runs/ablations/probe_NAME.md,
+              and a table of the displacement and depth scores (mean ± std over the splits) and
+              of what the goal view and the goal vector add to the goal-input probe's score
   tables      print Table 2 and Table 1 (eval merge) from what is evaluated at STEPS so far
 
 Environment:
@@ -105,11 +106,11 @@ step_probes() {
     [ -f "runs/ablations/$c/checkpoint.pt" ] && [ ! -s "$out" ] || continue
     echo "$(date -u +%FT%TZ) probing runs/ablations/$c"
     "$B" probe --checkpoint "runs/ablations/$c/checkpoint.pt" --data data/train \
-      --windows "${WINDOWS:-2000}" --splits 4 --depth > "$out.part"
+      --windows "${WINDOWS:-2000}" --splits 4 --depth --goals > "$out.part"
     mv "$out.part" "$out"  # only a finished probe counts as done
   done
-  echo "| run | displacement (z^c) | depth (view tokens) | depth (pixels) |"
-  echo "| --- | ---: | ---: | ---: |"
+  echo "| run | displacement (z^c) | depth (view tokens) | depth (pixels) | goal view − unrelated | goal vector − none |"
+  echo "| --- | ---: | ---: | ---: | ---: | ---: |"
   for c in $ABLATIONS; do
     out=runs/ablations/probe_$c.md
     [ -s "$out" ] || continue
@@ -117,7 +118,9 @@ step_probes() {
       { key = $2; gsub(/^ +| +$/, "", key) }
       key == "mean" { d = $3 } key == "backbone view tokens" { t = $3 }
       key == "the cell\47s pixels" { p = $3 }
-      END { printf "| %s |%s|%s|%s|\n", run, d, t, p }' "$out"
+      key ~ /^goal vector/ { gp = $3 } key ~ /^none/ { gn = $3 }
+      key ~ /^the view 2 s ahead/ { gi = $3 } key ~ /^another flight/ { gu = $3 }
+      END { printf "| %s |%s|%s|%s| %.3f | %.3f |\n", run, d, t, p, gi - gu, gp - gn }' "$out"
   done
 }
 
