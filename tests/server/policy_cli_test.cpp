@@ -82,6 +82,18 @@ TEST_F(PolicyCli, TrainsResumesProbesAndFliesTheResult) {
   EXPECT_NE(r.out.find("2 splits"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find(" ± "), std::string::npos) << r.out;
 
+  // The goal-input probe alone on the deployed checkpoint; the other probes refuse it.
+  const std::string deployed = (dir_ / "run" / "deployed.pt").string();
+  r = run("probe --checkpoint '" + deployed + "' --data '" + demos_.string() +
+          "' --image-size 16 --windows 60 --goals");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("| none (goal-free) | "), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("| h_k alone | "), std::string::npos) << r.out;
+  r = run("probe --checkpoint '" + deployed + "' --data '" + demos_.string() +
+          "' --image-size 16 --windows 60");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("deployed"), std::string::npos) << r.err;
+
   r = run("bench policy --config '" + config_.string() + "' --iterations 2");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("| deployed | point |"), std::string::npos) << r.out;
