@@ -118,6 +118,8 @@ class DemoDataset {
   Batch sample(int batch, const TrainConfig& train, const Normalizer& norm, core::Rng* rng) const;
   /// Example `index` (0..examples()-1) with a fixed goal mode and Δ, without jitter: for probes
   /// and evaluation losses, which must not depend on randomness.
+  /// The Δ both use: 2 s, the middle of training's U[0.5, 4].
+  static constexpr int kFixedGoalAheadSteps = 100;
   void fill(size_t index, bool point_goal, bool image_goal, int goal_ahead_steps,
             const Normalizer& norm, Batch* out) const;
 

@@ -13,7 +13,6 @@ namespace skytopia::policy {
 namespace {
 
 constexpr int kDisplacementSteps = 25;  // 0.5 s at 50 Hz
-constexpr int kGoalAheadSteps = 100;    // 2 s, the middle of training's U[0.5, 4] (as validation)
 constexpr int kX = eval::demo_column("x"), kY = eval::demo_column("y");
 constexpr int kYaw = eval::demo_column("yaw");
 constexpr int kVelocityColumn = eval::demo_column("vx"), kVelocities = 6;  // vx vy vz wx wy wz
@@ -266,8 +265,9 @@ GoalProbeScores goal_probe(const std::string& checkpoint, const DemoDataset& dat
     Batch point, image, other, none;
     for (int w = i; w < j; ++w) {
       data.fill(example(w), true, false, 0, norm, &point);
-      data.fill(example(w), false, true, kGoalAheadSteps, norm, &image);
-      data.fill(example(w + windows / 2), false, true, kGoalAheadSteps, norm, &other);
+      data.fill(example(w), false, true, DemoDataset::kFixedGoalAheadSteps, norm, &image);
+      data.fill(example(w + windows / 2), false, true, DemoDataset::kFixedGoalAheadSteps, norm,
+                &other);
       data.fill(example(w), false, false, 0, norm, &none);
     }
     const BatchTensors p = to_tensors(point), g = to_tensors(image), u = to_tensors(other),

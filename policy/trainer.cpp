@@ -19,7 +19,6 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr int kValExamples = 64;
-constexpr int kValGoalAheadSteps = 100;  // 2 s, the middle of U[0.5, 4]
 
 // The config as it bears on the weights: a longer or shorter run may resume the same RUN.
 nlohmann::json identity(const Config& c) {
@@ -65,8 +64,8 @@ BatchTensors validation_batch(const DemoDataset& data, const Normalizer& norm) {
   Batch b;
   const size_t n = std::min<size_t>(kValExamples, data.examples());
   for (size_t i = 0; i < n; ++i)
-    data.fill(i * data.examples() / n, i % 4 == 1 || i % 4 == 3, i % 4 >= 2, kValGoalAheadSteps,
-              norm, &b);
+    data.fill(i * data.examples() / n, i % 4 == 1 || i % 4 == 3, i % 4 >= 2,
+              DemoDataset::kFixedGoalAheadSteps, norm, &b);
   return to_tensors(b);
 }
 
