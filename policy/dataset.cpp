@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <mutex>
+#include <numbers>
 
 #include "engine/core/error.h"
 #include "engine/core/thread_pool.h"
@@ -68,6 +69,17 @@ int draw_mode(const std::array<double, 4>& p, core::Rng* rng) {
     u -= p[i];
   }
   return 3;
+}
+
+// Where row `to` is seen from row `from`: x forward and y left in the heading frame at `from` (m),
+// and the yaw turned between them, wrapped to (−π, π].
+std::array<float, 3> heading_frame_pose(const eval::FlightSteps& steps, int from, int to) {
+  const int x = eval::demo_column("x"), y = eval::demo_column("y"), yaw = eval::demo_column("yaw");
+  const float heading = steps.at(from, yaw);
+  const float dx = steps.at(to, x) - steps.at(from, x), dy = steps.at(to, y) - steps.at(from, y);
+  const float turn = std::remainder(steps.at(to, yaw) - heading, 2 * std::numbers::pi_v<float>);
+  return {std::cos(heading) * dx + std::sin(heading) * dy,
+          -std::sin(heading) * dx + std::cos(heading) * dy, turn};
 }
 
 }  // namespace
@@ -268,15 +280,14 @@ void DemoDataset::append(const Example& e, bool point_goal, bool image_goal, int
       }
   const int goal_step = std::min(e.step + goal_ahead_steps, f.steps.rows - 1);
   out->goal_time.push_back(static_cast<float>(goal_step - e.step) / eval::kDemoRateHz);
-  const int x = eval::demo_column("x"), y = eval::demo_column("y");
-  const float yaw = f.steps.at(e.step, eval::demo_column("yaw"));
   for (int k = 1; k <= extras_.waypoints; ++k) {
-    const int w = std::min(e.step + k * extras_.waypoint_spacing, f.steps.rows - 1);
-    const float dx = f.steps.at(w, x) - f.steps.at(e.step, x);
-    const float dy = f.steps.at(w, y) - f.steps.at(e.step, y);
-    out->waypoints.push_back(std::cos(yaw) * dx + std::sin(yaw) * dy);
-    out->waypoints.push_back(-std::sin(yaw) * dx + std::cos(yaw) * dy);
+    const std::array<float, 3> w = heading_frame_pose(
+        f.steps, e.step, std::min(e.step + k * extras_.waypoint_spacing, f.steps.rows - 1));
+    out->waypoints.insert(out->waypoints.end(), w.begin(), w.begin() + 2);
   }
+  const std::array<float, 3> goal_pose =
+      image_goal ? heading_frame_pose(f.steps, e.step, goal_step) : std::array<float, 3>{};
+  out->goal_pose.insert(out->goal_pose.end(), goal_pose.begin(), goal_pose.end());
 
   for (int k = 0; k < kClip; ++k) {
     const size_t c = out->clip.size();

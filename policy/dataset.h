@@ -63,6 +63,9 @@ struct Batch {
       context;  ///< [B][C][3][S][S] o_{t−7C}..o_{t−7}, jittered; o_0 before the start
   std::vector<float> goal_time;  ///< [B] seconds from t to the goal view (image-goal or not)
   std::vector<float> waypoints;  ///< [B][W][2] positions at t + k·spacing, heading frame at t, m
+  /// [B][3] where the goal view was taken, seen from o_t: x, y in the heading frame at t (m) and
+  /// the yaw turned (rad). Zeros where m^g = 0. The target of the goal-pose head G_χ.
+  std::vector<float> goal_pose;
   /// [B][C][7][3] in [-1, 1]: the chunk flown into each later context view and into o_t, from
   /// t − 7C on (zero commands before the flight's start); empty unless asked for.
   std::vector<float> context_actions;

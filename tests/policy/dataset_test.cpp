@@ -3,8 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 
 #include "engine/core/error.h"
 #include "tests/policy/demo_fixture.h"
@@ -145,6 +147,31 @@ TEST(DemoDataset, TheGoalViewIsTheFrameAheadOrTheFlightsGoal) {
   std::vector<float> expected(3 * 16 * 16);
   resize_to_unit(goal, 16, expected.data());
   EXPECT_EQ(past_end.goal_view, expected);
+}
+
+TEST(DemoDataset, TheGoalPoseIsWhereTheGoalViewWasTakenInTheHeadingFrame) {
+  const std::string dir = demo_dir("ds_goal_pose", 1, 30);
+  const DemoDataset data(eval::list_flights(dir), 16);
+  const Normalizer norm = data.fit_normalizer();
+  const eval::FlightSteps& s = data.flight_steps(0);
+  const int x = eval::demo_column("x"), y = eval::demo_column("y"), yaw = eval::demo_column("yaw");
+  Batch b;
+  data.fill(4, false, true, 9, norm, &b);    // step 4, goal view at step 13
+  data.fill(4, true, false, 9, norm, &b);    // no goal view: zeros
+  data.fill(4, false, true, 500, norm, &b);  // past the end: the last row
+  ASSERT_EQ(b.goal_pose.size(), 3u * 3);
+  auto expect_pose = [&](const float* pose, int to) {
+    const float h = s.at(4, yaw), dx = s.at(to, x) - s.at(4, x), dy = s.at(to, y) - s.at(4, y);
+    EXPECT_NEAR(pose[0], std::cos(h) * dx + std::sin(h) * dy, 1e-5f);
+    EXPECT_NEAR(pose[1], -std::sin(h) * dx + std::cos(h) * dy, 1e-5f);
+    EXPECT_NEAR(pose[2], std::remainder(s.at(to, yaw) - h, 2 * std::numbers::pi_v<float>), 1e-5f);
+    EXPECT_LE(std::abs(pose[2]), std::numbers::pi_v<float>);
+    EXPECT_NE(pose[2], 0.f);
+  };
+  expect_pose(&b.goal_pose[0], 13);
+  EXPECT_EQ(std::vector<float>(b.goal_pose.begin() + 3, b.goal_pose.begin() + 6),
+            std::vector<float>(3, 0.f));
+  expect_pose(&b.goal_pose[6], s.rows - 1);
 }
 
 TEST(DemoDataset, ExtrasCarryContextViewsAGoalTimeAndHeadingFrameWaypoints) {
