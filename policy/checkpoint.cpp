@@ -70,6 +70,7 @@ void save_checkpoint(const std::string& path, SkytopiaModel& model, const Checkp
   write_module(&archive, "encoder", *model->encoder);
   write_module(&archive, "forward_head", *model->forward_head);
   write_module(&archive, "inverse_head", *model->inverse_head);
+  write_module(&archive, "goal_head", *model->goal_head);
   save(path, archive);
 }
 
@@ -115,6 +116,10 @@ void load_checkpoint(const std::string& path, SkytopiaModel& model) {
   read_module(archive, path, "encoder", model->encoder.get());
   read_module(archive, path, "forward_head", model->forward_head.get());
   read_module(archive, path, "inverse_head", model->inverse_head.get());
+  // Checkpoints written before G_χ existed have none; it keeps its initial weights then.
+  torch::serialize::InputArchive goal_head;
+  if (archive.try_read("goal_head", goal_head))
+    read_module(archive, path, "goal_head", model->goal_head.get());
 }
 
 void load_control_path(const std::string& path, Backbone& backbone, ActionHead& head) {

@@ -8,7 +8,8 @@
 //
 // A file is a libtorch archive with "meta" (JSON text) and one nested archive per module:
 // "backbone", "head", and in full checkpoints also "prediction_queries", "encoder",
-// "forward_head" and "inverse_head"; a baseline's holds "net". Writes go through a temporary file
+// "forward_head", "inverse_head" and "goal_head" (absent from files older than G_χ, which then
+// keeps its initial weights); a baseline's holds "net". Writes go through a temporary file
 // and a rename, so a crash never leaves a half-written checkpoint in place of a good one.
 #pragma once
 

@@ -80,9 +80,11 @@ struct TrainConfig {
   double lr_dynamics = 3e-4;  ///< P_ψ and Q_ξ
   double lr_min = 1e-6;       ///< the cosine schedule's floor
   double weight_decay = 1e-8;
-  double clip = 1.0;           ///< gradient norm
-  double lambda_fwd = 0.1;     ///< 0 drops P_ψ's loss (an ablation)
-  double lambda_inv = 0.1;     ///< 0 drops Q_ξ's loss (an ablation)
+  double clip = 1.0;        ///< gradient norm
+  double lambda_fwd = 0.1;  ///< 0 drops P_ψ's loss (an ablation)
+  double lambda_inv = 0.1;  ///< 0 drops Q_ξ's loss (an ablation)
+  /// The goal-pose head G_χ's weight: not in the paper, so 0 (off) unless a config sets it.
+  double lambda_goal = 0;
   double state_dropout = 0.3;  ///< probability that h_k is zeroed before Q_ξ
   int noise_samples = 8;       ///< flow-matching samples per example
   double beta_alpha = 1.5, beta_beta = 1.0, tau_scale = 0.999;  ///< τ = s·(1 − u), u ~ Beta

@@ -177,6 +177,15 @@ torch::Tensor InverseHeadImpl::forward(const torch::Tensor& h, const torch::Tens
   return fc2(torch::gelu(fc1(pair))).view({h.size(0), -1, ModelConfig::kActionDims});
 }
 
+GoalPoseHeadImpl::GoalPoseHeadImpl(const ModelConfig& c) {
+  fc1 = register_module("fc1", torch::nn::Linear(c.width, c.inverse_hidden));
+  fc2 = register_module("fc2", torch::nn::Linear(c.inverse_hidden, 3));
+}
+
+torch::Tensor GoalPoseHeadImpl::forward(const torch::Tensor& control) {
+  return fc2(torch::gelu(fc1(control.mean(1))));
+}
+
 torch::Tensor time_features(const torch::Tensor& tau, int width) {
   const int half = width / 2;
   const torch::Tensor freqs =
@@ -262,6 +271,7 @@ SkytopiaModelImpl::SkytopiaModelImpl(const ModelConfig& c) : config(c) {
   forward_head = register_module("forward_head", ForwardHead(c));
   inverse_head = register_module("inverse_head", InverseHead(c));
   head = register_module("head", ActionHead(c));
+  goal_head = register_module("goal_head", GoalPoseHead(c));
 }
 
 }  // namespace skytopia::policy

@@ -98,6 +98,21 @@ struct InverseHeadImpl : torch::nn::Module {
 };
 TORCH_MODULE(InverseHead);
 
+/// G_χ (not in the paper; trained only when TrainConfig::lambda_goal > 0): a 2-layer MLP on
+/// mean-pooled z^c that says where the goal view was taken, as DemoDataset's goal_pose. It teaches
+/// z^c to locate the goal view, which the action head reads; deployment drops it like P_ψ and Q_ξ.
+struct GoalPoseHeadImpl : torch::nn::Module {
+  explicit GoalPoseHeadImpl(const ModelConfig& c);
+  /// z^c [B, 32, D] → [B, 3]: x, y and yaw turned, x and y in units of kMetresPerUnit, the yaw in π
+  /// rad.
+  torch::Tensor forward(const torch::Tensor& control);
+  /// What one unit of each output is: 4 m for x and y (about what the expert flies in the longest
+  /// Δ, 4 s), π rad for the yaw.
+  static constexpr float kMetresPerUnit = 4.f;
+  torch::nn::Linear fc1{nullptr}, fc2{nullptr};
+};
+TORCH_MODULE(GoalPoseHead);
+
 /// v_ω: a DiT over the chunk's N tokens with adaLN-Zero conditioning on (τ, s̃), cross-attending to
 /// z^c. With HeadKind::kRegression the same network is called with x = 0, τ = 0 and predicts A.
 struct ActionHeadImpl : torch::nn::Module {
@@ -132,6 +147,8 @@ struct SkytopiaModelImpl : torch::nn::Module {
   ForwardHead forward_head{nullptr};
   InverseHead inverse_head{nullptr};
   ActionHead head{nullptr};
+  GoalPoseHead goal_head{
+      nullptr};  ///< registered last, so the others' initial weights are as before
 };
 TORCH_MODULE(SkytopiaModel);
 

@@ -1,6 +1,7 @@
 #include "policy/objective.h"
 
 #include <algorithm>
+#include <numbers>
 
 #include "policy/flow_matching.h"
 
@@ -23,6 +24,7 @@ BatchTensors to_tensors(const Batch& b) {
   t.actions = from(b.actions, {n, ModelConfig::kChunk, kA});
   if (t.modes.select(1, 1).sum().item<float>() > 0) t.goal_view = from(b.goal_view, {n, 3, s, s});
   t.goal_time = from(b.goal_time, {n});
+  t.goal_pose = from(b.goal_pose, {n, 3});
   if (b.context_frames > 0) t.context = from(b.context, {n, b.context_frames, 3, s, s});
   if (b.waypoint_count > 0) t.waypoints = from(b.waypoints, {n, b.waypoint_count, 2});
   if (!b.context_actions.empty())
@@ -75,6 +77,19 @@ torch::Tensor action_loss(ActionHead& head, const torch::Tensor& control, const 
                             torch::randn_like(a));
 }
 
+torch::Tensor goal_pose_units() {
+  return torch::tensor({1 / GoalPoseHeadImpl::kMetresPerUnit, 1 / GoalPoseHeadImpl::kMetresPerUnit,
+                        1 / std::numbers::pi_v<float>});
+}
+
+torch::Tensor goal_pose_loss(GoalPoseHead& head, const torch::Tensor& control,
+                             const BatchTensors& batch) {
+  const torch::Tensor error =
+      (head->forward(control) - batch.goal_pose * goal_pose_units()).abs().mean(1);
+  const torch::Tensor image_goal = batch.modes.select(1, 1);
+  return (error * image_goal).sum() / image_goal.sum().clamp_min(1);
+}
+
 LossTerms skytopia_losses(SkytopiaModel& model, const BatchTensors& batch, const TrainConfig& t) {
   const bool dynamics = t.lambda_fwd > 0 || t.lambda_inv > 0;
   const BackboneOutput z = model->backbone(batch.view, batch.goal_view, batch.state, batch.modes,
@@ -83,7 +98,12 @@ LossTerms skytopia_losses(SkytopiaModel& model, const BatchTensors& batch, const
   l.act = action_loss(model->head, z.control, batch, t);
   l.fwd = torch::zeros({});
   l.inv = torch::zeros({});
+  l.goal = torch::zeros({});
   l.total = l.act;
+  if (t.lambda_goal > 0 && batch.goal_view.defined()) {
+    l.goal = goal_pose_loss(model->goal_head, z.control, batch);
+    l.total = l.total + t.lambda_goal * l.goal;
+  }
   if (!dynamics) return l;
 
   torch::Tensor h;

@@ -8,7 +8,9 @@
 // for the regression head. L_fwd: mean absolute error of ĥ_{1..K} against the frozen encoder's
 // h_{1..K}. L_inv: mean absolute error of Q_ξ(h_k, ĥ_{k+1}) against the first 2K commands, with h_k
 // zeroed with probability state_dropout. A zero λ skips its head entirely (the ablations), and
-// with both zero neither f_φ nor P_ψ runs.
+// with both zero neither f_φ nor P_ψ runs. With λ_goal > 0 (an extension, off by default) the
+// total adds λ_goal·L_goal: the goal-pose head G_χ's mean absolute error, over the image-goal
+// examples, of where the goal view was taken.
 #pragma once
 
 #include "engine/eval/agent.h"
@@ -20,6 +22,7 @@ namespace skytopia::policy {
 struct BatchTensors {
   torch::Tensor view, goal_view, clip, state, modes, actions;    ///< shapes as in Batch
   torch::Tensor context, goal_time, waypoints, context_actions;  ///< ExampleExtras, as in Batch
+  torch::Tensor goal_pose;                                       ///< [B, 3], as in Batch
 };
 /// Copies a Batch into tensors; goal_view is left undefined when no example has m^g = 1, and
 /// context and waypoints when the batch has none.
@@ -36,7 +39,7 @@ std::vector<physics::Command> chunk_commands(const torch::Tensor& chunk, const N
                                              int count);
 
 struct LossTerms {
-  torch::Tensor total, act, fwd, inv;  ///< fwd and inv are 0 when their λ is 0
+  torch::Tensor total, act, fwd, inv, goal;  ///< fwd, inv and goal are 0 when their λ is 0
 };
 
 LossTerms skytopia_losses(SkytopiaModel& model, const BatchTensors& batch, const TrainConfig& t);
@@ -45,5 +48,13 @@ LossTerms skytopia_losses(SkytopiaModel& model, const BatchTensors& batch, const
 /// tests and the probes.
 torch::Tensor action_loss(ActionHead& head, const torch::Tensor& control, const BatchTensors& batch,
                           const TrainConfig& t);
+
+/// [3]: what turns a goal_pose (m, m, rad) into G_χ's units.
+torch::Tensor goal_pose_units();
+
+/// L_goal from given z^c: G_χ's mean absolute error against batch.goal_pose in the head's units,
+/// averaged over the examples with m^g = 1 (0 when there are none).
+torch::Tensor goal_pose_loss(GoalPoseHead& head, const torch::Tensor& control,
+                             const BatchTensors& batch);
 
 }  // namespace skytopia::policy

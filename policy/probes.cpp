@@ -6,6 +6,7 @@
 #include "engine/core/error.h"
 #include "policy/checkpoint.h"
 #include "policy/deployed.h"
+#include "policy/model.h"
 #include "policy/objective.h"
 #include "policy/optical_flow.h"
 
@@ -260,6 +261,16 @@ GoalProbeScores goal_probe(const std::string& checkpoint, const DemoDataset& dat
   // Per goal input, every window's sampled chunk; and the expert's.
   enum { kPoint, kImage, kUnrelated, kNone, kInputs };
   std::vector<torch::Tensor> chunks[kInputs], expert;
+  // A full checkpoint that trained G_χ: where G_χ puts the goal view, from either goal view.
+  const CheckpointMeta meta = read_meta(checkpoint);
+  const bool goal_head = !meta.deployed && meta.config.train.lambda_goal > 0;
+  SkytopiaModel full{nullptr};
+  if (goal_head) {
+    full = SkytopiaModel(meta.config.model);
+    load_checkpoint(checkpoint, full);
+    full->eval();
+  }
+  std::vector<torch::Tensor> located[2], goal_pose;
   for (int i = 0; i < windows; i += 64) {  // in slices, to bound memory
     const int j = std::min(i + 64, windows);
     Batch point, image, other, none;
@@ -278,17 +289,36 @@ GoalProbeScores goal_probe(const std::string& checkpoint, const DemoDataset& dat
     chunks[kUnrelated].push_back(policy.chunk(g.view, u.goal_view, g.state, g.modes, eps));
     chunks[kNone].push_back(policy.chunk(z.view, {}, z.state, z.modes, eps));
     expert.push_back(z.actions);
+    if (goal_head) {
+      const torch::Tensor* goal_views[2] = {&g.goal_view, &u.goal_view};
+      for (int k = 0; k < 2; ++k)
+        located[k].push_back(
+            full->goal_head(full->backbone(g.view, *goal_views[k], g.state, g.modes).control));
+      goal_pose.push_back(g.goal_pose * goal_pose_units());
+    }
   }
   const torch::Tensor target = torch::cat(expert).flatten(1);
   auto scored = [&](int input) {
     return score(torch::cat(chunks[input]).flatten(1), target, target);
   };
-  return {.windows = windows,
-          .deployed = read_meta(checkpoint).deployed,
-          .point = scored(kPoint),
-          .image = scored(kImage),
-          .unrelated = scored(kUnrelated),
-          .none = scored(kNone)};
+  GoalProbeScores out{.windows = windows,
+                      .deployed = meta.deployed,
+                      .point = scored(kPoint),
+                      .image = scored(kImage),
+                      .unrelated = scored(kUnrelated),
+                      .none = scored(kNone),
+                      .goal_pose = std::nullopt};
+  if (goal_head) {
+    const torch::Tensor truth = torch::cat(goal_pose);
+    auto error = [&](const torch::Tensor& predicted) {
+      return (predicted - truth).abs().mean().item<double>();
+    };
+    out.goal_pose = GoalProbeScores::GoalPoseErrors{
+        .image = error(torch::cat(located[0])),
+        .unrelated = error(torch::cat(located[1])),
+        .median = error(std::get<0>(truth.median(0, true)).expand_as(truth))};
+  }
+  return out;
 }
 
 }  // namespace skytopia::policy

@@ -35,6 +35,7 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -83,6 +84,14 @@ struct GoalProbeScores {
   double image = 0;       ///< m^g = 1: the frame 2 s ahead
   double unrelated = 0;   ///< m^g = 1: another window's goal view
   double none = 0;        ///< goal-free
+  /// For a full checkpoint that trained G_χ: its mean absolute error, in its units, locating the
+  /// view 2 s ahead when it is given that view and when it is given the unrelated one, and the
+  /// error of always answering the windows' median. Equal image and unrelated errors mean z^c
+  /// carries no more of the goal view's pose than the current view alone gives.
+  struct GoalPoseErrors {
+    double image = 0, unrelated = 0, median = 0;
+  };
+  std::optional<GoalPoseErrors> goal_pose;
 };
 
 /// Works on a full or a deployed checkpoint. `data` must be at its image size; throws

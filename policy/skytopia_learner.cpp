@@ -11,22 +11,31 @@ namespace {
 
 class SkytopiaLearner : public Learner {
  public:
-  explicit SkytopiaLearner(const Config& config) : model_(config.model) {}
+  explicit SkytopiaLearner(const Config& config)
+      : model_(config.model), goal_pose_(config.train.lambda_goal > 0) {}
 
   torch::nn::Module& module() override { return *model_; }
-  std::vector<std::string> terms() const override { return {"act", "fwd", "inv"}; }
+  // "goal" only when G_χ trains, so that runs without it keep their loss.csv columns.
+  std::vector<std::string> terms() const override {
+    if (goal_pose_) return {"act", "fwd", "inv", "goal"};
+    return {"act", "fwd", "inv"};
+  }
 
   std::vector<torch::Tensor> losses(const BatchTensors& batch, const TrainConfig& t) override {
     const LossTerms l = skytopia_losses(model_, batch, t);
+    if (goal_pose_) return {l.total, l.act, l.fwd, l.inv, l.goal};
     return {l.total, l.act, l.fwd, l.inv};
   }
 
-  // Backbone with both query groups; action head; P_ψ and Q_ξ. f_φ is frozen.
+  // Backbone with both query groups; action head; P_ψ and Q_ξ, and G_χ when it trains (so that
+  // runs without it resume their optimizer state as before). f_φ is frozen.
   std::vector<ParamGroup> parameter_groups(const TrainConfig& t) override {
     ParamGroup backbone{model_->backbone->parameters(), t.lr_backbone};
     backbone.params.push_back(model_->prediction_queries);
     ParamGroup dynamics{model_->forward_head->parameters(), t.lr_dynamics};
     for (const torch::Tensor& p : model_->inverse_head->parameters()) dynamics.params.push_back(p);
+    if (goal_pose_)
+      for (const torch::Tensor& p : model_->goal_head->parameters()) dynamics.params.push_back(p);
     return {backbone, {model_->head->parameters(), t.lr_action}, dynamics};
   }
 
@@ -42,6 +51,7 @@ class SkytopiaLearner : public Learner {
 
  private:
   SkytopiaModel model_;
+  bool goal_pose_;
 };
 
 }  // namespace

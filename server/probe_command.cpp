@@ -108,6 +108,14 @@ void run_probe(const ProbeArgs& a) {
     std::printf("| the view 2 s ahead (image goal) | %.3f |\n", g.image);
     std::printf("| another flight's view (image goal, unrelated) | %.3f |\n", g.unrelated);
     std::printf("| none (goal-free) | %.3f |\n\n", g.none);
+    if (g.goal_pose) {
+      std::printf(
+          "goal-pose head G_chi locating the view 2 s ahead: mean absolute error (x, y in 4 m, "
+          "yaw in pi rad)\n\n| G_chi given | error |\n|---|---:|\n");
+      std::printf("| the view 2 s ahead | %.3f |\n", g.goal_pose->image);
+      std::printf("| another flight's view | %.3f |\n", g.goal_pose->unrelated);
+      std::printf("| nothing: the windows' median pose | %.3f |\n\n", g.goal_pose->median);
+    }
     std::fflush(stdout);
     if (g.deployed) {
       std::printf("(a deployed checkpoint has no f_phi: the other probes need the full one)\n");

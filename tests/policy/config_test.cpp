@@ -100,6 +100,7 @@ TEST(PolicyConfig, TheShippedConfigsParseAndDifferOnlyInTheirSwitch) {
   const Config wo_fwd = read_config(dir + "/skytopia_wo_fwd.json");
   const Config pg = read_config(dir + "/skytopia_pg.json");
   const Config rh = read_config(dir + "/skytopia_rh.json");
+  const Config goal_pose = read_config(dir + "/skytopia_goal_pose.json");
   EXPECT_EQ(wo_both.train.lambda_fwd + wo_both.train.lambda_inv, 0);
   EXPECT_EQ(wo_inv.train.lambda_inv, 0);
   EXPECT_GT(wo_inv.train.lambda_fwd, 0);
@@ -107,7 +108,11 @@ TEST(PolicyConfig, TheShippedConfigsParseAndDifferOnlyInTheirSwitch) {
   EXPECT_GT(wo_fwd.train.lambda_inv, 0);
   EXPECT_TRUE(pg.model.pooled_goal);
   EXPECT_EQ(rh.model.head, HeadKind::kRegression);
-  for (const Config* c : {&wo_both, &wo_inv, &wo_fwd, &pg, &rh}) {
+  EXPECT_EQ(full.train.lambda_goal, 0);  // G_χ is not the paper's: off unless a config sets it
+  EXPECT_GT(goal_pose.train.lambda_goal, 0);
+  EXPECT_EQ(goal_pose.train.lambda_fwd, full.train.lambda_fwd);
+  EXPECT_EQ(goal_pose.train.lambda_inv, full.train.lambda_inv);
+  for (const Config* c : {&wo_both, &wo_inv, &wo_fwd, &pg, &rh, &goal_pose}) {
     EXPECT_NE(c->name, full.name);
     EXPECT_EQ(c->model.width, full.model.width);
     EXPECT_EQ(c->train.steps, full.train.steps);

@@ -45,6 +45,7 @@ TEST(SkytopiaModel, TensorShapes) {
   const torch::Tensor v =
       m->head(torch::randn({kB, 7, 3}), torch::rand({kB}), z.control, in.state, in.modes);
   EXPECT_EQ(v.sizes(), (std::vector<int64_t>{kB, 7, 3}));
+  EXPECT_EQ(m->goal_head(z.control).sizes(), (std::vector<int64_t>{kB, 3}));
   for (const torch::Tensor& p : m->encoder->parameters()) EXPECT_FALSE(p.requires_grad());
 }
 

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <numeric>
 #include <sstream>
 
 #include "engine/core/error.h"
@@ -93,6 +94,70 @@ TEST(Train, AnAblationSwitchesItsHeadOff) {
     EXPECT_EQ(r.inv, 0);
     EXPECT_DOUBLE_EQ(r.loss, r.act);
   }
+}
+
+TEST(Train, TheGoalPoseHeadTrainsWhenItsLambdaIsSetAndOlderCheckpointsStillLoad) {
+  Config c = testing::tiny_config();
+  c.train.lambda_goal = 1;
+  c.train.goal_modes = {0, 0, 0.5, 0.5};  // every example has a goal view to locate
+  const std::string out = run_dir("goal_pose");
+  train(c, {.data_dir = demo_dir(), .out_dir = out, .steps = 300, .holdout_every = 0});
+  std::ifstream in(out + "/loss.csv");
+  std::string line;
+  std::getline(in, line);
+  ASSERT_EQ(line, "kind,step,lr,loss,act,fwd,inv,goal,grad_norm,seconds");
+  std::vector<double> goal;
+  while (std::getline(in, line)) {
+    std::stringstream cells(line);
+    std::string cell;
+    for (int i = 0; i < 8; ++i) std::getline(cells, cell, ',');
+    goal.push_back(std::stod(cell));
+  }
+  ASSERT_EQ(goal.size(), 300u);
+  const double first = std::accumulate(goal.begin(), goal.begin() + 10, 0.0) / 10;
+  const double last = std::accumulate(goal.end() - 10, goal.end(), 0.0) / 10;
+  EXPECT_LT(last, 0.7 * first) << "goal: first " << first << " last " << last;
+
+  // A checkpoint from before G_χ existed (the same archive without "goal_head") loads, and every
+  // other module comes back as it was saved.
+  SkytopiaModel trained(c.model);
+  load_checkpoint(out + "/checkpoint.pt", trained);
+  torch::serialize::InputArchive saved;
+  saved.load_from(out + "/checkpoint.pt");
+  c10::IValue meta;
+  ASSERT_TRUE(saved.try_read("meta", meta));
+  torch::serialize::OutputArchive older;
+  older.write("meta", meta);
+  older.write("prediction_queries", trained->prediction_queries);
+  const std::pair<const char*, torch::nn::Module*> modules[] = {
+      {"backbone", trained->backbone.get()},
+      {"head", trained->head.get()},
+      {"encoder", trained->encoder.get()},
+      {"forward_head", trained->forward_head.get()},
+      {"inverse_head", trained->inverse_head.get()}};
+  for (const auto& [key, module] : modules) {
+    torch::serialize::OutputArchive nested;
+    module->save(nested);
+    older.write(key, nested);
+  }
+  const std::string older_path = out + "/older.pt";
+  older.save_to(older_path);
+  SkytopiaModel loaded(c.model);
+  load_checkpoint(older_path, loaded);
+  for (const auto& p : trained->named_parameters()) {
+    if (p.key().starts_with("goal_head.")) continue;
+    EXPECT_TRUE(torch::equal(p.value(), loaded->named_parameters()[p.key()])) << p.key();
+  }
+
+  // The goal-input probe reads G_χ back, and which goal view it is given reaches G_χ; the
+  // deployed file, without G_χ, gives no such figure.
+  const DemoDataset data(eval::list_flights(demo_dir()), c.model.image_size);
+  const GoalProbeScores probed = goal_probe(out + "/checkpoint.pt", data, 64, 0);
+  ASSERT_TRUE(probed.goal_pose);
+  for (double e : {probed.goal_pose->image, probed.goal_pose->unrelated, probed.goal_pose->median})
+    EXPECT_TRUE(std::isfinite(e) && e > 0) << e;
+  EXPECT_NE(probed.goal_pose->image, probed.goal_pose->unrelated);
+  EXPECT_FALSE(goal_probe(out + "/deployed.pt", data, 64, 0).goal_pose);
 }
 
 TEST(Train, AResumedRunEqualsAnUninterruptedOne) {
@@ -295,6 +360,8 @@ TEST(GoalProbe, ScoresEachGoalInputTheSameOnTheFullAndTheDeployedCheckpoint) {
   EXPECT_DOUBLE_EQ(deployed.image, full.image);
   EXPECT_DOUBLE_EQ(deployed.unrelated, full.unrelated);
   EXPECT_DOUBLE_EQ(deployed.none, full.none);
+  EXPECT_FALSE(full.goal_pose);  // G_χ did not train (λ_goal = 0)
+  EXPECT_FALSE(deployed.goal_pose);
   // Other noise, other chunks.
   EXPECT_NE(goal_probe(out + "/checkpoint.pt", data, 100, 1).none, full.none);
 
