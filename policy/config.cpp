@@ -97,6 +97,7 @@ void model_fields(Visitor& v, ModelConfig* m) {
   v.integer("queries_per_transition", &m->queries_per_transition, 1, 64);
   v.integer("control_queries", &m->control_queries, 1, 128);
   v.boolean("pooled_goal", &m->pooled_goal);
+  v.boolean("stacked_goal", &m->stacked_goal);
   v.boolean("proprioception", &m->proprioception);
   v.integer("encoder_patch", &m->encoder_patch, 2, 64);
   v.integer("encoder_width", &m->encoder_width, 16, 1024);

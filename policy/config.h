@@ -29,6 +29,9 @@ struct ModelConfig {
   int queries_per_transition = 8;  ///< z^p_k
   int control_queries = 32;        ///< z^c
   bool pooled_goal = false;        ///< w/ PG: the goal view as one mean-pooled token
+  /// Not in the paper: the goal view's tokens patchify it stacked on the current view (6
+  /// channels, their own patch embedding), so each goal token sees both views at its place.
+  bool stacked_goal = false;
   /// Whether the state token carries the body velocities and the attitude (state dims 0-5 and
   /// 9-12) or only the goal vector. Velocity and tilt echo the last command, so a cloned policy
   /// that sees them learns to repeat it and never starts a turn on its own (the copycat problem);

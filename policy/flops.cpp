@@ -6,11 +6,12 @@ namespace {
 constexpr int64_t kStateInputs = ModelConfig::kStateDims + 2;
 
 int64_t backbone_flops(const ModelConfig& m, bool goal_view, bool prediction) {
-  const int64_t views = goal_view ? 2 : 1;
   const int64_t goal_tokens = goal_view ? (m.pooled_goal ? 1 : m.view_tokens()) : 0;
   const int64_t tokens = m.view_tokens() + goal_tokens + 1 + m.control_queries +
                          (prediction ? ModelConfig::kTransitions * m.queries_per_transition : 0);
-  int64_t f = views * linear_flops(m.view_tokens(), 3 * m.patch * m.patch, m.width);
+  int64_t f = linear_flops(m.view_tokens(), 3 * m.patch * m.patch, m.width);
+  if (goal_view)
+    f += linear_flops(m.view_tokens(), (m.stacked_goal ? 6 : 3) * m.patch * m.patch, m.width);
   f += linear_flops(1, kStateInputs, m.width);
   f += m.layers * block_flops(tokens, m.width);
   return f;

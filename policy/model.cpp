@@ -65,6 +65,10 @@ BackboneImpl::BackboneImpl(const ModelConfig& c) : config(c) {
   blocks = register_module("blocks", torch::nn::ModuleList());
   for (int i = 0; i < c.layers; ++i) blocks->push_back(Block(d, c.heads));
   norm = register_module("norm", torch::nn::LayerNorm(torch::nn::LayerNormOptions({d})));
+  if (c.stacked_goal)  // last, so that without it the weights are drawn as before
+    goal_patchify =
+        register_module("goal_patchify",
+                        torch::nn::Conv2d(torch::nn::Conv2dOptions(6, d, c.patch).stride(c.patch)));
 }
 
 BackboneOutput BackboneImpl::forward(const torch::Tensor& view, const torch::Tensor& goal_view,
@@ -77,7 +81,10 @@ BackboneOutput BackboneImpl::forward(const torch::Tensor& view, const torch::Ten
   std::vector<torch::Tensor> parts = {tokens(view) + view_position + view_type};
   int64_t goal_tokens = 0;
   if (goal_view.defined()) {
-    torch::Tensor g = tokens(goal_view);
+    torch::Tensor g =
+        config.stacked_goal
+            ? goal_patchify(torch::cat({goal_view, view}, 1)).flatten(2).transpose(1, 2)
+            : tokens(goal_view);
     g = config.pooled_goal ? g.mean(1, /*keepdim=*/true) + goal_type
                            : g + goal_position + goal_type;
     goal_tokens = g.size(1);

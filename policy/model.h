@@ -39,10 +39,11 @@ struct BackboneOutput {
 };
 
 /// B_θ. Tokens: current view, goal view (S²/P² spatial tokens, or one pooled token with
-/// pooled_goal), the state token [s̃, m^p, m^g], then z^c, then z^p. View and state tokens see
-/// each other; z^c sees them and itself, z^p them and itself. Because neither query group sees the
-/// other, dropping z^p (deployment) leaves z^c exactly as it was. A missing goal view (m^g = 0) is
-/// masked out of every key, which is the same as leaving its tokens out.
+/// pooled_goal; with stacked_goal patchified from the goal view stacked on the current view), the
+/// state token [s̃, m^p, m^g], then z^c, then z^p. View and state tokens see each other; z^c sees
+/// them and itself, z^p them and itself. Because neither query group sees the other, dropping z^p
+/// (deployment) leaves z^c exactly as it was. A missing goal view (m^g = 0) is masked out of every
+/// key, which is the same as leaving its tokens out.
 struct BackboneImpl : torch::nn::Module {
   explicit BackboneImpl(const ModelConfig& c);
   /// view, goal_view [B, 3, S, S]; state [B, 13]; modes [B, 2]; prediction_queries [1, K·8, D]
@@ -52,6 +53,7 @@ struct BackboneImpl : torch::nn::Module {
                          const torch::Tensor& prediction_queries = {});
   ModelConfig config;
   torch::nn::Conv2d patchify{nullptr};
+  torch::nn::Conv2d goal_patchify{nullptr};  ///< with stacked_goal only: [o^g, o_t] → goal tokens
   torch::Tensor view_position, goal_position, view_type, goal_type, control_queries;
   torch::nn::Linear state_in{nullptr};
   torch::nn::ModuleList blocks;

@@ -101,6 +101,7 @@ TEST(PolicyConfig, TheShippedConfigsParseAndDifferOnlyInTheirSwitch) {
   const Config pg = read_config(dir + "/skytopia_pg.json");
   const Config rh = read_config(dir + "/skytopia_rh.json");
   const Config goal_pose = read_config(dir + "/skytopia_goal_pose.json");
+  const Config stacked = read_config(dir + "/skytopia_goal_pose_stacked.json");
   EXPECT_EQ(wo_both.train.lambda_fwd + wo_both.train.lambda_inv, 0);
   EXPECT_EQ(wo_inv.train.lambda_inv, 0);
   EXPECT_GT(wo_inv.train.lambda_fwd, 0);
@@ -112,7 +113,10 @@ TEST(PolicyConfig, TheShippedConfigsParseAndDifferOnlyInTheirSwitch) {
   EXPECT_GT(goal_pose.train.lambda_goal, 0);
   EXPECT_EQ(goal_pose.train.lambda_fwd, full.train.lambda_fwd);
   EXPECT_EQ(goal_pose.train.lambda_inv, full.train.lambda_inv);
-  for (const Config* c : {&wo_both, &wo_inv, &wo_fwd, &pg, &rh, &goal_pose}) {
+  EXPECT_FALSE(full.model.stacked_goal || goal_pose.model.stacked_goal);
+  EXPECT_TRUE(stacked.model.stacked_goal);
+  EXPECT_EQ(stacked.train.lambda_goal, goal_pose.train.lambda_goal);
+  for (const Config* c : {&wo_both, &wo_inv, &wo_fwd, &pg, &rh, &goal_pose, &stacked}) {
     EXPECT_NE(c->name, full.name);
     EXPECT_EQ(c->model.width, full.model.width);
     EXPECT_EQ(c->train.steps, full.train.steps);

@@ -103,6 +103,35 @@ TEST(Backbone, APooledGoalIsOneToken) {
   EXPECT_TRUE(torch::allclose(b(in.view, flipped, in.state, in.modes).control, z, 1e-4, 1e-5));
 }
 
+TEST(Backbone, AStackedGoalViewIsPatchifiedWithTheCurrentView) {
+  torch::manual_seed(5);
+  Config c = testing::tiny_config();
+  Backbone plain(c.model);
+  randomise(*plain);
+  c.model.stacked_goal = true;
+  Backbone stacked(c.model);
+  // Every shared weight equal, and the stacked embedding blind to the current view's channels:
+  // then the two backbones are the same function.
+  {
+    torch::NoGradGuard no_grad;
+    for (const auto& p : plain->named_parameters()) stacked->named_parameters()[p.key()].copy_(*p);
+    stacked->goal_patchify->weight.zero_();
+    stacked->goal_patchify->weight.slice(1, 0, 3).copy_(plain->patchify->weight);
+    stacked->goal_patchify->bias.copy_(plain->patchify->bias);
+  }
+  Inputs in;
+  const torch::Tensor z = plain(in.view, in.goal, in.state, in.modes).control;
+  EXPECT_TRUE(
+      torch::allclose(stacked(in.view, in.goal, in.state, in.modes).control, z, 1e-5, 1e-6));
+  // Seeing the current view's channels, the goal tokens change with it.
+  {
+    torch::NoGradGuard no_grad;
+    stacked->goal_patchify->weight.slice(1, 3, 6).normal_(0, 0.2);
+  }
+  EXPECT_FALSE(
+      torch::allclose(stacked(in.view, in.goal, in.state, in.modes).control, z, 1e-3, 1e-3));
+}
+
 class CheckpointTest : public ::testing::Test {
  protected:
   void SetUp() override {
