@@ -29,19 +29,27 @@ struct Row {
   double loss, act, fwd, inv;
 };
 
-std::vector<Row> read_log(const std::string& path) {
+// loss.csv's header and its rows' cells.
+std::pair<std::string, std::vector<std::vector<std::string>>> read_csv(const std::string& path) {
   std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  EXPECT_EQ(line, "kind,step,lr,loss,act,fwd,inv,grad_norm,seconds");
-  std::vector<Row> rows;
+  std::string header, line;
+  std::getline(in, header);
+  std::vector<std::vector<std::string>> rows;
   while (std::getline(in, line)) {
     std::stringstream cells(line);
-    std::string c[9];
-    for (std::string& cell : c) std::getline(cells, cell, ',');
+    std::vector<std::string>& row = rows.emplace_back();
+    for (std::string cell; std::getline(cells, cell, ',');) row.push_back(cell);
+  }
+  return {header, rows};
+}
+
+std::vector<Row> read_log(const std::string& path) {
+  const auto [header, cells] = read_csv(path);
+  EXPECT_EQ(header, "kind,step,lr,loss,act,fwd,inv,grad_norm,seconds");
+  std::vector<Row> rows;
+  for (const std::vector<std::string>& c : cells)
     rows.push_back({c[0], std::stoi(c[1]), std::stod(c[3]), std::stod(c[4]), std::stod(c[5]),
                     std::stod(c[6])});
-  }
   return rows;
 }
 
@@ -102,17 +110,10 @@ TEST(Train, TheGoalPoseHeadTrainsWhenItsLambdaIsSetAndOlderCheckpointsStillLoad)
   c.train.goal_modes = {0, 0, 0.5, 0.5};  // every example has a goal view to locate
   const std::string out = run_dir("goal_pose");
   train(c, {.data_dir = demo_dir(), .out_dir = out, .steps = 300, .holdout_every = 0});
-  std::ifstream in(out + "/loss.csv");
-  std::string line;
-  std::getline(in, line);
-  ASSERT_EQ(line, "kind,step,lr,loss,act,fwd,inv,goal,grad_norm,seconds");
+  const auto [header, cells] = read_csv(out + "/loss.csv");
+  ASSERT_EQ(header, "kind,step,lr,loss,act,fwd,inv,goal,grad_norm,seconds");
   std::vector<double> goal;
-  while (std::getline(in, line)) {
-    std::stringstream cells(line);
-    std::string cell;
-    for (int i = 0; i < 8; ++i) std::getline(cells, cell, ',');
-    goal.push_back(std::stod(cell));
-  }
+  for (const std::vector<std::string>& row : cells) goal.push_back(std::stod(row.at(7)));
   ASSERT_EQ(goal.size(), 300u);
   const double first = std::accumulate(goal.begin(), goal.begin() + 10, 0.0) / 10;
   const double last = std::accumulate(goal.end() - 10, goal.end(), 0.0) / 10;
