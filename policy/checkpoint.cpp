@@ -47,11 +47,15 @@ torch::serialize::InputArchive open(const std::string& path) {
   return archive;
 }
 
+// Without `required`, a missing key leaves the module as it is.
 void read_module(torch::serialize::InputArchive& archive, const std::string& path,
-                 const std::string& key, torch::nn::Module* module) {
+                 const std::string& key, torch::nn::Module* module, bool required = true) {
   torch::serialize::InputArchive nested;
   try {
-    if (!archive.try_read(key, nested)) throw core::InputError(path, "has no '" + key + "'");
+    if (!archive.try_read(key, nested)) {
+      if (!required) return;
+      throw core::InputError(path, "has no '" + key + "'");
+    }
     module->load(nested);
   } catch (const c10::Error& e) {
     throw core::InputError(
@@ -117,9 +121,7 @@ void load_checkpoint(const std::string& path, SkytopiaModel& model) {
   read_module(archive, path, "forward_head", model->forward_head.get());
   read_module(archive, path, "inverse_head", model->inverse_head.get());
   // Checkpoints written before G_χ existed have none; it keeps its initial weights then.
-  torch::serialize::InputArchive goal_head;
-  if (archive.try_read("goal_head", goal_head))
-    read_module(archive, path, "goal_head", model->goal_head.get());
+  read_module(archive, path, "goal_head", model->goal_head.get(), /*required=*/false);
 }
 
 void load_control_path(const std::string& path, Backbone& backbone, ActionHead& head) {

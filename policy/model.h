@@ -105,8 +105,7 @@ TORCH_MODULE(InverseHead);
 /// z^c to locate the goal view, which the action head reads; deployment drops it like P_ψ and Q_ξ.
 struct GoalPoseHeadImpl : torch::nn::Module {
   explicit GoalPoseHeadImpl(const ModelConfig& c);
-  /// z^c [B, 32, D] → [B, 3]: x, y and yaw turned, x and y in units of kMetresPerUnit, the yaw in π
-  /// rad.
+  /// z^c [B, 32, D] → [B, 3]: x and y in units of kMetresPerUnit, the yaw turned in π rad.
   torch::Tensor forward(const torch::Tensor& control);
   /// What one unit of each output is: 4 m for x and y (about what the expert flies in the longest
   /// Δ, 4 s), π rad for the yaw.
@@ -149,8 +148,8 @@ struct SkytopiaModelImpl : torch::nn::Module {
   ForwardHead forward_head{nullptr};
   InverseHead inverse_head{nullptr};
   ActionHead head{nullptr};
-  GoalPoseHead goal_head{
-      nullptr};  ///< registered last, so the others' initial weights are as before
+  /// G_χ, registered last, so that the other modules' initial weights are drawn as before it.
+  GoalPoseHead goal_head{nullptr};
 };
 TORCH_MODULE(SkytopiaModel);
 
