@@ -73,6 +73,10 @@ void run_pretrain(const PretrainArgs& a) {
 void run_train(const TrainArgs& a, const std::string& command) {
   policy::Config config = policy::read_config(a.config);
   if (a.threads > 0) config.train.threads = a.threads;
+  // L_fwd and L_inv are only as good as f_phi's latents, and a random f_phi's carry no motion
+  // (README, "Probes and the encoder"); a fresh run that would use one says so as it starts.
+  const bool random_encoder = config.method == "skytopia" && a.encoder.empty() && a.init.empty() &&
+                              (config.train.lambda_fwd > 0 || config.train.lambda_inv > 0);
   policy::TrainOptions o{.data_dir = a.data,
                          .out_dir = a.out,
                          .steps = a.steps,
@@ -101,6 +105,12 @@ void run_train(const TrainArgs& a, const std::string& command) {
     }
     if (!training) {
       if (loading) loading->finish();
+      if (random_encoder && p.step == 1)
+        std::fprintf(stderr,
+                     "note: no --encoder, so f_phi is random and frozen, and its latents carry no "
+                     "motion for L_fwd and L_inv to learn from; pretrain one first with `skytopia "
+                     "pretrain-encoder --data %s --out F.pt` and pass --encoder F.pt\n",
+                     a.data.c_str());
       training = std::make_unique<Progress>("train " + config.name, p.steps - p.step + 1, 10.0);
     }
     std::snprintf(detail, sizeof detail, "step %d loss %.4f%s lr %.2e", p.step, p.loss,

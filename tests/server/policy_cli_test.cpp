@@ -60,10 +60,12 @@ TEST_F(PolicyCli, TrainsResumesProbesAndFliesTheResult) {
   Result r = run(train_args(6));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("trained tiny: 6 steps (resumed at 0)"), std::string::npos) << r.out;
-  EXPECT_NE(r.err.find("train tiny ["), std::string::npos) << r.err;  // the progress bar
+  EXPECT_NE(r.err.find("train tiny ["), std::string::npos) << r.err;     // the progress bar
+  EXPECT_NE(r.err.find("f_phi is random"), std::string::npos) << r.err;  // no --encoder
   r = run(train_args(8));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("8 steps (resumed at 6)"), std::string::npos) << r.out;
+  EXPECT_EQ(r.err.find("f_phi is random"), std::string::npos) << r.err;  // said once, at the start
   const std::string log = slurp(dir_ / "run" / "loss.csv");
   EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1 + 8) << log;  // 10 flights: none held out
 
