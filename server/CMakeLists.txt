@@ -13,12 +13,15 @@ add_library(skytopia_server STATIC
   bench_command.cpp
   probe_command.cpp
   eval_runs.cpp
+  benchmarks.cpp
   eval_workers.cpp
   dds_commands.cpp
   # ground station
   topic_bus.cpp
   episode_store.cpp
   http_server.cpp
+  static_files.cpp
+  rate_limiter.cpp
   frame_message.cpp
   scene_assets.cpp
   ground_station.cpp
@@ -26,7 +29,7 @@ add_library(skytopia_server STATIC
   dds_bridge.cpp
 )
 # Where the bundled policies and the shipped configs are.
-set_source_files_properties(agents.cpp PROPERTIES COMPILE_DEFINITIONS
+set_source_files_properties(agents.cpp benchmarks.cpp PROPERTIES COMPILE_DEFINITIONS
   "SKYTOPIA_ASSETS_DIR=\"${PROJECT_SOURCE_DIR}/assets\"")
 set_source_files_properties(train_command.cpp bench_command.cpp PROPERTIES COMPILE_DEFINITIONS
   "SKYTOPIA_POLICY_CONFIGS=\"${PROJECT_SOURCE_DIR}/policy/configs\"")

@@ -12,6 +12,7 @@
 #include "engine/core/rng.h"
 #include "engine/eval/episode_runner.h"
 #include "engine/eval/results_table.h"
+#include "engine/nav/difficulty.h"
 #include "engine/nav/episode_sampler.h"
 #include "engine/nav/occupancy_grid.h"
 #include "engine/nav/planner.h"
@@ -19,6 +20,7 @@
 #include "engine/render/renderer.h"
 #include "engine/render/top_down_map.h"
 #include "engine/scene/catalogue.h"
+#include "engine/scene/scene_generator.h"
 #include "server/agents.h"
 #include "server/dds/dds.h"
 #include "server/dds/remote_vehicle.h"
@@ -136,7 +138,10 @@ struct GroundStation::Flight {
 };
 
 GroundStation::GroundStation(StationOptions options, EpisodeStore* store)
-    : options_(std::move(options)), store_(store) {
+    : options_(std::move(options)),
+      store_(store),
+      view_limit_({.burst = options_.view_burst, .per_second = options_.views_per_second}),
+      viewer_views_(view_limit_.options()) {
   if (!options_.vehicle.empty()) {
     dds::check_name(options_.vehicle, "--vehicle");
     participant_ =
@@ -167,6 +172,23 @@ GroundStation::~GroundStation() {
   closing_ = true;
   recorder_.join();
   fanout_.join();
+}
+
+bool GroundStation::is_operator(const std::string& token) const {
+  return !options_.token.empty() && token == options_.token;
+}
+
+bool GroundStation::view_allowed(const HttpRequest& r) {
+  if (!view_limit_.allow(r.connection)) return false;
+  return is_operator(r.token) || viewer_views_.allow(0);
+}
+
+bool GroundStation::ready(const scene::CatalogueEntry& entry) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (scenes_.count(entry.id)) return true;
+  }
+  return scene::is_cached(entry, scene::default_cache_dir());
 }
 
 std::shared_ptr<GroundStation::LoadedScene> GroundStation::scene(const std::string& id) {
@@ -573,7 +595,7 @@ HttpResponse GroundStation::http(const HttpRequest& r) {
       std::string id, part;
       std::getline(rest, id, '/');
       std::getline(rest, part, '/');
-      return scene_route(id, part, r.target);
+      return scene_route(id, part, r);
     }
     if (path == "/api/agents") {
       json out = json::array();
@@ -693,13 +715,22 @@ HttpResponse GroundStation::http(const HttpRequest& r) {
 }
 
 HttpResponse GroundStation::scene_route(const std::string& id, const std::string& part,
-                                        const std::string& target) {
-  if (!scene::find_scene(id)) return json_response(404, error_message("no scene '" + id + "'"));
-  if (part != "map" && part != "map.jpg" && part != "points" && part != "view")
+                                        const HttpRequest& r) {
+  const scene::CatalogueEntry* entry = scene::find_scene(id);
+  if (!entry) return json_response(404, error_message("no scene '" + id + "'"));
+  if (part != "map" && part != "map.jpg" && part != "points" && part != "view" && part != "line")
     return json_response(404, error_message("no route /api/scenes/" + id + "/" + part));
+  if (!is_operator(r.token) && !ready(*entry))
+    return json_response(403, error_message("scene '" + id +
+                                            "' is not generated yet, and generating a scene is an "
+                                            "operator action (the operator URL of serve, or "
+                                            "`skytopia scene generate " +
+                                            id + "`)"));
+  if (part == "view" && !view_allowed(r))
+    return json_response(429, error_message("too many goal views at once: try again shortly"));
   std::shared_ptr<LoadedScene> s = scene(id);
   const scene::SceneSpec& spec = s->scene.spec;
-  const auto q = query(target);
+  const auto q = query(r.target);
   if (part == "points") {
     size_t max = 30000;
     if (q.count("max")) {
@@ -711,6 +742,15 @@ HttpResponse GroundStation::scene_route(const std::string& id, const std::string
     const auto* bytes = reinterpret_cast<const uint8_t*>(points.data());
     return {200, "application/octet-stream", "",
             std::make_shared<const std::vector<uint8_t>>(bytes, bytes + 4 * points.size())};
+  }
+  if (part == "line") {
+    const auto number = [&](const char* k) { return static_cast<float>(query_number(q, k)); };
+    const Eigen::Vector2f a(number("x0"), number("y0")), b(number("x1"), number("y1"));
+    for (const Eigen::Vector2f& p : {a, b})
+      if (!spec.bounds.contains({p.x(), p.y(), nav::flight_altitude(spec)}))
+        throw core::InputError("x0, y0, x1, y1", "outside the scene bounds");
+    return json_response(
+        200, {{"blocked", nav::line_blocked(s->grid, a, b)}, {"length", (b - a).norm()}});
   }
   std::lock_guard<std::mutex> lock(s->views);
   if (part == "view") {
@@ -766,8 +806,8 @@ std::string GroundStation::handle(const std::shared_ptr<WsConnection>& c, std::s
   try {
     if (op == "ping") return json({{"op", "pong"}}).dump();
     if (op == "hello") {
-      const bool is_operator = !options_.token.empty() && j.contains("token") &&
-                               j["token"].is_string() && j["token"] == options_.token;
+      const bool is_operator =
+          j.contains("token") && j["token"].is_string() && this->is_operator(j["token"]);
       {
         std::lock_guard<std::mutex> lock(mutex_);
         clients_[c->id()].operator_role = is_operator;

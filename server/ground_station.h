@@ -21,8 +21,10 @@
 //           speed?} compare{...fly, agents | from, agents} stop{flight} speed{flight, speed} ping
 //   server: welcome{role, connection} flight{flight} comparison{comparison, flights} telemetry
 //           path event{kind} error{message} pong, and binary frames (server/frame_message.h).
-// Any number of viewers watch; control (fly, stop, speed) needs the operator token. Every bad
-// message gets an error to its sender only, and the station carries on.
+// Any number of viewers watch; control (fly, stop, speed) needs the operator token, and so does
+// generating a scene that is not in the cache (an HTTP request proves it with "Authorization:
+// Bearer <token>"). Goal-view renders are rate-limited per connection, and for all viewers
+// together. Every bad message gets an error to its sender only, and the station carries on.
 #pragma once
 
 #include <Eigen/Core>
@@ -36,8 +38,10 @@
 #include <vector>
 
 #include "engine/eval/episode.h"
+#include "engine/scene/catalogue.h"
 #include "server/episode_store.h"
 #include "server/http_server.h"
+#include "server/rate_limiter.h"
 #include "server/topic_bus.h"
 
 namespace skytopia::server {
@@ -45,6 +49,7 @@ namespace skytopia::server {
 namespace dds {
 class Participant;
 }
+
 
 struct StationOptions {
   std::string token;                        ///< the operator token; empty: nobody may control
@@ -58,6 +63,10 @@ struct StationOptions {
   /// Fly this DDS vehicle (a sim-node's --name) instead of simulating one: one flight at a time.
   std::string vehicle;
   int dds_domain = 0;
+  /// Goal-view renders one HTTP connection may ask for at once, and then per second. Viewers (no
+  /// operator token) share one such allowance besides, so new connections do not add to it.
+  double view_burst = 8;
+  double views_per_second = 2;
 };
 
 struct FlightRequest {
@@ -128,7 +137,12 @@ class GroundStation : public ServerHandler {
                                               const std::string& comparison);
   void run_flight(std::shared_ptr<Flight> flight);
   HttpResponse scene_route(const std::string& id, const std::string& part,
-                           const std::string& target);
+                           const HttpRequest& request);
+  bool is_operator(const std::string& token) const;
+  /// Takes a goal view from the connection's bucket and, for a viewer, from all viewers' one.
+  bool view_allowed(const HttpRequest& request);
+  /// True when the scene is loaded or in the cache: when using it generates nothing.
+  bool ready(const scene::CatalogueEntry& entry);
   void publish(Message m);  // counted, so wait_idle knows when the recorder has caught up
   void record();
   void fan_out();
@@ -143,6 +157,8 @@ class GroundStation : public ServerHandler {
   std::map<std::string, std::shared_ptr<LoadedScene>> scenes_;
   std::map<std::string, std::shared_ptr<Flight>> flights_;
   std::map<uint64_t, Client> clients_;
+  RateLimiter view_limit_;    // per connection
+  RateLimiter viewer_views_;  // all viewers together
   int next_flight_ = 1;
   int next_comparison_ = 1;
   std::atomic<bool> closing_{false};

@@ -7,7 +7,6 @@
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
 #include <deque>
-#include <filesystem>
 #include <fstream>
 #include <mutex>
 #include <optional>
@@ -15,6 +14,7 @@
 #include <thread>
 
 #include "engine/core/error.h"
+#include "server/static_files.h"
 
 namespace skytopia::server {
 
@@ -25,7 +25,6 @@ namespace http = beast::http;
 namespace websocket = beast::websocket;
 namespace net = boost::asio;
 using tcp = net::ip::tcp;
-namespace fs = std::filesystem;
 
 // Over this multiple of max_message a message is not even buffered: the connection closes.
 constexpr size_t kHardLimitFactor = 4;
@@ -40,14 +39,16 @@ std::string error_json(std::string_view message) {
   return R"({"op":"error","message":")" + escaped + "\"}";
 }
 
-// Maps a URL path under static_dir; empty when it would leave it or names nothing.
-std::string static_path(const std::string& root, std::string_view target) {
-  std::string path(target.substr(0, target.find('?')));
-  if (path.empty() || path == "/") path = "/index.html";
-  if (path.find("..") != std::string::npos || path.find('\0') != std::string::npos) return "";
-  const fs::path p = fs::path(root) / path.substr(1);
-  std::error_code ec;
-  return fs::is_regular_file(p, ec) ? p.string() : "";
+std::string_view authorization(const http::request<http::string_body>& req) {
+  const auto value = req[http::field::authorization];
+  return {value.data(), value.size()};
+}
+
+// The operator token of an "Authorization: Bearer <token>" header; empty without one.
+std::string bearer_token(std::string_view authorization) {
+  constexpr std::string_view kScheme = "Bearer ";
+  if (authorization.substr(0, kScheme.size()) != kScheme) return "";
+  return std::string(authorization.substr(kScheme.size()));
 }
 
 class WsSession : public WsConnection, public std::enable_shared_from_this<WsSession> {
@@ -196,7 +197,12 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
  public:
   HttpSession(tcp::socket socket, const ServerOptions& options, ServerHandler* handler,
               std::atomic<uint64_t>* ids, int port)
-      : stream_(std::move(socket)), options_(options), handler_(handler), ids_(ids), port_(port) {}
+      : stream_(std::move(socket)),
+        options_(options),
+        handler_(handler),
+        ids_(ids),
+        port_(port),
+        id_(++*ids) {}
 
   void read() {
     parser_.emplace();
@@ -224,7 +230,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     }
     const std::string target(req.target());
     if (target.rfind("/api/", 0) == 0) {
-      HttpRequest r{std::string(req.method_string()), target, req.body()};
+      HttpRequest r{std::string(req.method_string()), target, req.body(), id_,
+                    bearer_token(authorization(req))};
       HttpResponse out;
       try {
         out = handler_->http(r);
@@ -236,12 +243,12 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     }
     if (req.method() != http::verb::get && req.method() != http::verb::head)
       return reply(req, 405, "text/plain", "only GET for files");
-    const std::string path = static_path(options_.static_dir, target);
-    if (path.empty()) return reply(req, 404, "text/plain", "not found: " + target);
-    std::ifstream in(path, std::ios::binary);
+    const std::optional<std::string> path = static_file(options_.static_dir, target);
+    if (!path) return reply(req, 404, "text/plain", "not found");
+    std::ifstream in(*path, std::ios::binary);
     std::stringstream body;
     body << in.rdbuf();
-    reply(req, 200, std::string(mime_type(path)), body.str());
+    reply(req, 200, std::string(mime_type(*path)), body.str());
   }
 
   void reply(const http::request<http::string_body>& req, int status, const std::string& type,
@@ -278,6 +285,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   ServerHandler* handler_;
   std::atomic<uint64_t>* ids_;
   int port_;
+  uint64_t id_;  // this connection's, as HttpRequest::connection
 };
 
 }  // namespace

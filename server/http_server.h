@@ -7,7 +7,8 @@
 //   http.stop();
 //
 // Requests to /api/... go to ServerHandler::http; /ws upgrades to a WebSocket whose messages go to
-// ws_text / ws_binary; everything else is a file under static_dir (index.html for "/"). The Origin
+// ws_text / ws_binary; everything else is a file under static_dir (index.html for "/"), found by
+// server/static_files.h, which never leaves static_dir. The Origin
 // of a WebSocket upgrade must be the server's own (or one of allowed_origins): browsers on other
 // sites cannot drive a local drone. Messages over max_message bytes are refused with an error to
 // that client, which stays connected; much larger ones (over 4x) close it. Each connection has its
@@ -28,6 +29,8 @@ struct HttpRequest {
   std::string method;  ///< "GET", "POST", ...
   std::string target;  ///< path and query, e.g. "/api/episodes?scene=indoor-01"
   std::string body;
+  uint64_t connection = 0;  ///< the TCP connection's id, unique among HTTP and WebSocket ones
+  std::string token;        ///< from "Authorization: Bearer <token>"; empty without one
 };
 
 struct HttpResponse {

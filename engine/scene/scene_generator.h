@@ -18,6 +18,10 @@ inline constexpr const char* kProceduralSource = "procedural/1";
 /// Plans the layout, samples its Gaussians and builds the SDF: the same bytes for the same entry.
 Scene generate_scene(const CatalogueEntry& entry, int threads = 2);
 
+/// True when `cache_dir` holds a complete scene of `entry` from the same seed, generator and
+/// catalogue version.
+bool is_cached(const CatalogueEntry& entry, const std::string& cache_dir);
+
 /// The folder of `entry` under `cache_dir`. Generates and saves it first unless a complete scene
 /// from the same seed and generator is already there (or always, with `force`).
 std::string ensure_scene(const CatalogueEntry& entry, const std::string& cache_dir,

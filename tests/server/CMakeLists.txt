@@ -1,5 +1,5 @@
 # The skytopia binary as a user runs it (cli_test_util.h starts it).
-sky_test(scene_cli_test SOURCES scene_cli_test.cpp LIBS skytopia_core LABELS integration)
+sky_test(scene_cli_test SOURCES scene_cli_test.cpp LIBS skytopia_core skytopia_render LABELS integration)
 sky_test(eval_cli_test SOURCES eval_cli_test.cpp LIBS skytopia_core LABELS integration)
 sky_test(collect_cli_test SOURCES collect_cli_test.cpp LIBS skytopia_core LABELS "integration;slow")
 sky_test(policy_cli_test SOURCES policy_cli_test.cpp LIBS skytopia_core skytopia_eval LABELS integration)
@@ -26,3 +26,8 @@ sky_test(dds_cli_test SOURCES dds_cli_test.cpp LIBS skytopia_core LABELS integra
 add_dependencies(dds_cli_test skytopia)
 sky_test(dds_bridge_test SOURCES dds_bridge_test.cpp LIBS skytopia_server LABELS integration)
 add_dependencies(dds_bridge_test skytopia)
+
+# The edge's pieces on their own, then the hostile-client suite through the real edge.
+sky_test(static_files_test SOURCES static_files_test.cpp LIBS skytopia_server LABELS unit)
+sky_test(rate_limiter_test SOURCES rate_limiter_test.cpp LIBS skytopia_server LABELS unit)
+sky_test(hostile_client_test SOURCES hostile_client_test.cpp LIBS skytopia_server sky_ws_test_client LABELS integration)

@@ -162,7 +162,10 @@ TEST_F(Bridge, TheStationFliesASimNodesVehicle) {
   so.dds_domain = 50;
   GroundStation station(so, nullptr);
   // The browser is told which vehicle it flies.
-  const HttpResponse config = station.http({"GET", "/api/config", ""});
+  HttpRequest get_config;
+  get_config.method = "GET";
+  get_config.target = "/api/config";
+  const HttpResponse config = station.http(get_config);
   EXPECT_EQ(json::parse(config.body)["vehicle"], "dds:remote1 (domain 50)");
   Subscription frames = station.bus().subscribe({Topic::kFrame, Topic::kFlightEvent}, 4096);
   station.fly(request());

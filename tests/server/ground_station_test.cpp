@@ -222,6 +222,19 @@ TEST_F(Station, ServesTheViewsTheBrowserDraws) {
   EXPECT_EQ(view.result_int(), 200);
   EXPECT_EQ(view.content_type, "image/jpeg");
 
+  // The straight line from start to goal: blocked exactly when the episode says so.
+  const std::string line = "/api/scenes/indoor-01/line?x0=" + std::to_string(start.x()) +
+                           "&y0=" + std::to_string(start.y()) + "&x1=" + std::to_string(goal.x()) +
+                           "&y1=" + std::to_string(goal.y());
+  const json check = json::parse(testing::http_get(port, line).body());
+  ASSERT_TRUE(episode_->difficulty);
+  EXPECT_EQ(check["blocked"].get<bool>(), episode_->difficulty->line_blocked);
+  EXPECT_NEAR(check["length"].get<double>(), episode_->euclidean_distance, 0.01);
+  EXPECT_EQ(testing::http_get(port, "/api/scenes/indoor-01/line?x0=1&y0=1&x1=2").result_int(), 400);
+  EXPECT_EQ(
+      testing::http_get(port, "/api/scenes/indoor-01/line?x0=1&y0=1&x1=1e30&y1=2").result_int(),
+      400);
+
   EXPECT_EQ(testing::http_get(port, "/api/scenes/atlantis-01/map").result_int(), 404);
   EXPECT_EQ(testing::http_get(port, "/api/scenes/indoor-01/sky").result_int(), 404);
   EXPECT_EQ(testing::http_get(port, "/api/scenes/indoor-01/view?x=1&y=nan&yaw=0").result_int(),

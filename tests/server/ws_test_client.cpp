@@ -13,17 +13,43 @@ namespace websocket = beast::websocket;
 namespace net = boost::asio;
 using tcp = net::ip::tcp;
 
-HttpReply http_get(int port, const std::string& target) {
+std::vector<HttpReply> http_get_all(int port, const std::vector<std::string>& targets,
+                                    const std::string& token) {
   net::io_context ioc;
   tcp::socket socket(ioc);
   socket.connect({net::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port)});
-  http::request<http::string_body> req(http::verb::get, target, 11);
-  req.set(http::field::host, "127.0.0.1");
-  http::write(socket, req);
+  beast::flat_buffer buffer;
+  std::vector<HttpReply> replies;
+  for (const std::string& target : targets) {
+    http::request<http::string_body> req(http::verb::get, target, 11);
+    req.set(http::field::host, "127.0.0.1");
+    req.keep_alive(true);
+    if (!token.empty()) req.set(http::field::authorization, "Bearer " + token);
+    http::write(socket, req);
+    http::response<http::string_body> res;
+    http::read(socket, buffer, res);
+    replies.push_back({static_cast<int>(res.result_int()),
+                       std::string(res[http::field::content_type]), res.body()});
+  }
+  return replies;
+}
+
+HttpReply http_get(int port, const std::string& target, const std::string& token) {
+  return http_get_all(port, {target}, token).front();
+}
+
+HttpReply http_raw(int port, const std::string& request) {
+  net::io_context ioc;
+  tcp::socket socket(ioc);
+  socket.connect({net::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port)});
+  net::write(socket, net::buffer(request));
   beast::flat_buffer buffer;
   http::response<http::string_body> res;
-  http::read(socket, buffer, res);
-  return {res.result_int(), std::string(res[http::field::content_type]), res.body()};
+  beast::error_code ec;
+  http::read(socket, buffer, res, ec);
+  if (ec) return {};
+  return {static_cast<int>(res.result_int()), std::string(res[http::field::content_type]),
+          res.body()};
 }
 
 struct WsClient::Impl {

@@ -4,6 +4,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace skytopia::server::testing {
 
@@ -15,8 +16,17 @@ struct HttpReply {
   const std::string& body() const { return text; }
 };
 
-/// GET http://127.0.0.1:port/target.
-HttpReply http_get(int port, const std::string& target);
+/// GET http://127.0.0.1:port/target, sent as it is (no normalisation), with an optional
+/// "Authorization: Bearer <token>".
+HttpReply http_get(int port, const std::string& target, const std::string& token = "");
+
+/// GETs each target in turn on one keep-alive connection.
+std::vector<HttpReply> http_get_all(int port, const std::vector<std::string>& targets,
+                                    const std::string& token = "");
+
+/// Sends `request` byte for byte and reads one response; status 0 when the server closed the
+/// connection without one (a request its parser refused).
+HttpReply http_raw(int port, const std::string& request);
 
 /// A connected WebSocket client; `origin` empty sends none, as non-browser clients do.
 class WsClient {

@@ -239,6 +239,8 @@ async function main() {
       const planText = await page.locator('#plan').innerText();
       if (planText.includes('not set')) throw new Error(`plan incomplete: ${planText}`);
       if (!/goal \([^)]*\) 90°/.test(planText)) throw new Error(`the dragged goal heading is not 90°: ${planText}`);
+      await until('the map to say whether the straight line is blocked', async () =>
+        /straight line (blocked|clear)/.test(await page.locator('#plan').innerText()), 10000);
       await page.click('[data-testid="mode-image"]');
       await until('the goal view image', () => page.evaluate(() => {
         const img = document.querySelector('[data-testid="goal-view"]');
@@ -308,7 +310,7 @@ async function main() {
         (await page.locator('[data-testid="mode-image"]').getAttribute('class'))?.includes('active'), 10000);
       await until('the goal view of the frame', () => page.evaluate(() => {
         const img = document.querySelector('[data-testid="goal-view"]');
-        return img.complete && img.naturalWidth > 0 && img.src.includes('/view?');
+        return img.complete && img.naturalWidth > 0 && img.dataset.view?.includes('/view?');
       }), 30000);
       return `episode #${ended.record}, step ${step0} → ${step1}, frame used as image goal`;
     });

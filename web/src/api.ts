@@ -5,13 +5,24 @@
  */
 import type {
   AgentInfo, ComparisonDetail, ComparisonSummary, Config, EpisodeDetail, EpisodeFilter,
-  EpisodeSummary, SceneEntry, SceneMap,
+  EpisodeSummary, LineCheck, SceneEntry, SceneMap,
 } from './protocol';
 
+let operatorToken: string | null = null;
+
+/**
+ * The page's operator token, sent with every request as "Authorization: Bearer": the server
+ * lets only an operator make it generate a scene that is not in its cache.
+ */
+export function setToken(token: string | null) {
+  operatorToken = token;
+}
+
 async function request(path: string): Promise<Response> {
+  const headers = operatorToken ? { Authorization: `Bearer ${operatorToken}` } : undefined;
   let response: Response;
   try {
-    response = await fetch(path);
+    response = await fetch(path, { headers });
   } catch (e) {
     throw new Error(`GET ${path}: ${(e as Error).message}`);
   }
@@ -76,6 +87,16 @@ export const points = (scene: string, max = 30000) =>
 /** The goal view an image-goal flight with this goal pose is given, as a URL. */
 export const viewUrl = (scene: string, x: number, y: number, yaw: number) =>
   `/api/scenes/${encodeURIComponent(scene)}/view?x=${x.toFixed(3)}&y=${y.toFixed(3)}&yaw=${yaw.toFixed(4)}`;
+
+/** Whether the straight segment between two points meets an obstacle in the flight band. */
+export function line(scene: string, x0: number, y0: number, x1: number, y1: number) {
+  const q = new URLSearchParams(
+    { x0: x0.toFixed(3), y0: y0.toFixed(3), x1: x1.toFixed(3), y1: y1.toFixed(3) });
+  return json<LineCheck>(`/api/scenes/${encodeURIComponent(scene)}/line?${q}`);
+}
+
+/** The JPEG at a viewUrl, fetched with the page's token (the server limits views per client). */
+export const view = async (url: string) => (await request(url)).blob();
 
 export function episodes(filter: EpisodeFilter = {}): Promise<EpisodeSummary[]> {
   const q = new URLSearchParams();

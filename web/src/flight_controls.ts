@@ -9,7 +9,7 @@ import { FreeGrid } from './geometry';
 import type { MapPicking, MapView, PickKind, Pose } from './map_view';
 import { protocol } from './protocol';
 import type { AgentInfo, ClientMessage, FlySpec, Mode, Role, SceneEntry, SceneMap } from './protocol';
-import { byId, fillSelect, fixed, gate, setBusy, showMessage } from './ui';
+import { byId, fillSelect, fixed, gate, reportError, setBusy, showMessage } from './ui';
 
 /** Speed choices, × real time; 0 is as fast as possible. */
 const SPEEDS: [string, string][] = [
@@ -39,6 +39,7 @@ export class FlightControls implements MapPicking {
   private readonly plan = byId('plan');
   private readonly goalViewBox = byId('goal-view-box');
   private readonly goalView = byId<HTMLImageElement>('goal-view');
+  private lineRequest = 0;
   private readonly modeButtons = [...byId('mode-switch').querySelectorAll<HTMLButtonElement>('button')];
   private mode: Mode = 'point';
   private grid: FreeGrid | null = null;
@@ -60,11 +61,6 @@ export class FlightControls implements MapPicking {
       const flight = this.deps.runningFlight();
       if (!flight) showMessage('no flight is running', 'info');
       else this.deps.send({ op: 'stop', flight });
-    };
-    this.goalView.onload = () => setBusy(byId('goal-view-frame'), null);
-    this.goalView.onerror = () => {
-      setBusy(byId('goal-view-frame'), null);
-      showMessage(`the goal view could not be loaded (GET ${this.goalView.getAttribute('src')})`);
     };
     this.setMode('point');
     this.setRole(null);
@@ -208,8 +204,22 @@ export class FlightControls implements MapPicking {
       `start ${random ? 'random' : describe(this.start, startYaw)} · goal ${describe(this.goal, this.goalYaw())}`;
     this.liveMap.layers.start = random || !this.start ? null : { ...this.start, yaw: startYaw };
     this.liveMap.layers.goal = this.goal && { ...this.goal, yaw: this.goalYaw() };
+    this.liveMap.layers.line = null;
     this.liveMap.invalidate();
     this.updateGoalView();
+    if (!random && this.start && this.goal) this.checkLine(this.start, this.goal);
+  }
+
+  /** Asks whether the straight line from start to goal is blocked, and shows it on the map. */
+  private checkLine(start: Pose, goal: Pose) {
+    const asked = ++this.lineRequest;
+    api.line(this.scene.value, start.x, start.y, goal.x, goal.y).then((r) => {
+      if (asked !== this.lineRequest) return;  // the plan changed meanwhile
+      const blocked = r.blocked;
+      this.liveMap.layers.line = { from: [start.x, start.y], to: [goal.x, goal.y], blocked };
+      this.liveMap.invalidate();
+      this.plan.textContent += r.blocked ? ' · straight line blocked' : ' · straight line clear';
+    }).catch(reportError);
   }
 
   private updateGoalView() {
@@ -217,8 +227,19 @@ export class FlightControls implements MapPicking {
     this.goalViewBox.hidden = !show;
     if (!show || !this.goal) return;
     const url = api.viewUrl(this.scene.value, this.goal.x, this.goal.y, this.goalYaw() ?? 0);
-    if (this.goalView.getAttribute('src') === url) return;
+    if (this.goalView.dataset.view === url) return;
+    this.goalView.dataset.view = url;
     setBusy(byId('goal-view-frame'), 'Rendering goal view…');
-    this.goalView.src = url;
+    api.view(url).then((blob) => {
+      if (this.goalView.dataset.view !== url) return;  // a later goal asked for another view
+      URL.revokeObjectURL(this.goalView.src);
+      this.goalView.src = URL.createObjectURL(blob);
+    }).catch((e) => {
+      if (this.goalView.dataset.view === url) delete this.goalView.dataset.view;  // retry later
+      showMessage(`the goal view could not be loaded: ${(e as Error).message}`);
+    }).finally(() => {
+      const current = this.goalView.dataset.view;
+      if (current === url || current === undefined) setBusy(byId('goal-view-frame'), null);
+    });
   }
 }

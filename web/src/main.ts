@@ -19,6 +19,7 @@ const BOOT_RETRY_MS = 3000;
 
 const params = new URLSearchParams(location.search);
 const token = params.get('token');
+api.setToken(token);
 
 const send = (m: ClientMessage) => connection.send(m);
 

@@ -32,6 +32,8 @@ export interface MapLayers {
   drone: Pose | null;
   start: Pose | null;
   goal: Pose | null;
+  /** The straight line from start to goal, red where an obstacle in the flight band blocks it. */
+  line: { from: Vec2; to: Vec2; blocked: boolean } | null;
 }
 
 type Drag =
@@ -39,10 +41,13 @@ type Drag =
   | { kind: PickKind; pose: Pose; x0: number; y0: number };
 
 const HEADING_DRAG_PX = 8;
-const COLOURS = { path: '#4cc9f0', trail: '#ffb703', drone: '#ffffff', start: '#52d17c', goal: '#ff5d8f' };
+const COLOURS = {
+  path: '#4cc9f0', trail: '#ffb703', drone: '#ffffff', start: '#52d17c', goal: '#ff5d8f',
+  blocked: '#ff3b30', clear: '#9be7a8',
+};
 
 export class MapView {
-  readonly layers: MapLayers = { path: [], trail: [], drone: null, start: null, goal: null };
+  readonly layers: MapLayers = { path: [], trail: [], drone: null, start: null, goal: null, line: null };
   private map: SceneMap | null = null;
   private image: HTMLImageElement | null = null;
   /** Canvas CSS pixel = image pixel · scale + (tx, ty). */
@@ -181,11 +186,15 @@ export class MapView {
       ctx.drawImage(this.image, this.tx, this.ty, this.map.image.width * this.scale,
                     this.map.image.height * this.scale);
     }
-    const { path, trail, drone } = this.layers;
+    const { path, trail, drone, line } = this.layers;
     let { start, goal } = this.layers;
     const d = this.drag;
     if (d?.kind === 'start') start = d.pose;
     if (d?.kind === 'goal') goal = d.pose;
+    if (line && !d) {
+      this.polyline(ctx, [line.from, line.to], line.blocked ? COLOURS.blocked : COLOURS.clear, 1.5,
+                    [2, 4]);
+    }
     this.polyline(ctx, path, COLOURS.path, 2, [6, 4]);
     this.polyline(ctx, trail, COLOURS.trail, 2.5, []);
     if (start) this.marker(ctx, start, COLOURS.start, 'S');

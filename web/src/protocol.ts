@@ -36,6 +36,12 @@ export interface SceneEntry {
   split: string;
 }
 
+/** GET /api/scenes/{id}/line: the straight start-goal segment, swept by the drone's body. */
+export interface LineCheck {
+  blocked: boolean;
+  length: number;
+}
+
 export interface SceneMap {
   scene: string;
   bounds: { min: Vec3; max: Vec3 };
