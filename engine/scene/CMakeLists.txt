@@ -26,6 +26,8 @@ add_library(skytopia_scene
   procedural/mesh_builder.cpp
   procedural/texture.cpp
   procedural/surface_sampler.cpp
+  procedural/lighting.cpp
+  procedural/sky.cpp
   procedural/navigable.cpp
   procedural/layout.cpp
   procedural/indoor.cpp

@@ -19,6 +19,12 @@
 
 namespace skytopia::scene {
 
+/// The catalogue's version: bumped whenever generation changes what any scene looks like or where
+/// its obstacles are. Scene folders and frozen benchmark files carry it; a cached scene of another
+/// version is regenerated, and a benchmark of another version is refused. Version 1 was the
+/// catalogue before versions were recorded; 2 has cluttered layouts, baked light and a sky.
+inline constexpr int kCatalogueVersion = 2;
+
 /// The procedural scene families.
 enum class Family { kIndoor, kUrban, kVegetation };
 

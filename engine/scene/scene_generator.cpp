@@ -11,10 +11,11 @@ namespace skytopia::scene {
 Scene generate_scene(const CatalogueEntry& entry, int threads) {
   procedural::ScenePlan plan = procedural::plan_scene(entry.family, entry.seed);
   Scene s;
-  s.gaussians = procedural::sample_gaussians(plan);
   SdfOptions options;
   options.threads = threads;
   s.sdf = sdf_from_mesh(plan.mesh, sdf_region(plan.bounds, plan.flight_z_max), options);
+  s.gaussians = procedural::sample_gaussians(plan, &s.sdf);  // the SDF gives ambient occlusion
+  s.gaussians.append(procedural::sky_of(plan));
   s.mesh = std::move(plan.mesh);
 
   SceneSpec& spec = s.spec;
@@ -23,6 +24,7 @@ Scene generate_scene(const CatalogueEntry& entry, int threads) {
   spec.seed = entry.seed;
   spec.split = std::string(split_name(entry.split));
   spec.source = kProceduralSource;
+  spec.catalogue_version = kCatalogueVersion;
   spec.bounds = plan.bounds;
   spec.flight_z_min = plan.flight_z_min;
   spec.flight_z_max = plan.flight_z_max;
@@ -35,20 +37,22 @@ Scene generate_scene(const CatalogueEntry& entry, int threads) {
   return s;
 }
 
+bool is_cached(const CatalogueEntry& entry, const std::string& cache_dir) {
+  const std::filesystem::path dir = std::filesystem::path(cache_dir) / entry.id;
+  if (!is_scene_folder(dir.string())) return false;
+  try {
+    const SceneSpec spec = read_scene_spec((dir / kSpecFile).string());
+    return std::filesystem::is_regular_file(dir / kSdfFile) &&
+           std::filesystem::is_regular_file(dir / kGaussiansFile) && spec.seed == entry.seed &&
+           spec.source == kProceduralSource && spec.catalogue_version == kCatalogueVersion;
+  } catch (const core::InputError&) {
+    return false;  // a damaged cache entry is regenerated: the catalogue is the source of truth
+  }
+}
+
 std::string ensure_scene(const CatalogueEntry& entry, const std::string& cache_dir, bool force) {
   const std::string dir = (std::filesystem::path(cache_dir) / entry.id).string();
-  if (!force && is_scene_folder(dir)) {
-    try {
-      const SceneSpec spec = read_scene_spec((std::filesystem::path(dir) / kSpecFile).string());
-      const bool complete =
-          std::filesystem::is_regular_file(std::filesystem::path(dir) / kSdfFile) &&
-          std::filesystem::is_regular_file(std::filesystem::path(dir) / kGaussiansFile);
-      if (complete && spec.seed == entry.seed && spec.source == kProceduralSource) return dir;
-    } catch (const core::InputError&) {
-      // A damaged cache entry is regenerated below; the catalogue is the source of truth.
-    }
-  }
-  save_scene(generate_scene(entry), dir);
+  if (force || !is_cached(entry, cache_dir)) save_scene(generate_scene(entry), dir);
   return dir;
 }
 

@@ -39,6 +39,7 @@ std::string format_scene_spec(const SceneSpec& s) {
        {{"file", s.triangle_count ? "collision.ply" : ""}, {"triangles", s.triangle_count}}},
       {"sdf", {{"file", "sdf.bin"}, {"source", s.sdf_source}, {"voxel", s.sdf_voxel}}},
   };
+  if (s.catalogue_version > 0) j["catalogue_version"] = s.catalogue_version;
   return j.dump(2) + "\n";
 }
 
@@ -58,6 +59,8 @@ SceneSpec parse_scene_spec(const std::string& text, const std::string& source) {
   s.seed = r.count("seed");
   s.split = r.str("split");
   s.source = r.str("source");
+  if (r.has("catalogue_version"))
+    s.catalogue_version = static_cast<int>(r.count("catalogue_version"));
   s.bounds = {r.vec3("bounds.min"), r.vec3("bounds.max")};
   if (s.bounds.is_empty()) throw core::InputError(source, "'bounds' min exceeds max");
   s.flight_z_min = static_cast<float>(r.num("flight_altitude.min"));

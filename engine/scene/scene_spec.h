@@ -42,6 +42,9 @@ struct SceneSpec {
   uint64_t seed = 0;           ///< generation seed; 0 for captures
   std::string split = "none";  ///< "train", "ood" or "none" (captures)
   std::string source;          ///< "procedural" or the path of the imported capture
+  /// scene::kCatalogueVersion of the generator that made a catalogue scene; 0 for captures (and
+  /// for scenes generated before catalogues had versions).
+  int catalogue_version = 0;
   Aabb bounds;                 ///< flight volume, world frame; leaving it is out of bounds
   float flight_z_min = 0.8f;   ///< flight altitude band, world z
   float flight_z_max = 2.0f;

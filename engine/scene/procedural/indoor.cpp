@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 
 #include "engine/core/rng.h"
 
@@ -14,13 +15,14 @@ using Eigen::Vector3f;
 
 constexpr float kSlab = 0.2f;        // floor, ceiling and outer wall thickness
 constexpr float kPartition = 0.15f;  // inner wall thickness
-constexpr float kGap = 0.7f;      // between obstacles: 0.2 m drone + 2 x 0.1 m inflation + margin
+constexpr float kGap =
+    0.9f;  // between obstacles: 0.2 m drone + 2 x 0.25 m planner inflation + margin
 constexpr float kDoorTop = 2.1f;  // above the flight band, so doorways are navigable
-
-enum class Kind { kRoom, kCorridor, kLShape, kTwoRooms };
+constexpr float kMinRoom = 3.2f;  // no room (or corridor side) narrower than this is split off
 
 struct Palette {
-  uint16_t floor, wall, ceiling, wood, crate, pillar, pot, foliage, light, door, metal;
+  uint16_t floor, wall, ceiling, wood, crate, pillar, pot, foliage, light, door, metal, fabric,
+      screen;
   std::array<uint16_t, 4> art;
   std::array<uint16_t, 3> books;
 };
@@ -88,6 +90,17 @@ Palette make_palette(SceneLayout* out, core::Rng& rng) {
       out->add_material(make_material(TextureKind::kPlanks, door_colour, dark, 0.3f, 0.2f, rng));
   p.metal = out->add_material(
       make_material(TextureKind::kPlain, {0.35f, 0.36f, 0.38f}, paint[0], 0.5f, 0.05f, rng));
+  const std::array<Vector3f, 5> cloth = {{{0.35f, 0.38f, 0.45f},
+                                          {0.55f, 0.22f, 0.2f},
+                                          {0.3f, 0.45f, 0.35f},
+                                          {0.6f, 0.55f, 0.45f},
+                                          {0.2f, 0.2f, 0.22f}}};
+  const Vector3f fabric = pick(cloth, rng);
+  p.fabric = out->add_material(
+      make_material(TextureKind::kConcrete, fabric, fabric * 0.7f, 0.05f, 0.15f, rng));
+  const Vector3f screen = pick(cloth, rng);
+  p.screen = out->add_material(
+      make_material(TextureKind::kConcrete, screen, screen * 0.8f, 0.03f, 0.12f, rng));
   const std::array<TextureKind, 4> art = {TextureKind::kFoliage, TextureKind::kTiles,
                                           TextureKind::kBrick, TextureKind::kConcrete};
   for (size_t i = 0; i < p.art.size(); ++i) {
@@ -221,24 +234,6 @@ class Furnisher {
     return true;
   }
 
-  bool table(const Rect& within) {
-    const Vector2f half = uniform2(rng_, {0.6f, 0.35f}, {1.0f, 0.5f});
-    const bool turned = rng_.chance(0.5);
-    const Vector2f fp = turned ? Vector2f(half.y(), half.x()) : half;
-    const auto c = plan_.place(fp, kGap, rng_, within);
-    if (!c) return false;
-    const float top = rng_.uniform(0.72f, 0.76f);
-    m_.add_box({c->x() - fp.x(), c->y() - fp.y(), top - 0.04f},
-               {c->x() + fp.x(), c->y() + fp.y(), top}, pal_.wood);
-    for (int k = 0; k < 4; ++k) {
-      const float sx = (k & 1) ? 1.f : -1.f, sy = (k & 2) ? 1.f : -1.f;
-      const Vector2f leg = *c + Vector2f(sx * (fp.x() - 0.08f), sy * (fp.y() - 0.08f));
-      m_.add_box({leg.x() - 0.03f, leg.y() - 0.03f, 0.f},
-                 {leg.x() + 0.03f, leg.y() + 0.03f, top - 0.04f}, pal_.metal);
-    }
-    return true;
-  }
-
   // A pot with a foliage blob; `max_radius` bounds the foliage's horizontal semi-axis.
   bool plant(const Rect& within, float max_radius) {
     const float fr = rng_.uniform(0.25f, max_radius);
@@ -252,6 +247,152 @@ class Furnisher {
     m_.add_prism({c->x(), c->y(), 0.f}, {c->x(), c->y(), pot_h}, pot_r, 12, pal_.pot);
     m_.add_blob({c->x(), c->y(), pot_h + 0.8f * fz}, {fr, fr * squash, fz}, 0.3f, rng_,
                 pal_.foliage, 8, 14);
+    return true;
+  }
+
+  // Takes a len x depth footprint against wall `f` at a random place along it: its start along
+  // the wall, or nullopt when it does not fit there.
+  std::optional<float> take_against(const WallFace& f, float len, float depth) {
+    if (f.length < len + 0.2f) return std::nullopt;
+    const float s0 = rng_.uniform(0.1f, f.length - len - 0.1f);
+    const Rect r = f.rect(s0, s0 + len, 0.f, depth);
+    if (!plan_.fits(r, kGap)) return std::nullopt;
+    plan_.take(r);
+    return s0;
+  }
+
+  // A wardrobe, locker or fridge against the wall: a tall closed box in the band.
+  bool wardrobe(const WallFace& f) {
+    const float len = rng_.uniform(0.6f, 2.f);
+    const float depth = rng_.uniform(0.45f, 0.65f);
+    const std::optional<float> at = take_against(f, len, depth);
+    if (!at) return false;
+    const float s0 = *at;
+    const float height = rng_.uniform(1.7f, std::min(2.3f, h_ - 0.2f));
+    const uint16_t mat = rng_.chance(0.6) ? pal_.wood : pal_.metal;
+    add_local_box(&m_, f, s0, s0 + len, 0.f, depth, 0.f, height, mat);
+    add_local_box(&m_, f, s0 + 0.45f * len, s0 + 0.48f * len, depth, depth + 0.03f, 1.f, 1.2f,
+                  pal_.metal);  // a handle: a cue for depth on a plain front
+    return true;
+  }
+
+  // A sofa against the wall: seat at 0.45 m, back and arms up to 0.85 m.
+  bool sofa(const WallFace& f) {
+    const float len = rng_.uniform(1.6f, 2.6f);
+    const float depth = rng_.uniform(0.8f, 0.95f);
+    const std::optional<float> at = take_against(f, len, depth);
+    if (!at) return false;
+    const float s0 = *at;
+    add_local_box(&m_, f, s0, s0 + len, 0.f, depth, 0.08f, 0.45f, pal_.fabric);
+    add_local_box(&m_, f, s0, s0 + len, 0.f, 0.22f, 0.45f, 0.85f, pal_.fabric);
+    for (float a : {s0, s0 + len - 0.18f})
+      add_local_box(&m_, f, a, a + 0.18f, 0.22f, depth, 0.45f, 0.65f, pal_.fabric);
+    return true;
+  }
+
+  // A free-standing screen (office partition or room divider) on two feet: a thin wall in the band
+  // that hides what is behind it.
+  bool partition(const Rect& within) {
+    const float len = rng_.uniform(1.2f, 2.6f);
+    const bool along_x = rng_.chance(0.5);
+    const Vector2f half = along_x ? Vector2f(0.5f * len, 0.2f) : Vector2f(0.2f, 0.5f * len);
+    const auto c = plan_.place(half, kGap, rng_, within);
+    if (!c) return false;
+    const float top = rng_.uniform(1.5f, 1.95f);
+    const float t = 0.03f;
+    const Vector2f panel = along_x ? Vector2f(0.5f * len, t) : Vector2f(t, 0.5f * len);
+    const uint16_t mat = pal_.screen;
+    m_.add_box({c->x() - panel.x(), c->y() - panel.y(), 0.08f},
+               {c->x() + panel.x(), c->y() + panel.y(), top}, mat);
+    for (float s : {-0.45f * len, 0.45f * len - 0.05f}) {
+      const Vector2f p = *c + (along_x ? Vector2f(s, 0.f) : Vector2f(0.f, s));
+      const Vector2f foot = along_x ? Vector2f(0.05f, 0.2f) : Vector2f(0.2f, 0.05f);
+      m_.add_box({p.x() - foot.x(), p.y() - foot.y(), 0.f},
+                 {p.x() + foot.x(), p.y() + foot.y(), 0.08f}, pal_.metal);
+    }
+    return true;
+  }
+
+  // A coat stand or floor lamp: a pole with something at head height.
+  bool stand(const Rect& within) {
+    const auto c = plan_.place({0.25f, 0.25f}, kGap, rng_, within);
+    if (!c) return false;
+    const float top = rng_.uniform(1.6f, 1.85f);
+    m_.add_prism({c->x(), c->y(), 0.f}, {c->x(), c->y(), 0.03f}, 0.22f, 12, pal_.metal);
+    m_.add_prism({c->x(), c->y(), 0.03f}, {c->x(), c->y(), top}, 0.02f, 6, pal_.metal);
+    if (rng_.chance(0.5)) {
+      m_.add_prism({c->x(), c->y(), top}, {c->x(), c->y(), top + 0.25f}, 0.2f, 14, pal_.light);
+    } else {
+      m_.add_blob({c->x(), c->y(), top - 0.3f}, {0.22f, 0.2f, 0.35f}, 0.3f, rng_, pal_.fabric, 6,
+                  10);  // coats
+    }
+    return true;
+  }
+
+  // A table with chairs round it and, often, a pendant hanging low over it into the band.
+  bool dining(const Rect& within) {
+    const Vector2f half = uniform2(rng_, {0.55f, 0.35f}, {0.9f, 0.5f});
+    const bool turned = rng_.chance(0.5);
+    const Vector2f fp = turned ? Vector2f(half.y(), half.x()) : half;
+    const Vector2f with_chairs = fp + Vector2f::Constant(0.45f);
+    const auto c = plan_.place(with_chairs, kGap, rng_, within);
+    if (!c) return false;
+    const float top = rng_.uniform(0.72f, 0.76f);
+    m_.add_box({c->x() - fp.x(), c->y() - fp.y(), top - 0.04f},
+               {c->x() + fp.x(), c->y() + fp.y(), top}, pal_.wood);
+    for (int k = 0; k < 4; ++k) {
+      const float sx = (k & 1) ? 1.f : -1.f, sy = (k & 2) ? 1.f : -1.f;
+      const Vector2f leg = *c + Vector2f(sx * (fp.x() - 0.08f), sy * (fp.y() - 0.08f));
+      m_.add_box({leg.x() - 0.03f, leg.y() - 0.03f, 0.f},
+                 {leg.x() + 0.03f, leg.y() + 0.03f, top - 0.04f}, pal_.metal);
+    }
+    // Chairs on the long sides, backs away from the table, up to 0.9..1.0 m.
+    const bool long_x = fp.x() > fp.y();
+    for (float side : {-1.f, 1.f}) {
+      const int n = rng_.integer(1, 2);
+      for (int k = 0; k < n; ++k) {
+        const float along = n == 1 ? 0.f : (k == 0 ? -0.5f : 0.5f) * (long_x ? fp.x() : fp.y());
+        const Vector2f at = long_x ? Vector2f(c->x() + along, c->y() + side * (fp.y() + 0.22f))
+                                   : Vector2f(c->x() + side * (fp.x() + 0.22f), c->y() + along);
+        chair(at, long_x ? Vector2f(0.f, side) : Vector2f(side, 0.f));
+      }
+    }
+    if (rng_.chance(0.6) && h_ > 2.4f) {
+      const float bottom = rng_.uniform(1.35f, 1.7f);
+      const float r = rng_.uniform(0.18f, 0.3f);
+      m_.add_prism({c->x(), c->y(), bottom + 0.2f}, {c->x(), c->y(), h_}, 0.01f, 6, pal_.metal);
+      m_.add_prism({c->x(), c->y(), bottom}, {c->x(), c->y(), bottom + 0.2f}, r, 14, pal_.light);
+    }
+    return true;
+  }
+
+  // A chair at `at` whose back is on the side `out` points to.
+  void chair(const Vector2f& at, const Vector2f& out) {
+    const float s = 0.21f;
+    m_.add_box({at.x() - s, at.y() - s, 0.42f}, {at.x() + s, at.y() + s, 0.46f}, pal_.wood);
+    for (int k = 0; k < 4; ++k) {
+      const float sx = (k & 1) ? 1.f : -1.f, sy = (k & 2) ? 1.f : -1.f;
+      const Vector2f leg = at + Vector2f(sx * (s - 0.03f), sy * (s - 0.03f));
+      m_.add_box({leg.x() - 0.02f, leg.y() - 0.02f, 0.f}, {leg.x() + 0.02f, leg.y() + 0.02f, 0.42f},
+                 pal_.metal);
+    }
+    const Vector2f b = at + (s - 0.02f) * out;
+    const Vector2f half = out.x() != 0.f ? Vector2f(0.02f, s) : Vector2f(s, 0.02f);
+    const float back = rng_.uniform(0.88f, 1.f);
+    m_.add_box({b.x() - half.x(), b.y() - half.y(), 0.46f},
+               {b.x() + half.x(), b.y() + half.y(), back}, pal_.wood);
+  }
+
+  // A column from floor to ceiling.
+  bool column(const Rect& within) {
+    const float r = rng_.uniform(0.18f, 0.32f);
+    const auto c = plan_.place({r, r}, kGap, rng_, within);
+    if (!c) return false;
+    if (rng_.chance(0.5)) {
+      m_.add_prism({c->x(), c->y(), 0.f}, {c->x(), c->y(), h_}, r, 16, pal_.pillar);
+    } else {
+      m_.add_box({c->x() - r, c->y() - r, 0.f}, {c->x() + r, c->y() + r, h_}, pal_.pillar);
+    }
     return true;
   }
 
@@ -285,39 +426,183 @@ class Furnisher {
   FloorPlan& plan_;
 };
 
+// Splits the shell into rooms: each split is a wall (or the two walls of a corridor) with one
+// doorway, so the rooms of every half stay joined and the free space is one region. Walls keep off
+// the spawn and off the floor in front of every doorway made so far, so no later wall closes one.
+class Rooms {
+ public:
+  Rooms(MeshBuilder* mesh, const Palette& pal, float height, core::Rng* rng, FloorPlan* plan,
+        const Rect& spawn)
+      : m_(*mesh), pal_(pal), h_(height), rng_(*rng), plan_(*plan), spawn_(spawn) {}
+
+  void split(const Rect& room, int depth) {
+    const bool across_x = room.size().x() >= room.size().y();  // the wall runs along y
+    const float len = across_x ? room.size().x() : room.size().y();
+    const bool stop = depth >= 3 || (depth >= 1 && rng_.chance(0.3));
+    if (stop || len < 2.f * kMinRoom + kPartition) {
+      rooms_.push_back(room);
+      return;
+    }
+    const float lo = across_x ? room.min.x() : room.min.y();
+    const bool corridor = depth == 0 && len >= 2.f * kMinRoom + 4.f && rng_.chance(0.4);
+    const float cw = corridor ? rng_.uniform(1.7f, 2.3f) : 0.f;
+    const float span = cw + (corridor ? 2.f : 1.f) * kPartition;
+    for (int tries = 0; tries < 10; ++tries) {
+      const float at = lo + kMinRoom + rng_.uniform(0.f, 1.f) * (len - 2.f * kMinRoom - span);
+      const Rect band = slab(room, across_x, at, at + span);
+      if (!clear_of_doorways(band)) continue;
+      wall(room, across_x, at);
+      Rect a = room, b = room;
+      (across_x ? a.max.x() : a.max.y()) = at;
+      (across_x ? b.min.x() : b.min.y()) = at + span;
+      if (corridor) {
+        wall(room, across_x, at + cw + kPartition);
+        Rect c = room;
+        (across_x ? c.min.x() : c.min.y()) = at + kPartition;
+        (across_x ? c.max.x() : c.max.y()) = at + kPartition + cw;
+        corridors_.push_back(c);
+      }
+      split(a, depth + 1);
+      split(b, depth + 1);
+      return;
+    }
+    rooms_.push_back(room);
+  }
+
+  const std::vector<Rect>& rooms() const { return rooms_; }
+  const std::vector<Rect>& corridors() const { return corridors_; }
+  const std::vector<Rect>& walls() const { return walls_; }
+
+ private:
+  // The strip of `room` between `a` and `b` across its long side.
+  static Rect slab(const Rect& room, bool across_x, float a, float b) {
+    return across_x ? Rect{{a, room.min.y()}, {b, room.max.y()}}
+                    : Rect{{room.min.x(), a}, {room.max.x(), b}};
+  }
+
+  bool clear_of_doorways(const Rect& band) const {
+    if (band.near(spawn_, 0.3f)) return false;
+    return std::none_of(doorways_.begin(), doorways_.end(),
+                        [&](const Rect& d) { return d.near(band, 1.f); });
+  }
+
+  // A partition across `room` starting at `at`, with one doorway and, often, its door open.
+  void wall(const Rect& room, bool across_x, float at) {
+    const float from = across_x ? room.min.y() : room.min.x();
+    const float to = across_x ? room.max.y() : room.max.x();
+    const float dw = rng_.uniform(1.05f, 1.4f);
+    const float s = rng_.uniform(from + 0.35f, to - 0.35f - dw);
+    auto box = [&](float s0, float s1, float z0, float z1) {
+      const Rect q =
+          across_x ? Rect{{at, s0}, {at + kPartition, s1}} : Rect{{s0, at}, {s1, at + kPartition}};
+      m_.add_box({q.min.x(), q.min.y(), z0}, {q.max.x(), q.max.y(), z1}, pal_.wall);
+      return q;
+    };
+    for (const auto& [s0, s1] : {std::pair{from, s}, std::pair{s + dw, to}}) {
+      const Rect q = box(s0, s1, 0.f, h_);
+      plan_.take(q);
+      walls_.push_back(q);
+    }
+    box(s, s + dw, kDoorTop, h_);
+    const bool open = rng_.chance(0.5);
+    const float reach = open ? std::max(0.9f, dw + 0.15f) : 0.9f;
+    const Rect clear = across_x ? Rect{{at - reach, s}, {at + kPartition + reach, s + dw}}
+                                : Rect{{s, at - reach}, {s + dw, at + kPartition + reach}};
+    plan_.take(clear);
+    doorways_.push_back(clear);
+    if (open) door_leaf(across_x, at, s, dw);
+  }
+
+  // The leaf stands at right angles to the wall at one jamb, as a door left open does; it stays
+  // out of the opening, so the doorway keeps its full width.
+  void door_leaf(bool across_x, float at, float s, float dw) {
+    const bool far_jamb = rng_.chance(0.5);
+    const bool front = rng_.chance(0.5);
+    const float j = far_jamb ? s + dw + 0.005f : s - 0.045f;  // beside the opening, not in it
+    const float p0 = front ? at + kPartition : at - dw;
+    const float p1 = front ? at + kPartition + dw : at;
+    const Vector3f lo = across_x ? Vector3f(p0, j, 0.01f) : Vector3f(j, p0, 0.01f);
+    const Vector3f hi = across_x ? Vector3f(p1, j + 0.04f, 2.04f) : Vector3f(j + 0.04f, p1, 2.04f);
+    m_.add_box(lo, hi, pal_.door);
+  }
+
+  MeshBuilder& m_;
+  const Palette& pal_;
+  float h_;
+  core::Rng& rng_;
+  FloorPlan& plan_;
+  Rect spawn_;
+  std::vector<Rect> rooms_, corridors_, walls_, doorways_;
+};
+
+std::vector<WallFace> faces(const Rect& r) {
+  const Vector2f size = r.size();
+  return {{r.min, {1.f, 0.f}, {0.f, 1.f}, size.x()},
+          {{r.max.x(), r.min.y()}, {0.f, 1.f}, {-1.f, 0.f}, size.y()},
+          {r.max, {-1.f, 0.f}, {0.f, -1.f}, size.x()},
+          {{r.min.x(), r.max.y()}, {0.f, -1.f}, {1.f, 0.f}, size.y()}};
+}
+
+// Wall-side storage and seating, then free-standing furniture in the middle of the room.
+void furnish_room(Furnisher* f, const Rect& room, core::Rng& rng) {
+  const std::vector<WallFace> walls = faces(room);
+  auto wall = [&]() -> const WallFace& { return walls[static_cast<size_t>(rng.integer(0, 3))]; };
+  const float a = room.size().x() * room.size().y();
+  const int storage = rng.integer(1, 2 + static_cast<int>(a / 20.f));
+  for (int i = 0; i < storage; ++i) {
+    if (rng.chance(0.5)) {
+      f->shelf(wall(), 0.55f);
+    } else {
+      f->wardrobe(wall());
+    }
+  }
+  if (rng.chance(0.5)) f->sofa(wall());
+  const int pictures = rng.integer(1, 3);
+  for (int i = 0; i < pictures; ++i) f->picture(wall());
+  const int screens = static_cast<int>(a / rng.uniform(12.f, 22.f));
+  for (int i = 0; i < screens; ++i) f->partition(room);
+  const int tables = std::max(1, static_cast<int>(a / rng.uniform(14.f, 24.f)));
+  for (int i = 0; i < tables; ++i) f->dining(room);
+  if (a > 30.f) {
+    const int columns = rng.integer(0, 2);
+    for (int i = 0; i < columns; ++i) f->column(room);
+  }
+  const int plants = rng.integer(0, 1 + static_cast<int>(a / 20.f));
+  for (int i = 0; i < plants; ++i) f->plant(room, 0.55f);
+  const int crates = rng.integer(0, 1 + static_cast<int>(a / 25.f));
+  for (int i = 0; i < crates; ++i) f->crates(room, 0.9f);
+  const int stands = rng.integer(0, 2);
+  for (int i = 0; i < stands; ++i) f->stand(room);
+}
+
+// A corridor keeps its middle lane open: only things against its walls.
+void furnish_corridor(Furnisher* f, const Rect& c, core::Rng& rng) {
+  const std::vector<WallFace> walls = faces(c);
+  const int items = rng.integer(2, 5);
+  for (int i = 0; i < items; ++i) {
+    const WallFace& w = walls[static_cast<size_t>(rng.integer(0, 3))];
+    const Rect band = w.rect(0.f, w.length, 0.f, 0.7f);
+    const double u = rng.uniform();
+    if (u < 0.3) {
+      f->plant(band, 0.32f);
+    } else if (u < 0.6) {
+      f->shelf(w, 0.4f);
+    } else if (u < 0.8) {
+      f->stand(band);
+    } else {
+      f->picture(w);
+    }
+  }
+}
+
 }  // namespace
 
 SceneLayout build_indoor(uint64_t seed) {
   core::Rng rng(seed);
   SceneLayout out;
-  const double u = rng.uniform();
-  const Kind kind = u < 0.5    ? Kind::kRoom
-                    : u < 0.7  ? Kind::kCorridor
-                    : u < 0.85 ? Kind::kLShape
-                               : Kind::kTwoRooms;
-  float w = 0.f, d = 0.f;
-  switch (kind) {
-    case Kind::kRoom:
-      w = rng.uniform(6.f, 15.f);
-      d = rng.uniform(6.f, 15.f);
-      break;
-    case Kind::kCorridor: {
-      const float len = rng.uniform(14.f, 24.f);
-      const float width = rng.uniform(2.4f, 3.6f);
-      const bool along_x = rng.chance(0.5);
-      w = along_x ? len : width;
-      d = along_x ? width : len;
-      break;
-    }
-    case Kind::kLShape:
-      w = rng.uniform(9.f, 15.f);
-      d = rng.uniform(9.f, 15.f);
-      break;
-    case Kind::kTwoRooms:
-      w = rng.uniform(11.f, 15.f);
-      d = rng.uniform(6.f, 11.f);
-      break;
-  }
+  // A flat or an office floor: large enough for three to six rooms.
+  const float w = rng.uniform(10.f, 18.f);
+  const float d = rng.uniform(8.f, 14.f);
   const float h = rng.uniform(2.6f, 3.5f);
   const Palette pal = make_palette(&out, rng);
   out.bounds = {{0.f, 0.f, 0.f}, {w, d, h}};
@@ -331,100 +616,24 @@ SceneLayout build_indoor(uint64_t seed) {
   m.add_box({-kSlab, d, 0.f}, {w + kSlab, d + kSlab, h}, pal.wall);
   m.add_box({-kSlab, 0.f, 0.f}, {0.f, d, h}, pal.wall);
   m.add_box({w, 0.f, 0.f}, {w + kSlab, d, h}, pal.wall);
-  std::vector<WallFace> walls = {{{0.f, 0.f}, {1.f, 0.f}, {0.f, 1.f}, w},
-                                 {{w, 0.f}, {0.f, 1.f}, {-1.f, 0.f}, d},
-                                 {{w, d}, {-1.f, 0.f}, {0.f, -1.f}, w},
-                                 {{0.f, d}, {0.f, -1.f}, {1.f, 0.f}, d}};
 
   const Rect area{{0.f, 0.f}, {w, d}};
   FloorPlan plan(area);
-  std::vector<Rect> structure;  // inner solids that reach the ceiling
-  if (kind == Kind::kLShape) {
-    // The missing quarter of the L is solid, so the bounds hold no unreachable free space. It never
-    // covers the centre: it is under half of each side.
-    const float a = w * rng.uniform(0.3f, 0.45f);
-    const float b = d * rng.uniform(0.3f, 0.45f);
-    const bool right = rng.chance(0.5);
-    const bool top = rng.chance(0.5);
-    const Rect block{{right ? w - a : 0.f, top ? d - b : 0.f}, {right ? w : a, top ? d : b}};
-    m.add_box({block.min.x(), block.min.y(), 0.f}, {block.max.x(), block.max.y(), h}, pal.wall);
-    plan.take(block);
-    structure.push_back(block);
-    const float fx = right ? block.min.x() : block.max.x();
-    const float fy = top ? block.min.y() : block.max.y();
-    walls.push_back({{fx, block.min.y()}, {0.f, 1.f}, {right ? -1.f : 1.f, 0.f}, b});
-    walls.push_back({{block.min.x(), fy}, {1.f, 0.f}, {0.f, top ? -1.f : 1.f}, a});
-  } else if (kind == Kind::kTwoRooms) {
-    const float xs = rng.chance(0.5) ? w * rng.uniform(0.36f, 0.44f)
-                                     : w * rng.uniform(0.56f, 0.64f) - kPartition;
-    const float dw = rng.uniform(1.0f, 1.6f);
-    const float y0 = rng.uniform(0.6f, d - 0.6f - dw);
-    m.add_box({xs, 0.f, 0.f}, {xs + kPartition, y0, h}, pal.wall);
-    m.add_box({xs, y0 + dw, 0.f}, {xs + kPartition, d, h}, pal.wall);
-    m.add_box({xs, y0, kDoorTop}, {xs + kPartition, y0 + dw, h}, pal.wall);
-    plan.take({{xs, 0.f}, {xs + kPartition, y0}});
-    plan.take({{xs, y0 + dw}, {xs + kPartition, d}});
-    structure.push_back({{xs, 0.f}, {xs + kPartition, d}});
-    plan.take({{xs - 0.9f, y0}, {xs + kPartition + 0.9f, y0 + dw}});  // keep the doorway clear
-    walls.push_back({{xs, 0.f}, {0.f, 1.f}, {-1.f, 0.f}, y0});
-    walls.push_back({{xs + kPartition, 0.f}, {0.f, 1.f}, {1.f, 0.f}, y0});
-    walls.push_back({{xs, y0 + dw}, {0.f, 1.f}, {-1.f, 0.f}, d - y0 - dw});
-    walls.push_back({{xs + kPartition, y0 + dw}, {0.f, 1.f}, {1.f, 0.f}, d - y0 - dw});
-  }
-  if (kind == Kind::kRoom && std::min(w, d) >= 9.f && rng.chance(0.6)) {
-    // Pillars on the thirds never reach the centre, which stays free for spawning.
-    const bool four = rng.chance(0.5);
-    const bool round = rng.chance(0.5);
-    const float r = rng.uniform(0.18f, 0.3f);
-    for (int k = 0; k < (four ? 4 : 2); ++k) {
-      const float px = w * ((k & 1) ? 2.f / 3.f : 1.f / 3.f);
-      const float py = four ? d * ((k & 2) ? 2.f / 3.f : 1.f / 3.f) : 0.5f * d;
-      if (round) {
-        m.add_prism({px, py, 0.f}, {px, py, h}, r, 16, pal.pillar);
-      } else {
-        m.add_box({px - r, py - r, 0.f}, {px + r, py + r, h}, pal.pillar);
-      }
-      plan.take(Rect::around({px, py}, {r, r}));
-    }
-  }
-  plan.take(Rect::around({0.5f * w, 0.5f * d}, {0.6f, 0.6f}));  // the spawn point
+  const Rect spawn = Rect::around({0.5f * w, 0.5f * d}, {0.6f, 0.6f});
+  plan.take(spawn);
+  Rooms rooms(&m, pal, h, &rng, &plan, spawn);
+  rooms.split(area, 0);
 
   Furnisher furnish(&m, pal, h, &rng, &plan);
-  const bool corridor = kind == Kind::kCorridor;
-  const float floor_area = w * d;
-  auto wall = [&]() -> const WallFace& {
-    return walls[static_cast<size_t>(rng.integer(0, static_cast<int>(walls.size()) - 1))];
-  };
-  const int shelves =
-      corridor ? rng.integer(1, 3) : rng.integer(1, 2 + static_cast<int>(floor_area / 60.f));
-  for (int i = 0, placed = 0; i < shelves * 3 && placed < shelves; ++i) {
-    placed += furnish.shelf(wall(), corridor ? 0.4f : 0.55f);
+  // Closed doors on the outer walls lead nowhere, but rooms have them.
+  const std::vector<WallFace> shell = faces(area);
+  const int doors = rng.integer(1, 3);
+  for (int i = 0, placed = 0; i < doors * 4 && placed < doors; ++i) {
+    placed += furnish.door(shell[static_cast<size_t>(rng.integer(0, 3))]);
   }
-  const int doors = corridor ? rng.integer(3, 6) : rng.integer(1, 2);
-  for (int i = 0, placed = 0; i < doors * 4 && placed < doors; ++i) placed += furnish.door(wall());
-  if (corridor) {
-    // Only along the walls: the middle lane stays open end to end.
-    const int items = rng.integer(2, 5);
-    for (int i = 0; i < items; ++i) {
-      const WallFace& f = wall();
-      const Rect band = f.rect(0.f, f.length, 0.f, 0.8f);
-      if (rng.chance(0.5)) {
-        furnish.plant(band, 0.34f);
-      } else {
-        furnish.crates(band, 0.65f);
-      }
-    }
-  } else {
-    const int crates = 1 + static_cast<int>(floor_area / rng.uniform(18.f, 30.f));
-    for (int i = 0; i < crates; ++i) furnish.crates(area, 1.f);
-    const int tables = static_cast<int>(floor_area / rng.uniform(30.f, 60.f));
-    for (int i = 0; i < tables; ++i) furnish.table(area);
-    const int plants = 1 + static_cast<int>(floor_area / rng.uniform(25.f, 45.f));
-    for (int i = 0; i < plants; ++i) furnish.plant(area, 0.65f);
-  }
-  const int pictures = rng.integer(2, 3 + static_cast<int>(walls.size()));
-  for (int i = 0; i < pictures; ++i) furnish.picture(wall());
-  furnish.lamps(area, 1 + static_cast<int>(floor_area / 25.f), structure);
+  for (const Rect& c : rooms.corridors()) furnish_corridor(&furnish, c, rng);
+  for (const Rect& r : rooms.rooms()) furnish_room(&furnish, r, rng);
+  furnish.lamps(area, 1 + static_cast<int>(w * d / 20.f), rooms.walls());
   return out;
 }
 

@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "engine/core/error.h"
 #include "engine/core/rng.h"
 #include "engine/scene/procedural/indoor.h"
 #include "engine/scene/procedural/navigable.h"
+#include "engine/scene/procedural/sky.h"
 #include "engine/scene/procedural/surface_sampler.h"
 #include "engine/scene/procedural/urban.h"
 #include "engine/scene/procedural/vegetation.h"
@@ -18,6 +20,9 @@ namespace {
 // changing how one stage draws numbers leaves the others' output alone.
 constexpr uint64_t kBudgetSalt = 0xB0D6;
 constexpr uint64_t kSamplerSalt = 0x5A3F;
+// How far around the bounds outdoor occluders are looked for: a 12 m building at 30 degrees of
+// sun shades the street 20 m away.
+constexpr float kOccluderMargin = 20.f;
 
 }  // namespace
 
@@ -64,11 +69,32 @@ ScenePlan plan_scene(Family family, uint64_t seed) {
   return plan;
 }
 
-GaussianCloud sample_gaussians(const ScenePlan& plan) {
+GaussianCloud sample_gaussians(const ScenePlan& plan, const Sdf* sdf) {
   const std::vector<SurfacePatch> patches = visible_patches(plan.mesh, plan.bounds);
   const uint64_t seed = core::Rng(plan.seed).fork(kSamplerSalt).next();
-  return sample_surface(patches, plan.mesh, plan.triangle_material, plan.materials,
-                        plan.gaussian_count, seed);
+  GaussianCloud cloud = sample_surface(patches, plan.mesh, plan.triangle_material, plan.materials,
+                                       plan.gaussian_count, seed);
+  const Lighting light = scene_lighting(plan.family, plan.seed);
+  bake_lighting(&cloud, light, light_occluders(plan, light), sdf);
+  return cloud;
+}
+
+HeightField light_occluders(const ScenePlan& plan, const Lighting& light) {
+  // Outdoors the buildings or trees beyond the bounds shade them too; indoors the ceiling is the
+  // light, not an occluder.
+  Aabb area = plan.bounds;
+  const float margin = light.outdoor ? kOccluderMargin : 0.f;
+  area.min.head<2>().array() -= margin;
+  area.max.head<2>().array() += margin;
+  const float cap =
+      light.outdoor ? std::numeric_limits<float>::infinity() : plan.bounds.max.z() - 0.05f;
+  return height_field(plan.mesh, area, cap);
+}
+
+GaussianCloud sky_of(const ScenePlan& plan) {
+  const Lighting light = scene_lighting(plan.family, plan.seed);
+  if (!light.outdoor) return GaussianCloud{};
+  return sky_gaussians(plan.bounds, plan.family, light, plan.seed);
 }
 
 }  // namespace skytopia::scene::procedural

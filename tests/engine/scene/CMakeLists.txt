@@ -22,5 +22,6 @@ sky_test(layout_test SOURCES procedural/layout_test.cpp LIBS ${scene_libs} LABEL
 sky_test(indoor_test SOURCES procedural/indoor_test.cpp LIBS ${scene_libs} LABELS unit)
 sky_test(urban_test SOURCES procedural/urban_test.cpp LIBS ${scene_libs} LABELS unit)
 sky_test(vegetation_test SOURCES procedural/vegetation_test.cpp LIBS ${scene_libs} LABELS unit)
+sky_test(lighting_test SOURCES procedural/lighting_test.cpp LIBS ${scene_libs} LABELS unit)
 sky_test(procedural_test SOURCES procedural/procedural_test.cpp LIBS ${scene_libs} LABELS unit)
 sky_test(catalogue_plans_test SOURCES procedural/catalogue_plans_test.cpp LIBS ${scene_libs} LABELS unit slow)

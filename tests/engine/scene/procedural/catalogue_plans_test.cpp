@@ -1,12 +1,15 @@
-// Plans every catalogue scene (the figures the paper's platform is described by) and samples
-// full-size scenes twice. Slow under sanitizers.
+// Plans every catalogue scene (the figures the paper's platform is described by), checks that
+// flying straight at the goal is blocked in most of them, and samples full-size scenes twice.
+// Slow under sanitizers.
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <cstring>
+#include <string>
 
 #include "engine/scene/catalogue.h"
 #include "engine/scene/procedural/procedural.h"
+#include "tests/engine/scene/procedural/plan_checks.h"
 
 namespace skytopia::scene::procedural {
 namespace {
@@ -33,6 +36,27 @@ TEST(CataloguePlans, MeanNavigableAreaMatchesThePlatform) {
       gaussians / catalogue().size());
   EXPECT_GE(mean, 600.0);
   EXPECT_LE(mean, 1000.0);
+}
+
+// A blind agent flying straight at its goal should collide on most episodes of every family: the
+// mean blocked share of a family is at least 0.72, and at most a tenth of its scenes fall below 0.5.
+TEST(CataloguePlans, StraightFlightIsMostlyBlockedInEveryFamily) {
+  double sum[3] = {0, 0, 0};
+  int n[3] = {0, 0, 0}, low[3] = {0, 0, 0};
+  for (const CatalogueEntry& e : catalogue()) {
+    const double share = testing::blocked_line_share(plan_scene(e.family, e.seed), 300, e.seed);
+    const int f = static_cast<int>(e.family);
+    sum[f] += share;
+    low[f] += share < 0.5;
+    ++n[f];
+  }
+  for (int f = 0; f < 3; ++f) {
+    const std::string name(family_name(static_cast<Family>(f)));
+    std::printf("%s: mean blocked share %.3f, %d of %d scenes below 0.5\n", name.c_str(),
+                sum[f] / n[f], low[f], n[f]);
+    EXPECT_GE(sum[f] / n[f], 0.72) << name;
+    EXPECT_LE(low[f] * 10, n[f]) << name;
+  }
 }
 
 template <typename T>

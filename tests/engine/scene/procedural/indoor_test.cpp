@@ -11,8 +11,9 @@ namespace {
 using testing::check_plan;
 using testing::FamilyLimits;
 
-// Corridors are 2.4..3.6 m wide and 14..24 m long; rooms 6..15 m a side.
-const FamilyLimits kIndoor{{2.4f, 6.f}, {15.f, 24.f}, 2.6f, 3.5f, 25.0, 225.0};
+// A floor of 10..18 x 8..14 m split into rooms and corridors; partitions and furniture take
+// part of it.
+const FamilyLimits kIndoor{{8.f, 10.f}, {14.f, 18.f}, 2.6f, 3.5f, 50.0, 252.0};
 
 TEST(Indoor, PlansPassTheFamilyChecks) {
   const uint64_t seeds[] = {0, 1, 2, 3, 12345, find_scene("indoor-07")->seed};
@@ -22,19 +23,25 @@ TEST(Indoor, PlansPassTheFamilyChecks) {
 }
 
 TEST(Indoor, LayoutsVaryAndSomeWallsAreWeaklyTextured) {
-  int corridors = 0, weak_walls = 0;
+  int small = 0, large = 0, weak_walls = 0;
   for (uint64_t seed = 100; seed < 140; ++seed) {
     const ScenePlan plan = plan_scene(Family::kIndoor, seed);
-    const Eigen::Vector3f size = plan.bounds.size();
-    corridors += std::min(size.x(), size.y()) < 4.f;
+    const float area = plan.bounds.size().x() * plan.bounds.size().y();
+    small += area < 120.f;
+    large += area > 180.f;
     // Material 1 is the wall paint (see make_palette); count plans whose walls are plain.
     weak_walls += weakly_textured(plan.materials[1]);
     EXPECT_TRUE(weakly_textured(plan.materials[2])) << "ceilings are plain";
   }
-  EXPECT_GE(corridors, 3);
-  EXPECT_LE(corridors, 20);
+  EXPECT_GE(small, 4);
+  EXPECT_GE(large, 4);
   EXPECT_GE(weak_walls, 10);
   EXPECT_LE(weak_walls, 35);
+}
+
+TEST(Indoor, WallsAndFurnitureBlockMostStraightLines) {
+  testing::check_lines_blocked(Family::kIndoor, {200, 201, 202, 203, 204, 205, 206, 207}, 0.75,
+                               0.4);
 }
 
 TEST(Indoor, TheRoomIsInsideTheShell) {

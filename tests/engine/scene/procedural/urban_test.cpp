@@ -21,6 +21,10 @@ TEST(Urban, PlansPassTheFamilyChecks) {
   }
 }
 
+TEST(Urban, BlocksTrafficAndStreetFurnitureBlockMostStraightLines) {
+  testing::check_lines_blocked(Family::kUrban, {200, 201, 202, 203, 204, 205, 206, 207}, 0.7, 0.4);
+}
+
 TEST(Urban, StreetsHaveFacadesAndPaving) {
   for (uint64_t seed = 20; seed < 25; ++seed) {
     const ScenePlan plan = plan_scene(Family::kUrban, seed);

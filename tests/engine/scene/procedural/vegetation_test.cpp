@@ -12,7 +12,8 @@ using testing::check_plan;
 using testing::FamilyLimits;
 using testing::has_kind;
 
-const FamilyLimits kVegetation{{24.f, 24.f}, {36.f, 36.f}, 8.f, 10.f, 400.0, 1296.0};
+// 26..38 m a side: larger than open woods, since trunks, bushes and hedges take part of the band.
+const FamilyLimits kVegetation{{26.f, 26.f}, {38.f, 38.f}, 8.f, 10.f, 400.0, 1444.0};
 
 TEST(Vegetation, PlansPassTheFamilyChecks) {
   const uint64_t seeds[] = {0, 1, 12345, find_scene("vegetation-24")->seed};
@@ -36,6 +37,11 @@ TEST(Vegetation, ScenesHaveTreesAndFoliage) {
     }
     EXPECT_TRUE(tall_bark) << "seed " << seed;
   }
+}
+
+TEST(Vegetation, TrunksBushesAndHedgesBlockMostStraightLines) {
+  testing::check_lines_blocked(Family::kVegetation, {200, 201, 202, 203, 204, 205, 206, 207}, 0.72,
+                               0.4);
 }
 
 TEST(Vegetation, SameSeedSameLayout) {
