@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -15,9 +16,11 @@
 #include "engine/eval/results_table.h"
 #include "engine/nav/episode_sampler.h"
 #include "engine/render/renderer.h"
+#include "engine/scene/catalogue.h"
 #include "engine/scene/scene_folder.h"
 #include "policy/config.h"
 #include "server/agents.h"
+#include "server/benchmarks.h"
 #include "server/collect_command.h"
 #include "server/dds/messages.h"
 #include "server/eval_runs.h"
@@ -40,33 +43,104 @@ void write_tables(const std::vector<eval::TableRow>& rows, const std::string& ou
 }
 
 struct SampleArgs {
-  std::string scene;
+  std::string scenes;
+  std::string split;
   int count = 100;
   uint64_t seed = 0;
   std::string out;
+  std::string difficulty = "hard";
+  int max_attempts = nav::SamplerOptions{}.max_attempts_per_episode;
   float min_clearance = nav::SamplerOptions{}.min_clearance;
   float min_geodesic = 0.f, max_geodesic = 0.f;
 };
 
+// The scenes to sample: every catalogue scene of --split, or the --scene list.
+std::vector<std::string> sample_scenes(const SampleArgs& a) {
+  if (a.split.empty() == a.scenes.empty())
+    throw core::InputError("--scene", "give either --scene ID[,ID...] or --split train|ood");
+  if (a.split.empty()) return split_list(a.scenes);
+  if (a.split != "train" && a.split != "ood")
+    throw core::InputError("--split", "'" + a.split + "' is not train or ood");
+  std::vector<std::string> ids;
+  for (const scene::CatalogueEntry& e : scene::catalogue())
+    if (scene::split_name(e.split) == a.split) ids.push_back(e.id);
+  return ids;
+}
+
 void run_sample(const SampleArgs& a) {
-  const scene::Scene s = scene::load_scene(scene_dir(a.scene), scene::kSpecOnly | scene::kSdf);
   nav::SamplerOptions o;
   o.count = a.count;
   o.seed = a.seed;
   o.min_clearance = a.min_clearance;
   o.min_geodesic = a.min_geodesic;
   o.max_geodesic = a.max_geodesic;
-  const eval::EpisodeSet set = nav::sample_episodes(s, o);
-  eval::write_episodes(set, a.out);
-  double geodesic = 0.0;
-  int straight = 0;
-  for (const eval::Episode& e : set.episodes) {
-    geodesic += e.geodesic_distance;
-    straight += e.geodesic_distance < o.min_ratio * e.euclidean_distance ? 1 : 0;
+  o.max_attempts_per_episode = a.max_attempts;
+  const std::optional<nav::DifficultyLevel> level = nav::parse_difficulty(a.difficulty);
+  if (!level)
+    throw core::InputError("--difficulty",
+                           "'" + a.difficulty + "' is not easy, medium, hard or any");
+  o.difficulty = *level;
+  const std::vector<std::string> ids = sample_scenes(a);
+  if (ids.empty()) throw core::InputError("--scene", "names no scene");
+  eval::EpisodeSet all;
+  bool catalogue = true;  // only catalogue scenes: the file records the catalogue version
+  for (const std::string& id : ids) {
+    catalogue = catalogue && scene::find_scene(id) && !fs::is_directory(id);
+    const scene::Scene s = scene::load_scene(scene_dir(id), scene::kSpecOnly | scene::kSdf);
+    eval::EpisodeSet set = nav::sample_episodes(s, o);
+    if (ids.size() > 1)
+      std::printf("%-15s %s\n", s.spec.id.c_str(),
+                  nav::describe(nav::summarize(set.episodes)).c_str());
+    for (eval::Episode& e : set.episodes) all.episodes.push_back(std::move(e));
   }
-  std::printf("wrote %zu episodes of %s to %s (mean geodesic %.1f m, %d near-straight)\n",
-              set.episodes.size(), s.spec.id.c_str(), a.out.c_str(),
-              geodesic / static_cast<double>(set.episodes.size()), straight);
+  if (catalogue) all.catalogue_version = scene::kCatalogueVersion;
+  eval::write_episodes(all, a.out);
+  std::printf("wrote %zu episodes (difficulty %s) to %s: %s\n", all.episodes.size(),
+              nav::difficulty_name(o.difficulty), a.out.c_str(),
+              nav::describe(nav::summarize(all.episodes)).c_str());
+}
+
+struct InfoArgs {
+  std::string file;
+  bool json = false;
+};
+
+nlohmann::json summary_json(const nav::DifficultySummary& s) {
+  return {{"episodes", s.episodes},
+          {"measured", s.measured},
+          {"mean_geodesic", s.mean_geodesic},
+          {"mean_ratio", s.mean_ratio},
+          {"line_blocked", s.line_blocked},
+          {"mean_angle_over_length", s.mean_angle_over_length},
+          {"mean_min_clearance", s.mean_min_clearance},
+          {"near_straight", s.near_straight}};
+}
+
+// The difficulty of an episode file, per scene and in all.
+void run_info(const InfoArgs& a) {
+  const eval::EpisodeSet set = eval::read_episodes(a.file);
+  std::map<std::string, std::vector<eval::Episode>> by_scene;
+  for (const eval::Episode& e : set.episodes) by_scene[e.scene_id].push_back(e);
+  const nav::DifficultySummary all = nav::summarize(set.episodes);
+  if (a.json) {
+    nlohmann::json scenes = nlohmann::json::object();
+    for (const auto& [id, episodes] : by_scene) scenes[id] = summary_json(nav::summarize(episodes));
+    nlohmann::json out = {{"file", a.file}, {"all", summary_json(all)}, {"scenes", scenes}};
+    out["catalogue_version"] =
+        set.catalogue_version ? nlohmann::json(*set.catalogue_version) : nlohmann::json(nullptr);
+    std::printf("%s\n", out.dump(2).c_str());
+    return;
+  }
+  for (const auto& [id, episodes] : by_scene)
+    std::printf("%-15s %4zu episodes: %s\n", id.c_str(), episodes.size(),
+                nav::describe(nav::summarize(episodes)).c_str());
+  const std::string version =
+      set.catalogue_version ? std::to_string(*set.catalogue_version) : std::string("not recorded");
+  std::printf("%zu episodes (catalogue version %s): %s\n", all.episodes, version.c_str(),
+              nav::describe(all).c_str());
+  if (all.measured < all.episodes)
+    std::printf("%zu episodes carry no difficulty measures (sampled before they existed)\n",
+                all.episodes - all.measured);
 }
 
 struct EvalArgs {
@@ -74,6 +148,7 @@ struct EvalArgs {
   std::string checkpoint;
   int rtc = 0;
   std::vector<std::string> episodes;
+  std::string benchmark;  ///< "ood" or "val": assets/benchmark/NAME.json, before `episodes`
   std::string modes = "point,image,free";
   std::string seeds = "0,1,2";
   std::string out;
@@ -142,9 +217,12 @@ void run_eval(const EvalArgs& a) {
   // Episodes, leniently: a malformed episode is reported and skipped.
   int errors = 0;
   std::vector<eval::Episode> episodes;
-  for (const std::string& file : a.episodes) {
+  std::vector<std::string> files = a.episodes;
+  if (!a.benchmark.empty()) files.insert(files.begin(), benchmark_file(a.benchmark));
+  for (const std::string& file : files) {
     std::vector<std::string> bad;
     eval::EpisodeSet set = eval::parse_episodes_lenient(core::read_text_file(file), file, &bad);
+    check_catalogue_version(set, file);
     for (const std::string& e : bad) std::fprintf(stderr, "skytopia: %s\n", e.c_str()), ++errors;
     for (eval::Episode& e : set.episodes) episodes.push_back(std::move(e));
   }
@@ -306,17 +384,27 @@ void run_merge(const MergeArgs& a) {
 }  // namespace
 
 void add_eval_commands(CLI::App& app) {
-  CLI::App* episodes = app.add_subcommand("episodes", "Episode files: sample start-goal pairs");
+  CLI::App* episodes =
+      app.add_subcommand("episodes", "Episode files: sample start-goal pairs, measure them");
   episodes->require_subcommand(1);
   static SampleArgs sa;
   CLI::App* s = episodes->add_subcommand(
       "sample", "Sample mutually reachable start-goal pairs of a scene into a JSON file");
-  s->add_option("--scene", sa.scene, "Catalogue id or scene folder")->required();
-  s->add_option("--count", sa.count, "Number of episodes")
+  s->add_option("--scene", sa.scenes, "Catalogue id(s) or scene folder(s), comma-separated");
+  s->add_option("--split", sa.split, "Every catalogue scene of this split: train or ood");
+  s->add_option("--count", sa.count, "Number of episodes per scene")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
   s->add_option("--seed", sa.seed, "Sampler seed")->capture_default_str();
   s->add_option("--out", sa.out, "Episode file to write (JSON)")->required();
+  s->add_option("--difficulty", sa.difficulty,
+                "easy (straight line free), medium (blocked), hard (blocked and a detour of "
+                "ratio >= 1.3 or AOL >= 0.3 rad/m) or any")
+      ->capture_default_str();
+  s->add_option("--max-attempts", sa.max_attempts,
+                "Start-goal pairs tried per episode before giving up")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
   s->add_option("--min-clearance", sa.min_clearance, "Clearance at start and goal, metres")
       ->check(CLI::Range(0.1f, 10.f))
       ->capture_default_str();
@@ -325,6 +413,13 @@ void add_eval_commands(CLI::App& app) {
   s->add_option("--max-geodesic", sa.max_geodesic, "Longest geodesic, m (0: from scene size)")
       ->check(CLI::Range(0.f, 1000.f));
   s->callback([] { run_sample(sa); });
+
+  static InfoArgs ia;
+  CLI::App* info = episodes->add_subcommand(
+      "info", "Difficulty of an episode file: geodesic, ratio, blocked lines, AOL, clearance");
+  info->add_option("file", ia.file, "Episode file (JSON)")->required();
+  info->add_flag("--json", ia.json, "Print JSON instead of lines");
+  info->callback([] { run_info(ia); });
 
   static EvalArgs ea;
   CLI::App* e = app.add_subcommand(
@@ -343,7 +438,11 @@ void add_eval_commands(CLI::App& app) {
       ->check(CLI::Range(0, 3))
       ->capture_default_str();
   // Required unless the merge verb runs instead (checked in the callback).
-  e->add_option("--episodes", ea.episodes, "Episode file(s) (JSON); required")->delimiter(',');
+  e->add_option("--episodes", ea.episodes, "Episode file(s) (JSON); required without --benchmark")
+      ->delimiter(',');
+  e->add_option("--benchmark", ea.benchmark,
+                "A frozen benchmark of assets/benchmark/: ood (the OOD scenes) or val (train "
+                "scenes, for model selection)");
   e->add_option("--modes", ea.modes, "Goal modes: point,image,free")->capture_default_str();
   e->add_option("--seeds", ea.seeds, "Seeds, comma-separated")->capture_default_str();
   e->add_option("--out", ea.out, "Folder for per-episode JSON and the tables; required");
@@ -396,7 +495,7 @@ void add_eval_commands(CLI::App& app) {
   merge->callback([] { run_merge(ma); });
   e->callback([merge] {
     if (merge->parsed()) return;
-    if (ea.episodes.empty()) throw CLI::RequiredError("--episodes");
+    if (ea.episodes.empty() && ea.benchmark.empty()) throw CLI::RequiredError("--episodes");
     if (ea.out.empty()) throw CLI::RequiredError("--out");
     run_eval(ea);
   });

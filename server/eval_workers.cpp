@@ -71,7 +71,7 @@ std::vector<RunOutcome> distribute(const std::vector<RunSpec>& runs,
   const std::string settings = format_settings(options.settings);
   std::vector<std::string> episode_json(runs.size());
   for (size_t i = 0; i < runs.size(); ++i)
-    episode_json[i] = eval::format_episodes(eval::EpisodeSet{{runs[i].episode}});
+    episode_json[i] = eval::format_episodes(eval::EpisodeSet{{runs[i].episode}, std::nullopt});
 
   struct Out {
     size_t run;

@@ -21,6 +21,33 @@ json yaw_quaternion(float yaw) {
   return json::array({std::cos(0.5f * yaw), 0.f, 0.f, std::sin(0.5f * yaw)});
 }
 
+json info_json(const Episode& e) {
+  json info = {{"geodesic_distance", e.geodesic_distance},
+               {"euclidean_distance", e.euclidean_distance},
+               {"seed", e.seed}};
+  if (const std::optional<Difficulty>& d = e.difficulty) {
+    info["ratio"] = d->ratio;
+    info["line_blocked"] = d->line_blocked;
+    info["angle_over_length"] = d->angle_over_length;
+    info["min_clearance"] = d->min_clearance;
+  }
+  return info;
+}
+
+// The difficulty measures of "info", when it has all four.
+std::optional<Difficulty> parse_difficulty(const core::JsonReader& r, const std::string& source) {
+  if (!r.has("info") || !r.at("info").contains("line_blocked")) return std::nullopt;
+  Difficulty d;
+  d.ratio = static_cast<float>(r.num("info.ratio"));
+  const json& blocked = r.at("info")["line_blocked"];
+  if (!blocked.is_boolean())
+    throw core::InputError(source, "'info.line_blocked' must be a boolean");
+  d.line_blocked = blocked.get<bool>();
+  d.angle_over_length = static_cast<float>(r.num("info.angle_over_length"));
+  d.min_clearance = static_cast<float>(r.num("info.min_clearance"));
+  return d;
+}
+
 json episode_json(const Episode& e) {
   json path = json::array();
   for (const Eigen::Vector3f& p : e.reference_path) path.push_back(vec(p));
@@ -36,10 +63,7 @@ json episode_json(const Episode& e) {
       {"goals",
        json::array(
            {{{"position", vec(e.goal_position)}, {"radius", e.goal_radius}, {"yaw", e.goal_yaw}}})},
-      {"info",
-       {{"geodesic_distance", e.geodesic_distance},
-        {"euclidean_distance", e.euclidean_distance},
-        {"seed", e.seed}}},
+      {"info", info_json(e)},
       {"reference_path", std::move(path)},
       {"subgoals", std::move(subgoals)},
   };
@@ -67,6 +91,7 @@ Episode parse_episode(const json& j, const std::string& source) {
     throw core::InputError(source, "'info.geodesic_distance' must be positive");
   e.euclidean_distance = static_cast<float>(r.num("info.euclidean_distance"));
   e.seed = r.has("info") && r.at("info").contains("seed") ? r.count("info.seed") : 0;
+  e.difficulty = parse_difficulty(r, source);
   if (r.has("reference_path")) {
     const json& path = r.at("reference_path");
     if (!path.is_array()) throw core::InputError(source, "'reference_path' must be an array");
@@ -92,6 +117,14 @@ const json& episode_array(const json& j, const std::string& source) {
   return j["episodes"];
 }
 
+std::optional<int> catalogue_version(const json& j, const std::string& source) {
+  if (!j.contains("catalogue_version")) return std::nullopt;
+  const json& v = j["catalogue_version"];
+  if (!v.is_number_integer() || v.get<int64_t>() < 1)
+    throw core::InputError(source, "'catalogue_version' must be a positive integer");
+  return static_cast<int>(v.get<int64_t>());
+}
+
 // "<file>: episode <id>" when the episode has a readable id, else its index.
 std::string episode_source(const json& e, size_t index, const std::string& source) {
   if (e.is_object() && e.contains("episode_id") && e["episode_id"].is_string())
@@ -105,6 +138,7 @@ EpisodeSet parse_episodes(const std::string& text, const std::string& source) {
   const json j = core::parse_json(text, source);
   EpisodeSet set;
   const json& episodes = episode_array(j, source);
+  set.catalogue_version = catalogue_version(j, source);
   for (size_t i = 0; i < episodes.size(); ++i)
     set.episodes.push_back(parse_episode(episodes[i], episode_source(episodes[i], i, source)));
   return set;
@@ -115,6 +149,7 @@ EpisodeSet parse_episodes_lenient(const std::string& text, const std::string& so
   const json j = core::parse_json(text, source);
   EpisodeSet set;
   const json& episodes = episode_array(j, source);
+  set.catalogue_version = catalogue_version(j, source);
   for (size_t i = 0; i < episodes.size(); ++i) {
     try {
       set.episodes.push_back(parse_episode(episodes[i], episode_source(episodes[i], i, source)));
@@ -128,7 +163,9 @@ EpisodeSet parse_episodes_lenient(const std::string& text, const std::string& so
 std::string format_episodes(const EpisodeSet& set) {
   json episodes = json::array();
   for (const Episode& e : set.episodes) episodes.push_back(episode_json(e));
-  const json j = {{"format", "skytopia-episodes"}, {"version", kVersion}, {"episodes", episodes}};
+  json j = {{"format", "skytopia-episodes"}, {"version", kVersion}};
+  if (set.catalogue_version) j["catalogue_version"] = *set.catalogue_version;
+  j["episodes"] = std::move(episodes);
   return j.dump(1) + "\n";
 }
 

@@ -9,9 +9,12 @@
 //      "episode_id": "indoor-07/0003", "scene_id": "indoor-07",
 //      "start_position": [x, y, z], "start_rotation": [w, x, y, z], "start_yaw": rad,
 //      "goals": [{"position": [x, y, z], "radius": 0.5, "yaw": rad}],
-//      "info": {"geodesic_distance": m, "euclidean_distance": m, "seed": n},
+//      "info": {"geodesic_distance": m, "euclidean_distance": m, "seed": n, "ratio": r,
+//               "line_blocked": b, "angle_over_length": rad/m, "min_clearance": m},
 //      "reference_path": [[x, y, z], ...],
 //      "subgoals": [{"position": [x, y, z], "yaw": rad, "path_s": m}, ...]}]}
+// and, when the episodes were sampled for a frozen benchmark, "catalogue_version": n at the top.
+// The difficulty measures (nav/difficulty.h) are absent from files written before them.
 // Habitat stores rotations x, y, z, w; this project stores every quaternion w, x, y, z (DESIGN.md).
 // Positions are world-frame metres at the flight altitude. `reference_path` is the expert
 // planner's smoothed path; its length is the geodesic distance, ℓ_i in SPL.
@@ -19,6 +22,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,6 +33,14 @@ struct Subgoal {
   Eigen::Vector3f position = Eigen::Vector3f::Zero();
   float yaw = 0.f;     ///< radians, the path tangent's heading
   float path_s = 0.f;  ///< arc length along the reference path, m
+};
+
+/// How hard an episode is (nav::measure_difficulty says how each is measured).
+struct Difficulty {
+  float ratio = 1.f;              ///< geodesic / euclidean
+  bool line_blocked = false;      ///< the straight start-goal segment meets an obstacle
+  float angle_over_length = 0.f;  ///< turning of the reference path per metre, rad/m
+  float min_clearance = 0.f;      ///< smallest clearance along the reference path, m
 };
 
 struct Episode {
@@ -44,10 +56,14 @@ struct Episode {
   uint64_t seed = 0;  ///< the sampler's seed for this episode
   std::vector<Eigen::Vector3f> reference_path;
   std::vector<Subgoal> subgoals;  ///< the last one is the goal view
+  std::optional<Difficulty> difficulty;
 };
 
 struct EpisodeSet {
   std::vector<Episode> episodes;
+  /// The scene catalogue's version the episodes were sampled on (scene::kCatalogueVersion), when
+  /// the file says; eval refuses to fly them on scenes of another version.
+  std::optional<int> catalogue_version;
 };
 
 /// Parses a whole file; `source` names it in errors. A malformed episode throws core::InputError

@@ -3,6 +3,7 @@
 add_library(skytopia_nav
   occupancy_grid.cpp
   planner.cpp
+  difficulty.cpp
   episode_sampler.cpp
   expert_agent.cpp
   waypoint_tracker.cpp

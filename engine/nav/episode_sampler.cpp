@@ -9,6 +9,7 @@
 
 #include "engine/core/error.h"
 #include "engine/core/rng.h"
+#include "engine/nav/difficulty.h"
 #include "engine/nav/planner.h"
 
 namespace skytopia::nav {
@@ -169,6 +170,11 @@ eval::EpisodeSet sample_episodes(const scene::Scene& scene, const OccupancyGrid&
         const bool surely_straight = grid_ratio < options.min_ratio * (1.f - 1e-4f);
         const float upper = surely_straight ? keep_rate(options, grid_ratio) : 1.f;
         if (surely_straight && !rng.chance(upper)) continue;
+        // The difficulty's line test is cheap beside a plan, so it goes first.
+        const bool blocked = line_blocked(grid, a, b);
+        if ((options.difficulty == DifficultyLevel::kEasy && blocked) ||
+            (options.difficulty >= DifficultyLevel::kMedium && !blocked))
+          continue;
         const std::optional<Path> path = plan_path(grid, a, b);
         if (!path || path->length < lo || path->length > hi) continue;
         const float ratio = path->length / euclidean;
@@ -189,16 +195,18 @@ eval::EpisodeSet sample_episodes(const scene::Scene& scene, const OccupancyGrid&
         e.seed = episode_seed;
         e.subgoals = subgoals_along(e.reference_path, options.subgoal_spacing);
         e.goal_yaw = e.subgoals.back().yaw;
+        e.difficulty = measure_difficulty(grid, e);
+        if (!meets(*e.difficulty, options.difficulty)) continue;
         episode = std::move(e);
       }
     }
     if (!episode) {
-      throw core::InputError(spec.id, "found no episode " + std::to_string(index) + " within " +
-                                          std::to_string(options.max_attempts_per_episode) +
-                                          " attempts (geodesic " + metres(lo) + " to " +
-                                          metres(hi) + ", clearance " +
-                                          metres(options.min_clearance) + ", " +
-                                          std::to_string(candidates.size()) + " start cells)");
+      throw core::InputError(
+          spec.id, "found no episode " + std::to_string(index) + " within " +
+                       std::to_string(options.max_attempts_per_episode) + " attempts (difficulty " +
+                       difficulty_name(options.difficulty) + ", geodesic " + metres(lo) + " to " +
+                       metres(hi) + ", clearance " + metres(options.min_clearance) + ", " +
+                       std::to_string(candidates.size()) + " start cells)");
     }
     set.episodes.push_back(std::move(*episode));
   }

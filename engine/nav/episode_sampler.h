@@ -7,14 +7,16 @@
 // the geodesic distance (the smoothed planner path) lies in a range set by the scene's size, and
 // near-straight episodes (geodesic / euclidean < min_ratio) are rejected, except for a small
 // fraction kept with Habitat's probability 20 (ratio - 0.98)^2 (or straight_keep, when set).
-// Episodes fly at the middle of the flight band. The same scene and seed give the same episodes,
-// bit for bit.
+// Episodes fly at the middle of the flight band. Each gets its difficulty measures
+// (nav/difficulty.h), and with `difficulty` set only episodes of that level are kept. The same
+// scene and seed give the same episodes, bit for bit.
 #pragma once
 
 #include <cstdint>
 #include <string>
 
 #include "engine/eval/episode.h"
+#include "engine/nav/difficulty.h"
 #include "engine/nav/occupancy_grid.h"
 #include "engine/scene/scene_folder.h"
 
@@ -31,6 +33,8 @@ struct SamplerOptions {
   /// Probability of keeping a near-straight episode; negative: Habitat's 20 (ratio - 0.98)^2.
   float straight_keep = -1.f;
   float subgoal_spacing = 2.f;  ///< metres between image-goal subgoals along the path
+  /// Episodes must meet this level (nav/difficulty.h); every episode's measures are stored.
+  DifficultyLevel difficulty = DifficultyLevel::kAny;
   int max_attempts_per_episode = 5000;
 };
 

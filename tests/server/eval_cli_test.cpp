@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "engine/scene/catalogue.h"
 #include "tests/server/cli_test_util.h"
 
 namespace {
@@ -63,6 +65,46 @@ TEST_F(EvalCli, SampleThenEvaluateWritesEveryEpisodeAndTheTables) {
   EXPECT_EQ(table["rows"][0]["episodes"], 6);
   EXPECT_EQ(table["rows"][0]["mean"]["sr"], 100.0);  // the privileged expert on its own episodes
   EXPECT_NE(r.err.find("eval expert"), std::string::npos);  // the progress bar
+}
+
+// Sampled episodes carry their difficulty and the catalogue version; a file of another version is
+// refused before anything is written, and the frozen benchmark flies by name.
+TEST_F(EvalCli, EpisodesCarryTheirDifficultyAndTheCatalogueVersionIsChecked) {
+  generate();
+  const fs::path episodes = sample(3);  // the default difficulty: hard
+  nlohmann::json j = nlohmann::json::parse(slurp(episodes));
+  EXPECT_EQ(j["catalogue_version"], skytopia::scene::kCatalogueVersion);
+  for (const nlohmann::json& e : j["episodes"]) {
+    const nlohmann::json& info = e["info"];
+    EXPECT_TRUE(info["line_blocked"].get<bool>()) << info;
+    EXPECT_TRUE(info["ratio"].get<double>() >= 1.3 ||
+                info["angle_over_length"].get<double>() >= 0.3)
+        << info;
+    EXPECT_GT(info["min_clearance"].get<double>(), 0.0) << info;
+  }
+  Result r = run("episodes info '" + episodes.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("3 episodes (catalogue version " +
+                       std::to_string(skytopia::scene::kCatalogueVersion) + ")"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("line blocked 100 %"), std::string::npos) << r.out;
+
+  j["catalogue_version"] = skytopia::scene::kCatalogueVersion - 1;
+  const fs::path old = dir_ / "old.json";
+  std::ofstream(old) << j.dump();
+  const fs::path out = dir_ / "out_old";
+  r = run("eval --agent expert --episodes '" + old.string() + "' --out '" + out.string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("old.json: sampled on scene catalogue version"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+
+  const fs::path bench = dir_ / "bench";
+  r = run("eval --agent goal-follower --benchmark ood --limit 2 --modes point --seeds 0 --out '" +
+          bench.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(count_files(bench / "episodes"), 2u);
 }
 
 // The expert draws nothing from its seed, so eval flies seed 0 and copies it to seeds 1 and 2:
@@ -129,6 +171,12 @@ TEST_F(EvalCli, BadArgumentsExitTwoNamingThem) {
   expect_bad_input("eval --perturb fog --episodes x.json" + o, "--perturb");
   expect_bad_input("episodes sample --scene nowhere --out x.json", "nowhere");
   expect_bad_input("episodes sample --scene indoor-01 --count 0 --out x.json", "--count");
+  expect_bad_input("episodes sample --scene indoor-01 --difficulty extreme --out x.json",
+                   "--difficulty");
+  expect_bad_input("episodes sample --split test --out x.json", "--split");
+  expect_bad_input("episodes sample --split ood --scene indoor-01 --out x.json", "--scene");
+  expect_bad_input("eval --benchmark hardest" + o, "--benchmark");
+  expect_bad_input("episodes info '" + (dir_ / "missing.json").string() + "'", "missing.json");
   expect_bad_input("collect --split ood --out " + (dir_ / "d").string(), "--split");
   expect_bad_input("collect --scenes indoor-07 --out " + (dir_ / "d").string(), "OOD");
   expect_bad_input("eval --agent expert" + o, "--episodes");

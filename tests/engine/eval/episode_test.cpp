@@ -53,7 +53,8 @@ TEST(Episode, RoundTripKeepsEveryField) {
 }
 
 TEST(Episode, HabitatStyleStartRotationIsWxyz) {
-  const nlohmann::json j = nlohmann::json::parse(format_episodes({{sample_episode()}}));
+  const nlohmann::json j =
+      nlohmann::json::parse(format_episodes({{sample_episode()}, std::nullopt}));
   const nlohmann::json& e = j["episodes"][0];
   // A yaw of -2.5 rad is the quaternion (cos(-1.25), 0, 0, sin(-1.25)).
   EXPECT_NEAR(e["start_rotation"][0].get<double>(), std::cos(-1.25), 1e-6);
@@ -66,7 +67,7 @@ TEST(Episode, HabitatStyleStartRotationIsWxyz) {
 std::string one(const std::string& body) { return R"({"episodes": [)" + body + "]}"; }
 
 TEST(Episode, MalformedEpisodesNameTheEpisode) {
-  std::string good = format_episodes({{sample_episode()}});
+  std::string good = format_episodes({{sample_episode()}, std::nullopt});
   good = good.substr(good.find('[') + 1);
   good = good.substr(0, good.rfind(']'));
   const std::string missing_goal =

@@ -166,6 +166,28 @@ TEST_F(EpisodeSampler, ExplicitRangeIsHonoured) {
   }
 }
 
+TEST_F(EpisodeSampler, EveryEpisodeIsMeasuredAndTheLevelIsHonoured) {
+  for (DifficultyLevel level : {DifficultyLevel::kAny, DifficultyLevel::kEasy,
+                                DifficultyLevel::kMedium, DifficultyLevel::kHard}) {
+    SCOPED_TRACE(difficulty_name(level));
+    SamplerOptions o = options(17);
+    o.count = 6;
+    o.difficulty = level;
+    const eval::EpisodeSet set = sample_episodes(*scene_, *grid_, o);
+    ASSERT_EQ(set.episodes.size(), 6u);
+    for (const eval::Episode& e : set.episodes) {
+      ASSERT_TRUE(e.difficulty);
+      // What is stored is what the grid measures, and it meets the level.
+      const Difficulty d = measure_difficulty(*grid_, e);
+      EXPECT_EQ(e.difficulty->line_blocked, d.line_blocked);
+      EXPECT_EQ(e.difficulty->ratio, d.ratio);
+      EXPECT_EQ(e.difficulty->min_clearance, d.min_clearance);
+      EXPECT_TRUE(meets(d, level));
+      EXPECT_GE(d.min_clearance, kDefaultInflation - 0.05f);  // the expert's path stays free
+    }
+  }
+}
+
 TEST_F(EpisodeSampler, ImpossibleRequestsThrowNamingTheScene) {
   SamplerOptions o = options(1);
   o.min_clearance = 50.f;
