@@ -101,15 +101,16 @@ void run_render(const RenderArgs& a) {
     return;
   }
 
-  // A turntable: N level views from a circle at mid flight altitude, each looking at the centre.
+  // A turntable: N level views from a circle around the bounds at their mid height, each looking
+  // at the centre. Without --radius the circle lies just outside the bounds, so an object capture
+  // is seen whole from outside rather than from within it.
   std::error_code ec;
   fs::create_directories(a.out, ec);
   if (ec || !fs::is_directory(a.out))
     throw core::InputError(a.out, "cannot create the output folder");
-  Eigen::Vector3f centre = s.spec.bounds.center();
-  centre.z() = 0.5f * (s.spec.flight_z_min + s.spec.flight_z_max);
+  const Eigen::Vector3f centre = s.spec.bounds.center();
   const Eigen::Vector3f extent = s.spec.bounds.max - s.spec.bounds.min;
-  const float radius = a.radius > 0.f ? a.radius : 0.3f * std::max(extent.x(), extent.y());
+  const float radius = a.radius > 0.f ? a.radius : 0.6f * std::hypot(extent.x(), extent.y());
   Progress bar("rendering", static_cast<size_t>(a.orbit));
   for (int i = 0; i < a.orbit; ++i) {
     const float angle = 2.f * static_cast<float>(M_PI) * static_cast<float>(i) / a.orbit;
@@ -169,7 +170,7 @@ void add_render_commands(CLI::App& scene) {
       ->check(CLI::Range(0, 256));
   r->add_option("--orbit", ra.orbit, "Write N views from a circle around the centre")
       ->check(CLI::Range(1, 3600));
-  r->add_option("--radius", ra.radius, "Orbit radius, metres (default 0.3 of the scene's width)")
+  r->add_option("--radius", ra.radius, "Orbit radius, metres (default: just outside the bounds)")
       ->check(CLI::Range(0.f, 10000.f));
   r->add_option("--out", ra.out, "PNG file (or folder with --orbit)")->required();
   r->add_option("--depth", ra.depth, "Also write the depth as a 16-bit PNG in millimetres");

@@ -18,8 +18,11 @@ namespace fs = std::filesystem;
 std::string scene_dir(const std::string& target) {
   if (fs::is_directory(target)) return target;
   if (const scene::CatalogueEntry* e = scene::find_scene(target)) {
-    const std::string dir = (fs::path(scene::default_cache_dir()) / e->id).string();
-    if (!scene::is_scene_folder(dir)) std::fprintf(stderr, "generating %s first\n", e->id.c_str());
+    // Missing, damaged or of an older catalogue version: generated.
+    if (!scene::is_cached(*e, scene::default_cache_dir())) {
+      scene::refuse_newer_cache(*e, scene::default_cache_dir());
+      std::fprintf(stderr, "generating %s first\n", e->id.c_str());
+    }
     return scene::ensure_scene(*e, scene::default_cache_dir());
   }
   throw core::InputError(target, "not a scene folder or a catalogue scene id");

@@ -88,6 +88,7 @@ void run_list(const ListOptions& o) {
                       {"family", scene::family_name(e.family)},
                       {"split", scene::split_name(e.split)},
                       {"seed", e.seed},
+                      {"catalogue_version", scene::kCatalogueVersion},
                       {"gaussians", plan.gaussian_count},
                       {"navigable_area_m2", plan.navigable_area_m2}});
     } else {
@@ -103,9 +104,9 @@ void run_list(const ListOptions& o) {
   }
   std::printf(
       "%zu scenes: %zu indoor, %zu urban, %zu vegetation; %zu train, %zu ood; mean navigable area "
-      "%.0f m^2\n",
+      "%.0f m^2; catalogue version %d\n",
       entries.size(), counts[0], counts[1], counts[2], entries.size() - ood, ood,
-      area_sum / static_cast<double>(entries.size()));
+      area_sum / static_cast<double>(entries.size()), scene::kCatalogueVersion);
 }
 
 // --- generate ----------------------------------------------------------------------------------
@@ -174,7 +175,7 @@ void run_info(const InfoOptions& o) {
   }
   if (const CatalogueEntry* e = scene::find_scene(o.target)) {
     const std::string dir = (fs::path(scene::default_cache_dir()) / e->id).string();
-    if (scene::is_scene_folder(dir)) {
+    if (scene::is_cached(*e, scene::default_cache_dir())) {  // generated, and still current
       print_spec(scene::load_scene(dir, scene::kSpecOnly).spec, dir);
       return;
     }

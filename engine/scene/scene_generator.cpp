@@ -50,10 +50,28 @@ bool is_cached(const CatalogueEntry& entry, const std::string& cache_dir) {
   }
 }
 
+void refuse_newer_cache(const CatalogueEntry& entry, const std::string& cache_dir) {
+  const std::filesystem::path dir = std::filesystem::path(cache_dir) / entry.id;
+  if (!is_scene_folder(dir.string())) return;
+  int version = 0;
+  try {
+    version = read_scene_spec((dir / kSpecFile).string()).catalogue_version;
+  } catch (const core::InputError&) {
+    return;  // damaged: regenerated
+  }
+  if (version > kCatalogueVersion)
+    throw core::InputError(dir.string(), "holds catalogue version " + std::to_string(version) +
+                                             ", newer than this build's " +
+                                             std::to_string(kCatalogueVersion) +
+                                             ": use that build, or another SKYTOPIA_CACHE_DIR");
+}
+
 std::string ensure_scene(const CatalogueEntry& entry, const std::string& cache_dir, bool force) {
-  const std::string dir = (std::filesystem::path(cache_dir) / entry.id).string();
-  if (force || !is_cached(entry, cache_dir)) save_scene(generate_scene(entry), dir);
-  return dir;
+  const std::filesystem::path dir = std::filesystem::path(cache_dir) / entry.id;
+  if (!force && is_cached(entry, cache_dir)) return dir.string();
+  refuse_newer_cache(entry, cache_dir);
+  save_scene(generate_scene(entry), dir.string());
+  return dir.string();
 }
 
 }  // namespace skytopia::scene

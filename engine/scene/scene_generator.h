@@ -22,8 +22,14 @@ Scene generate_scene(const CatalogueEntry& entry, int threads = 2);
 /// catalogue version.
 bool is_cached(const CatalogueEntry& entry, const std::string& cache_dir);
 
+/// Throws core::InputError naming the folder when `cache_dir` holds `entry` from a newer catalogue
+/// than this build makes: another build's cache is left as it is, never overwritten.
+void refuse_newer_cache(const CatalogueEntry& entry, const std::string& cache_dir);
+
 /// The folder of `entry` under `cache_dir`. Generates and saves it first unless a complete scene
-/// from the same seed and generator is already there (or always, with `force`).
+/// from the same seed, generator and catalogue version is already there (or always, with
+/// `force`). A scene of an older version is regenerated; one of a newer version (another build's
+/// cache) throws core::InputError naming the folder, and nothing is overwritten.
 std::string ensure_scene(const CatalogueEntry& entry, const std::string& cache_dir,
                          bool force = false);
 

@@ -9,9 +9,12 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "engine/render/image_io.h"
+#include "engine/scene/catalogue.h"
 #include "tests/server/cli_test_util.h"
 
 namespace {
@@ -44,6 +47,37 @@ TEST_F(SceneCli, ListsTheCatalogue) {
             std::string::npos)
       << r.out;
   EXPECT_NE(r.out.find("urban-07"), std::string::npos);
+}
+
+// A cached scene of an older catalogue version is regenerated; one of a newer version (another
+// build's cache) is refused with one line naming it, and left as it was.
+TEST_F(SceneCli, TheCacheFollowsTheCatalogueVersion) {
+  ASSERT_EQ(run("scene generate indoor-01").code, 0);
+  const fs::path spec = dir_ / "cache" / "indoor-01" / "scene.json";
+  const auto with_version = [&](int v) {
+    nlohmann::json j = nlohmann::json::parse(slurp(spec));
+    j["catalogue_version"] = v;
+    std::ofstream(spec) << j.dump(2);
+  };
+  EXPECT_EQ(nlohmann::json::parse(slurp(spec))["catalogue_version"],
+            skytopia::scene::kCatalogueVersion);
+  const std::string map = " --resolution 0.2 --out '" + (dir_ / "map.png").string() + "'";
+  with_version(skytopia::scene::kCatalogueVersion - 1);
+  Result r = run("scene map indoor-01" + map);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("generating indoor-01"), std::string::npos) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(slurp(spec))["catalogue_version"],
+            skytopia::scene::kCatalogueVersion);
+
+  with_version(skytopia::scene::kCatalogueVersion + 1);
+  const std::string before = slurp(spec);
+  r = run("scene map indoor-01" + map);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("newer than this build's"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_EQ(slurp(spec), before);
+  const nlohmann::json list = nlohmann::json::parse(run("scene list --json").out);
+  EXPECT_EQ(list[0]["catalogue_version"], skytopia::scene::kCatalogueVersion);
 }
 
 TEST_F(SceneCli, ImportsRealCaptures) {
@@ -223,6 +257,13 @@ TEST_F(SceneCli, RendersViewsDepthTurntablesAndMaps) {
   ASSERT_EQ(r.code, 0) << r.err;
   for (const char* name : {"view_000.png", "view_001.png", "view_002.png"}) {
     EXPECT_EQ(png_header(dir_ / "orbit" / name).width, 32u) << name;
+    // From outside the capture, looking at it: the object fills part of every view.
+    const skytopia::render::Frame f = skytopia::render::read_png((dir_ / "orbit" / name).string());
+    size_t lit = 0;
+    for (size_t i = 0; i < f.pixels(); ++i)
+      lit += f.rgb[3 * i] + f.rgb[3 * i + 1] + f.rgb[3 * i + 2] > 30 ? 1 : 0;
+    EXPECT_GT(lit, f.pixels() / 20) << name;
+    EXPECT_LT(lit, f.pixels()) << name << ": the whole view is inside the object";
   }
 
   const fs::path map = dir_ / "map.png";
