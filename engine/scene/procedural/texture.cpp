@@ -233,7 +233,10 @@ float value_noise(const Vector3f& p, uint32_t seed) {
   return lerp(lerp(x00, x10, fy), lerp(x01, x11, fy), fz);
 }
 
-Vector3f shade(const Material& m, const Vector3f& p, const Vector3f& n) {
+namespace {
+
+// The colour of the material's pattern, before the detail every capture shows.
+Vector3f pattern(const Material& m, const Vector3f& p, const Vector3f& n) {
   Vector3f c = m.base;
   switch (m.kind) {
     case TextureKind::kPlain:
@@ -273,7 +276,23 @@ Vector3f shade(const Material& m, const Vector3f& p, const Vector3f& n) {
       c = soil(m, p);
       break;
   }
-  return c.cwiseMax(0.f).cwiseMin(1.f);
+  return c;
+}
+
+// What a capture shows at the scale a drone sees from 1-5 m beyond the pattern: a fine grain of
+// a few centimetres, and wear and grime in patches of a metre or two. Weak surfaces keep neither,
+// since their being near-uniform is the point of them.
+float detail(const Material& m, const Vector3f& p) {
+  if (weakly_textured(m)) return 1.f;
+  const float grain = fbm(p * (1.f / 0.05f), 2, m.seed + 977u) - 0.5f;
+  const float grime = smoothstep(0.55f, 0.8f, fbm(p * (1.f / 1.6f), 3, m.seed + 1543u));
+  return (1.f + 0.14f * grain) * (1.f - 0.12f * grime);
+}
+
+}  // namespace
+
+Vector3f shade(const Material& m, const Vector3f& p, const Vector3f& n) {
+  return (pattern(m, p, n) * detail(m, p)).cwiseMax(0.f).cwiseMin(1.f);
 }
 
 }  // namespace skytopia::scene::procedural

@@ -8,7 +8,9 @@
 // surface looks the same however many Gaussians are put on it and in whatever order. Patterns that
 // belong to a surface (bricks, planks, windows) are laid out in surface coordinates: (x, y) on
 // horizontal faces, (along the wall, z) on vertical ones, so walls at any yaw keep level courses.
-// Organic ones (bark, foliage, noise) use the 3D point, which needs no parametrisation.
+// Organic ones (bark, foliage, noise) use the 3D point, which needs no parametrisation. Every
+// surface but the weakly textured ones also gets a grain of a few centimetres and patches of wear
+// and grime a metre or two across: the detail a camera 1-5 m away sees on real surfaces.
 #pragma once
 
 #include <Eigen/Core>
