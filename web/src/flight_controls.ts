@@ -218,7 +218,7 @@ export class FlightControls implements MapPicking {
       const blocked = r.blocked;
       this.liveMap.layers.line = { from: [start.x, start.y], to: [goal.x, goal.y], blocked };
       this.liveMap.invalidate();
-      this.plan.textContent += r.blocked ? ' · straight line blocked' : ' · straight line clear';
+      this.plan.textContent += blocked ? ' · straight line blocked' : ' · straight line clear';
     }).catch(reportError);
   }
 
