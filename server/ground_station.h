@@ -50,7 +50,6 @@ namespace dds {
 class Participant;
 }
 
-
 struct StationOptions {
   std::string token;                        ///< the operator token; empty: nobody may control
   std::string version;                      ///< the build's, for /api/config

@@ -35,7 +35,7 @@ json info_json(const Episode& e) {
 }
 
 // The difficulty measures of "info", when it has all four.
-std::optional<Difficulty> parse_difficulty(const core::JsonReader& r, const std::string& source) {
+std::optional<Difficulty> read_difficulty(const core::JsonReader& r, const std::string& source) {
   if (!r.has("info") || !r.at("info").contains("line_blocked")) return std::nullopt;
   Difficulty d;
   d.ratio = static_cast<float>(r.num("info.ratio"));
@@ -91,7 +91,7 @@ Episode parse_episode(const json& j, const std::string& source) {
     throw core::InputError(source, "'info.geodesic_distance' must be positive");
   e.euclidean_distance = static_cast<float>(r.num("info.euclidean_distance"));
   e.seed = r.has("info") && r.at("info").contains("seed") ? r.count("info.seed") : 0;
-  e.difficulty = parse_difficulty(r, source);
+  e.difficulty = read_difficulty(r, source);
   if (r.has("reference_path")) {
     const json& path = r.at("reference_path");
     if (!path.is_array()) throw core::InputError(source, "'reference_path' must be an array");

@@ -45,8 +45,8 @@ struct SceneSpec {
   /// scene::kCatalogueVersion of the generator that made a catalogue scene; 0 for captures (and
   /// for scenes generated before catalogues had versions).
   int catalogue_version = 0;
-  Aabb bounds;                 ///< flight volume, world frame; leaving it is out of bounds
-  float flight_z_min = 0.8f;   ///< flight altitude band, world z
+  Aabb bounds;                ///< flight volume, world frame; leaving it is out of bounds
+  float flight_z_min = 0.8f;  ///< flight altitude band, world z
   float flight_z_max = 2.0f;
   double navigable_area_m2 = 0.0;
   Transform transform;  ///< gaussians.ply frame to world

@@ -17,11 +17,6 @@ constexpr uint64_t kSkySalt = 0x5C1E5;
 constexpr int kDomeGaussians = 14000;
 constexpr float kPi = std::numbers::pi_v<float>;
 
-float smoothstep(float a, float b, float x) {
-  const float t = std::clamp((x - a) / (b - a), 0.f, 1.f);
-  return t * t * (3.f - 2.f * t);
-}
-
 // One flat, opaque Gaussian at `p` facing `centre`, of tangential deviation `sigma`.
 void add_facing(GaussianCloud* c, const Vector3f& p, const Vector3f& centre, float sigma,
                 const Vector3f& rgb) {

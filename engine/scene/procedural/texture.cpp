@@ -29,10 +29,6 @@ float cell_hash(int x, int y, int z, uint32_t seed) { return unit(hash(x, y, z, 
 
 float fract(float x) { return x - std::floor(x); }
 int cell(float x) { return static_cast<int>(std::floor(x)); }
-float smoothstep(float e0, float e1, float x) {
-  const float t = std::clamp((x - e0) / (e1 - e0), 0.f, 1.f);
-  return t * t * (3.f - 2.f * t);
-}
 
 // Octaves of value noise, normalised back to [0, 1].
 float fbm(const Vector3f& p, int octaves, uint32_t seed) {
@@ -219,6 +215,11 @@ std::string_view texture_name(TextureKind kind) {
       return "soil";
   }
   return "unknown";
+}
+
+float smoothstep(float e0, float e1, float x) {
+  const float t = std::clamp((x - e0) / (e1 - e0), 0.f, 1.f);
+  return t * t * (3.f - 2.f * t);
 }
 
 float value_noise(const Vector3f& p, uint32_t seed) {

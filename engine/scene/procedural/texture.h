@@ -58,6 +58,9 @@ inline bool weakly_textured(const Material& m) {
 /// Colour of `m` at surface point `p` (world frame, metres) with unit outward normal `n`.
 Eigen::Vector3f shade(const Material& m, const Eigen::Vector3f& p, const Eigen::Vector3f& n);
 
+/// Hermite step from 0 at e0 to 1 at e1, clamped outside.
+float smoothstep(float e0, float e1, float x);
+
 /// Smooth value noise in [0, 1] with unit feature size; exposed for tests and for placing things.
 float value_noise(const Eigen::Vector3f& p, uint32_t seed);
 

@@ -53,9 +53,9 @@ Palette make_palette(SceneLayout* out, bool garden, core::Rng& rng) {
                                            {0.22f, 0.38f, 0.14f}, 0.4f, 0.45f, rng));
   p.hedge = out->add_material(make_material(TextureKind::kFoliage, {0.16f, 0.36f, 0.12f},
                                             {0.26f, 0.46f, 0.16f}, 0.06f, 0.35f, rng));
-  p.conifer = out->add_material(make_material(TextureKind::kFoliage, {0.1f, 0.24f, 0.12f},
-                                              {0.18f, 0.32f, 0.16f}, rng.uniform(0.04f, 0.09f),
-                                              0.4f, rng));
+  p.conifer =
+      out->add_material(make_material(TextureKind::kFoliage, {0.1f, 0.24f, 0.12f},
+                                      {0.18f, 0.32f, 0.16f}, rng.uniform(0.04f, 0.09f), 0.4f, rng));
   p.moss = out->add_material(make_material(TextureKind::kBark, {0.3f, 0.32f, 0.2f},
                                            {0.15f, 0.18f, 0.1f}, 0.15f, 0.3f, rng));
   p.bark[0] = out->add_material(make_material(TextureKind::kBark, {0.42f, 0.34f, 0.26f},
@@ -277,8 +277,8 @@ class Planting {
     const float rz = rng_.uniform(0.8f, 1.3f);
     const float bottom = rng_.uniform(1.f, 2.f);
     const uint16_t leaves = pal_.leaves[static_cast<size_t>(rng_.integer(0, 2))];
-    m_.add_blob({c->x(), c->y(), bottom + 1.1f * rz}, {crown, crown * 0.9f, rz}, 0.3f, rng_,
-                leaves, 8, 14);
+    m_.add_blob({c->x(), c->y(), bottom + 1.1f * rz}, {crown, crown * 0.9f, rz}, 0.3f, rng_, leaves,
+                8, 14);
     return true;
   }
 
@@ -374,8 +374,8 @@ void clearings(MeshBuilder* m, FloorPlan* plan, const Palette& pal, core::Rng& r
   std::vector<Vector2f> centres = {area.centre()};
   const int extra = rng.integer(1, 3);
   for (int i = 0; i < extra; ++i) {
-    centres.push_back(uniform2(rng, area.min + Vector2f::Constant(4.f),
-                               area.max - Vector2f::Constant(4.f)));
+    centres.push_back(
+        uniform2(rng, area.min + Vector2f::Constant(4.f), area.max - Vector2f::Constant(4.f)));
   }
   for (const Vector2f& c : centres) {
     const float r = rng.uniform(1.8f, 3.2f);

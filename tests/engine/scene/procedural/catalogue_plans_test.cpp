@@ -39,7 +39,8 @@ TEST(CataloguePlans, MeanNavigableAreaMatchesThePlatform) {
 }
 
 // A blind agent flying straight at its goal should collide on most episodes of every family: the
-// mean blocked share of a family is at least 0.72, and at most a tenth of its scenes fall below 0.5.
+// mean blocked share of a family is at least 0.72, and at most a tenth of its scenes fall below
+// 0.5.
 TEST(CataloguePlans, StraightFlightIsMostlyBlockedInEveryFamily) {
   double sum[3] = {0, 0, 0};
   int n[3] = {0, 0, 0}, low[3] = {0, 0, 0};
