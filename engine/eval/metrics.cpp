@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "engine/physics/quadrotor.h"
+
 namespace skytopia::eval {
 
 std::string_view termination_name(Termination t) {
@@ -39,15 +41,19 @@ float spl_term(const EpisodeOutcome& o) {
   return o.geodesic / std::max(o.path_length, o.geodesic);
 }
 
+double time_to_contact(const EpisodeOutcome& o) {
+  return contact(o) ? o.steps * static_cast<double>(physics::kControlDt) : std::nan("");
+}
+
 Summary summarize(std::span<const EpisodeOutcome> outcomes) {
   Summary s;
   s.episodes = static_cast<int>(outcomes.size());
   if (outcomes.empty()) {
-    s.ne = s.os = s.sr = s.spl = s.cr = s.ob = s.tts = std::nan("");
+    s.ne = s.os = s.sr = s.spl = s.cr = s.ob = s.tts = s.dfc = s.ttc = std::nan("");
     return s;
   }
-  double success_steps = 0.0;
-  int successes = 0;
+  double success_steps = 0.0, contact_s = 0.0;
+  int successes = 0, contacts = 0;
   for (const EpisodeOutcome& o : outcomes) {
     s.ne += o.final_distance;
     s.os += oracle_success(o) ? 1 : 0;
@@ -58,6 +64,8 @@ Summary summarize(std::span<const EpisodeOutcome> outcomes) {
       ++successes;
       success_steps += o.steps;
     }
+    s.dfc += o.path_length;  // an episode ends at its first contact
+    if (contact(o)) ++contacts, contact_s += time_to_contact(o);
   }
   const double m = static_cast<double>(outcomes.size());
   s.ne /= m;
@@ -67,6 +75,8 @@ Summary summarize(std::span<const EpisodeOutcome> outcomes) {
   s.ob *= 100.0 / m;
   s.sr = 100.0 * successes / m;
   s.tts = successes ? success_steps / successes : std::nan("");
+  s.dfc /= m;
+  s.ttc = contacts ? contact_s / contacts : std::nan("");
   return s;
 }
 
@@ -95,7 +105,7 @@ SummaryStats mean_and_std(std::span<const Summary> per_seed) {
   SummaryStats out;
   out.seeds = static_cast<int>(per_seed.size());
   for (double Summary::*f : {&Summary::ne, &Summary::os, &Summary::sr, &Summary::spl, &Summary::cr,
-                             &Summary::ob, &Summary::tts})
+                             &Summary::ob, &Summary::tts, &Summary::dfc, &Summary::ttc})
     stats(per_seed, f, &(out.mean.*f), &(out.std.*f));
   for (const Summary& s : per_seed) out.mean.episodes += s.episodes;
   return out;

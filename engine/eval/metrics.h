@@ -44,11 +44,21 @@ float min_distance(std::span<const Eigen::Vector3f> trajectory, const Eigen::Vec
 /// One episode's SPL term: ℓ / max(d, ℓ) on success, 0 otherwise.
 float spl_term(const EpisodeOutcome& o);
 inline bool oracle_success(const EpisodeOutcome& o) { return o.min_distance <= kOracleDistance; }
+/// Whether the episode ended in a contact: a collision or leaving the bounds.
+inline bool contact(const EpisodeOutcome& o) {
+  return o.termination == Termination::kCollision || o.termination == Termination::kOutOfBounds;
+}
+/// Seconds flown to the first contact; NaN for an episode without one.
+double time_to_contact(const EpisodeOutcome& o);
 
 struct Summary {
   int episodes = 0;
   double ne = 0, os = 0, sr = 0, spl = 0, cr = 0, ob = 0;  ///< os, sr, cr, ob in percent
   double tts = 0;                                          ///< NaN without successes
+  /// What makes goal-free flight measurable: metres flown before the first contact (the whole
+  /// flight when there is none), and seconds to the first contact over the episodes that had one
+  /// (NaN when none had).
+  double dfc = 0, ttc = 0;
 };
 
 Summary summarize(std::span<const EpisodeOutcome> outcomes);

@@ -24,7 +24,8 @@ constexpr Column kColumns[] = {
     {"ne", "NE↓", &Summary::ne, 2},    {"os", "OS↑", &Summary::os, 1},
     {"sr", "SR↑", &Summary::sr, 1},    {"spl", "SPL↑", &Summary::spl, 3},
     {"cr", "CR↓", &Summary::cr, 1},    {"ob", "OB↓", &Summary::ob, 1},
-    {"tts", "TTS↓", &Summary::tts, 1},
+    {"tts", "TTS↓", &Summary::tts, 1}, {"dfc", "DFC↑", &Summary::dfc, 1},
+    {"ttc", "TTC↑", &Summary::ttc, 1},
 };
 constexpr GoalMode kModes[] = {GoalMode::kPoint, GoalMode::kImage, GoalMode::kFree};
 
@@ -149,7 +150,9 @@ std::string format_episode_result(const EpisodeResult& r) {
                     {"oracle_success", oracle_success(o)},
                     {"spl", spl_term(o)},
                     {"path_length", o.path_length},
-                    {"geodesic_distance", o.geodesic}}},
+                    {"geodesic_distance", o.geodesic},
+                    {"contact_free_distance", o.path_length},
+                    {"time_to_contact", number_or_null(time_to_contact(o))}}},
                   {"trajectory", trajectory}};
   return j.dump() + "\n";
 }

@@ -1,5 +1,7 @@
 // Evaluation results on disk: one JSON per episode, and the aggregate table of paper Table 1
-// (NE, OS, SR, SPL, CR, OB, TTS per goal mode, mean ± std over seeds) in Markdown, CSV and JSON.
+// (NE, OS, SR, SPL, CR, OB, TTS per goal mode, mean ± std over seeds) in Markdown, CSV and JSON,
+// with two columns beyond the paper that make goal-free flight measurable: DFC, metres flown before
+// the first contact, and TTC, seconds to the first contact over the episodes that had one.
 //
 //   std::vector<eval::TableRow> rows = eval::aggregate(results);
 //   std::string md = eval::format_markdown(rows);   // one row per agent, a column group per mode

@@ -58,6 +58,12 @@ TEST(Metrics, SummaryOfFourEpisodes) {
   EXPECT_DOUBLE_EQ(s.cr, 25.0);
   EXPECT_DOUBLE_EQ(s.ob, 25.0);
   EXPECT_DOUBLE_EQ(s.tts, 300.0);  // successes only
+  // Goal-free measures: metres before the first contact over all four, seconds to it over the two
+  // that had one (150 and 100 steps at 50 Hz).
+  EXPECT_NEAR(s.dfc, (10 + 20 + 8 + 9) / 4.0, 1e-6);
+  EXPECT_NEAR(s.ttc, (3.0 + 2.0) / 2, 1e-6);
+  EXPECT_TRUE(std::isnan(time_to_contact(o[0])));
+  EXPECT_TRUE(std::isnan(summarize(std::vector<EpisodeOutcome>{o[0]}).ttc));
 }
 
 TEST(Metrics, MeanAndStdOverSeedsSkipsMissingTts) {

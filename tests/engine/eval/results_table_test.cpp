@@ -46,7 +46,7 @@ TEST(ResultsTable, AggregatesPerAgentModeAndSeed) {
   const std::string md = format_markdown(rows);
   EXPECT_NE(md.find("| Agent | point NE↓ | point OS↑ | point SR↑ | point SPL↑"), std::string::npos)
       << md;
-  EXPECT_NE(md.find("free TTS↓"), std::string::npos);
+  EXPECT_NE(md.find("free TTS↓ | free DFC↑ | free TTC↑ |"), std::string::npos) << md;
   EXPECT_NE(md.find("75.0 ± 25.0"), std::string::npos) << md;
   EXPECT_EQ(std::count(md.begin(), md.end(), '\n'), 4);  // header, rule, two agents
 
