@@ -84,6 +84,7 @@ struct Writer {
   void integer(const char* key, int* v, int, int) { j[key] = *v; }
   void number(const char* key, double* v, double, double) { j[key] = *v; }
   void boolean(const char* key, bool* v) { j[key] = *v; }
+  void text(const char* key, std::string* v) { j[key] = *v; }
 };
 
 // Every plain field of a section, once: parse_config reads them, config_json writes them.
@@ -99,6 +100,7 @@ void model_fields(Visitor& v, ModelConfig* m) {
   v.boolean("pooled_goal", &m->pooled_goal);
   v.boolean("stacked_goal", &m->stacked_goal);
   v.boolean("proprioception", &m->proprioception);
+  v.boolean("motion_state", &m->motion_state);
   v.integer("encoder_patch", &m->encoder_patch, 2, 64);
   v.integer("encoder_width", &m->encoder_width, 16, 1024);
   v.integer("encoder_layers", &m->encoder_layers, 0, 24);
@@ -131,6 +133,8 @@ void train_fields(Visitor& v, TrainConfig* t) {
   v.number("jitter", &t->jitter, 0, 1);
   v.number("goal_ahead_min_s", &t->goal_ahead_min_s, 0.02, 60);
   v.number("goal_ahead_max_s", &t->goal_ahead_max_s, 0.02, 60);
+  v.text("goal_views", &t->goal_views);
+  v.number("motion_dropout", &t->motion_dropout, 0, 1);
   v.integer("checkpoint_every", &t->checkpoint_every, 1, 10'000'000);
   v.integer("threads", &t->threads, 0, 256);
 }
@@ -183,6 +187,9 @@ void parse_train(const nlohmann::json& j, const std::string& source, TrainConfig
   train_fields(s, t);
   if (t->goal_ahead_max_s < t->goal_ahead_min_s)
     throw core::InputError(source, "'train.goal_ahead_max_s' must be at least goal_ahead_min_s");
+  if (t->goal_views != "subgoal" && t->goal_views != "ahead")
+    throw core::InputError(
+        source, "'train.goal_views' must be \"subgoal\" or \"ahead\", got '" + t->goal_views + "'");
   if (const nlohmann::json* v = s.find("goal_modes")) {
     const std::string what =
         "'train.goal_modes' must be 4 non-negative numbers summing to 1 "

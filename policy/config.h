@@ -37,6 +37,11 @@ struct ModelConfig {
   /// that sees them learns to repeat it and never starts a turn on its own (the copycat problem);
   /// off by default, which is the bundled model's setting.
   bool proprioception = false;
+  /// Only the motion: the planar body velocity and the yaw rate (state dims 0, 1 and 5) in the
+  /// state token, dropped per training example with probability train.motion_dropout so that the
+  /// policy can tell its speed without copying it (ChauffeurNet's dropout). Outside point mode the
+  /// state token is otherwise constant.
+  bool motion_state = false;
 
   // Frozen video encoder f_φ: tubelet-2 patches of an 8-frame clip, a small transformer.
   int encoder_patch = 8;    ///< px per latent token side
@@ -94,9 +99,14 @@ struct TrainConfig {
   double jitter = 0.3;  ///< photometric jitter strength on both views
   /// P(m^p, m^g) for (0,0), (1,0), (0,1), (1,1).
   std::array<double, 4> goal_modes = {0.2, 0.3, 0.4, 0.1};
-  double goal_ahead_min_s = 0.5, goal_ahead_max_s = 4.0;  ///< Δ of the goal view
-  int checkpoint_every = 250;                             ///< steps
-  int threads = 0;                                        ///< torch threads; 0 = all cores
+  /// Where image-goal views come from: "subgoal", the level view at the reference-path subgoal
+  /// that evaluation shows at the step (collection renders them); or "ahead", the paper's
+  /// recorded frame Δ ~ U[goal_ahead_min_s, goal_ahead_max_s] ahead on the flight.
+  std::string goal_views = "subgoal";
+  double goal_ahead_min_s = 0.5, goal_ahead_max_s = 4.0;  ///< Δ of "ahead" goal views
+  double motion_dropout = 0.5;  ///< P(the motion dims are zeroed) when model.motion_state
+  int checkpoint_every = 250;   ///< steps
+  int threads = 0;              ///< torch threads; 0 = all cores
   uint64_t seed = 1;
 };
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <mutex>
 #include <numbers>
 
@@ -13,52 +14,15 @@
 namespace skytopia::policy {
 namespace {
 
-constexpr int kStateColumn = 1;          // vx: the first of the 13 state columns of steps.f32
-constexpr int kActionColumn = 14;        // a_vx
-constexpr int kGoalDims[3] = {6, 7, 8};  // gx, gy, gz within the state
-
-// Each output pixel averages the source block [floor(i·W/s), floor((i+1)·W/s)) in both axes.
-std::vector<uint8_t> resize_area(const render::Frame& f, int size) {
-  SKY_DEMAND(f.width >= size && f.height >= size);
-  std::vector<uint8_t> out(static_cast<size_t>(size) * size * 3);
-  for (int v = 0; v < size; ++v) {
-    const int y0 = v * f.height / size, y1 = (v + 1) * f.height / size;
-    for (int u = 0; u < size; ++u) {
-      const int x0 = u * f.width / size, x1 = (u + 1) * f.width / size;
-      int sum[3] = {0, 0, 0};
-      for (int y = y0; y < y1; ++y)
-        for (int x = x0; x < x1; ++x)
-          for (int c = 0; c < 3; ++c)
-            sum[c] += f.rgb[(static_cast<size_t>(y) * f.width + x) * 3 + c];
-      const int n = (y1 - y0) * (x1 - x0);
-      for (int c = 0; c < 3; ++c)
-        out[(static_cast<size_t>(v) * size + u) * 3 + c] =
-            static_cast<uint8_t>((sum[c] + n / 2) / n);
-    }
-  }
-  return out;
-}
+constexpr int kStateColumn = eval::demo_column("vx");     // the first of the 13 state columns
+constexpr int kActionColumn = eval::demo_column("a_vx");  // the expert's label
+constexpr int kGoalDims[3] = {6, 7, 8};                   // gx, gy, gz within the state
 
 // [S][S][3] bytes to [3][S][S] floats in [0, 1].
 void to_unit(const uint8_t* hwc, int size, float* chw) {
   const size_t plane = static_cast<size_t>(size) * size;
   for (size_t p = 0; p < plane; ++p)
     for (int c = 0; c < 3; ++c) chw[c * plane + p] = hwc[p * 3 + c] / 255.f;
-}
-
-std::vector<uint8_t> read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw core::InputError(path, "cannot open");
-  return std::vector<uint8_t>(std::istreambuf_iterator<char>(in), {});
-}
-
-std::vector<uint8_t> load_view(const std::string& path, int size) {
-  const std::vector<uint8_t> bytes = read_file(path);
-  const render::Frame f = render::decode_image(bytes, path);
-  if (f.width < size || f.height < size)
-    throw core::InputError(path, "is " + std::to_string(f.width) + "x" + std::to_string(f.height) +
-                                     ", smaller than the model's " + std::to_string(size) + "²");
-  return resize_area(f, size);
 }
 
 // 0..3 from the categorical over (m^p, m^g) = (0,0), (1,0), (0,1), (1,1).
@@ -71,15 +35,22 @@ int draw_mode(const std::array<double, 4>& p, core::Rng* rng) {
   return 3;
 }
 
-// Where row `to` is seen from row `from`: x forward and y left in the heading frame at `from` (m),
-// and the yaw turned between them, wrapped to (−π, π].
-std::array<float, 3> heading_frame_pose(const eval::FlightSteps& steps, int from, int to) {
+// Where the pose (px, py, pyaw) is seen from row `from`: x forward and y left in the heading frame
+// at `from` (m), and the yaw turned, wrapped to (−π, π].
+std::array<float, 3> pose_seen_from(const eval::FlightSteps& steps, int from, float px, float py,
+                                    float pyaw) {
   const int x = eval::demo_column("x"), y = eval::demo_column("y"), yaw = eval::demo_column("yaw");
   const float heading = steps.at(from, yaw);
-  const float dx = steps.at(to, x) - steps.at(from, x), dy = steps.at(to, y) - steps.at(from, y);
-  const float turn = std::remainder(steps.at(to, yaw) - heading, 2 * std::numbers::pi_v<float>);
+  const float dx = px - steps.at(from, x), dy = py - steps.at(from, y);
+  const float turn = std::remainder(pyaw - heading, 2 * std::numbers::pi_v<float>);
   return {std::cos(heading) * dx + std::sin(heading) * dy,
           -std::sin(heading) * dx + std::cos(heading) * dy, turn};
+}
+
+// Where row `to` is seen from row `from`.
+std::array<float, 3> heading_frame_pose(const eval::FlightSteps& steps, int from, int to) {
+  const int x = eval::demo_column("x"), y = eval::demo_column("y"), yaw = eval::demo_column("yaw");
+  return pose_seen_from(steps, from, steps.at(to, x), steps.at(to, y), steps.at(to, yaw));
 }
 
 }  // namespace
@@ -92,11 +63,9 @@ float Normalizer::action_from_unit(int d, float u) const {
 }
 
 nlohmann::json normalizer_json(const Normalizer& n) {
-  return {{"action_min", n.action_min},
-          {"action_max", n.action_max},
-          {"state_mean", n.state_mean},
-          {"state_std", n.state_std},
-          {"proprioception", n.proprioception}};
+  return {{"action_min", n.action_min},         {"action_max", n.action_max},
+          {"state_mean", n.state_mean},         {"state_std", n.state_std},
+          {"proprioception", n.proprioception}, {"motion_state", n.motion_state}};
 }
 
 Normalizer parse_normalizer(const nlohmann::json& j, const std::string& source) {
@@ -120,6 +89,11 @@ Normalizer parse_normalizer(const nlohmann::json& j, const std::string& source) 
       throw core::InputError(source, "normalizer 'proprioception' must be true or false");
     n.proprioception = j["proprioception"].get<bool>();
   }
+  if (j.contains("motion_state")) {
+    if (!j["motion_state"].is_boolean())
+      throw core::InputError(source, "normalizer 'motion_state' must be true or false");
+    n.motion_state = j["motion_state"].get<bool>();
+  }
   for (int d = 0; d < kA; ++d)
     if (!(n.action_max[d] > n.action_min[d]))
       throw core::InputError(source, "normalizer action range " + std::to_string(d) + " is empty");
@@ -131,17 +105,21 @@ Normalizer parse_normalizer(const nlohmann::json& j, const std::string& source) 
 }
 
 std::array<float, kS> policy_state(const Normalizer& n, std::span<const float, kS> raw,
-                                   bool point_goal) {
+                                   bool point_goal, bool drop_motion) {
   std::array<float, kS> s;
   for (int d = 0; d < kS; ++d) {
     const bool goal = d >= kGoalDims[0] && d <= kGoalDims[2];
-    s[d] = (goal ? point_goal : n.proprioception) ? n.state_to_unit(d, raw[d]) : 0.f;
+    const bool motion = d == 0 || d == 1 || d == 5;  // vx, vy, wz
+    const bool shown = goal     ? point_goal
+                       : motion ? n.proprioception || (n.motion_state && !drop_motion)
+                                : n.proprioception;
+    s[d] = shown ? n.state_to_unit(d, raw[d]) : 0.f;
   }
   return s;
 }
 
 void resize_to_unit(const render::Frame& frame, int size, float* out) {
-  to_unit(resize_area(frame, size).data(), size, out);
+  to_unit(render::resize_area(frame, size).data(), size, out);
 }
 
 void jitter_colors(float* image, int size, float strength, core::Rng* rng) {
@@ -174,6 +152,7 @@ ExampleExtras example_extras(const Config& config) {
   ExampleExtras e;
   e.context_frames = config.baseline.context;
   e.context_actions = config.method == "navmorph";
+  e.goal_views_ahead = config.train.goal_views == "ahead";
   if (config.method == "vint" || config.method == "navmorph") {
     e.waypoints = config.baseline.waypoints;
     e.waypoint_spacing = std::max(
@@ -186,31 +165,94 @@ DemoDataset::DemoDataset(const std::vector<eval::FlightInfo>& flights, int image
                          const std::function<void(const eval::FlightInfo&)>& on_flight,
                          ExampleExtras extras)
     : size_(image_size), extras_(extras), flights_(flights.size()) {
-  const size_t frame_bytes = static_cast<size_t>(size_) * size_ * 3;
+  std::map<std::string, std::shared_ptr<const eval::MappedFile>> shards;
+  for (const eval::FlightInfo& f : flights)
+    if (f.image_size == size_ && !shards.count(f.shard))
+      shards[f.shard] = std::make_shared<const eval::MappedFile>(f.shard);
   std::mutex mutex;
   core::ThreadPool pool;
   pool.run(static_cast<int>(flights.size()), [&](int i) {
-    Flight& f = flights_[i];
-    f.steps = eval::read_steps(flights[i]);
-    f.frames.resize(f.steps.rows * frame_bytes);
-    for (int t = 0; t < f.steps.rows; ++t) {
-      const std::vector<uint8_t> v = load_view(eval::frame_path(flights[i], t), size_);
-      std::copy(v.begin(), v.end(), f.frames.begin() + t * frame_bytes);
-    }
-    f.goal = load_view(flights[i].dir + "/goal.jpg", size_);
+    const auto it = shards.find(flights[i].shard);
+    flights_[i] = load(flights[i], it == shards.end() ? nullptr : it->second);
     std::lock_guard lock(mutex);
     if (on_flight) on_flight(flights[i]);
   });
-  for (int i = 0; i < static_cast<int>(flights_.size()); ++i)
-    for (int t = 0; t + kClip <= flights_[i].steps.rows; ++t) examples_.push_back({i, t});
+  // A flight that arrived ends holding still, so its last windows repeat a still last frame and
+  // are stop examples; other flights end in motion, and keep only steps with a full clip ahead.
+  for (int i = 0; i < static_cast<int>(flights_.size()); ++i) {
+    const Flight& f = flights_[i];
+    const int end = f.arrival >= 0 ? f.steps.rows : f.steps.rows - kClip + 1;
+    for (int t = 0; t < end; ++t) examples_.push_back({i, t});
+  }
   if (examples_.empty())
     throw core::InputError(
-        flights.empty() ? std::string("demonstrations") : flights[0].dir,
-        "no flight has the " + std::to_string(kClip) + " steps an example needs");
+        flights.empty() ? std::string("demonstrations") : flights[0].shard,
+        "holds no flight with the " + std::to_string(kClip) + " steps an example needs");
+}
+
+DemoDataset::Flight DemoDataset::load(const eval::FlightInfo& info,
+                                      const std::shared_ptr<const eval::MappedFile>& shard) const {
+  Flight f;
+  f.steps = eval::read_steps(info);
+  f.subgoals = info.episode.subgoals;
+  f.arrival = info.recording.arrival_step;
+  const eval::ViewArray frames = eval::locate_views(info, info.frames);
+  const eval::ViewArray goals = eval::locate_views(info, info.goals);
+  const std::string where = info.shard + ":" + info.key;
+  if (frames.count != f.steps.rows)
+    throw core::InputError(where, "has " + std::to_string(frames.count) + " frames for " +
+                                      std::to_string(f.steps.rows) + " steps");
+  if (goals.count < 1 || goals.count != static_cast<int>(f.subgoals.size()))
+    throw core::InputError(where, "has " + std::to_string(goals.count) + " subgoal views for " +
+                                      std::to_string(f.subgoals.size()) + " subgoals");
+  if (info.image_size < size_)
+    throw core::InputError(where, "holds " + std::to_string(info.image_size) +
+                                      "² views, smaller than the model's " + std::to_string(size_) +
+                                      "²");
+  if (shard) {
+    f.shard = shard;
+    f.frames = shard->data() + frames.offset;
+    f.goals = shard->data() + goals.offset;
+    return f;
+  }
+  // Another stored size: read both arrays and shrink every view to the model's.
+  const auto shrink = [&](const eval::ViewArray& a, std::vector<uint8_t>* out) {
+    const int s = info.image_size;
+    render::Frame v = render::Frame::sized(s, s, false, false);
+    eval::TarMember m{info.key, a.offset, static_cast<uint64_t>(a.count) * s * s * 3};
+    const std::string bytes = eval::read_member(info.shard, m);
+    for (int k = 0; k < a.count; ++k) {
+      std::copy_n(bytes.data() + static_cast<size_t>(k) * v.rgb.size(), v.rgb.size(), v.rgb.data());
+      const std::vector<uint8_t> r = render::resize_area(v, size_);
+      out->insert(out->end(), r.begin(), r.end());
+    }
+  };
+  shrink(frames, &f.resized);
+  const size_t goal_start = f.resized.size();
+  shrink(goals, &f.resized);
+  f.frames = f.resized.data();
+  f.goals = f.resized.data() + goal_start;
+  return f;
 }
 
 const uint8_t* DemoDataset::frame(const Flight& f, int step) const {
-  return f.frames.data() + static_cast<size_t>(step) * size_ * size_ * 3;
+  step = std::clamp(step, 0, f.steps.rows - 1);
+  return f.frames + static_cast<size_t>(step) * size_ * size_ * 3;
+}
+
+int DemoDataset::subgoal_at(const Flight& f, int step) const {
+  const int g = static_cast<int>(f.steps.at(step, eval::demo_column("subgoal")));
+  return std::clamp(g, 0, static_cast<int>(f.subgoals.size()) - 1);
+}
+
+int DemoDataset::goal_row(const Flight& f, int step, const Draw& d) const {
+  const int last = f.steps.rows - 1;
+  if (extras_.goal_views_ahead) return std::min(step + d.goal_ahead_steps, last);
+  // The row where the drone's progress moved past this subgoal, or arrival for the goal itself.
+  const int g = subgoal_at(f, step);
+  for (int u = step + 1; u <= last; ++u)
+    if (subgoal_at(f, u) > g) return u;
+  return f.arrival >= step ? std::min(f.arrival, last) : last;
 }
 
 Normalizer DemoDataset::fit_normalizer() const {
@@ -248,63 +290,86 @@ Normalizer DemoDataset::fit_normalizer() const {
   return n;
 }
 
-void DemoDataset::append(const Example& e, bool point_goal, bool image_goal, int goal_ahead_steps,
-                         const Normalizer& norm, float jitter, core::Rng* rng, Batch* out) const {
+void DemoDataset::append(const Example& e, const Draw& d, const Normalizer& norm, core::Rng* rng,
+                         Batch* out) const {
   const Flight& f = flights_[e.flight];
+  const int last = f.steps.rows - 1;
   const size_t image = 3 * static_cast<size_t>(size_) * size_;
   const size_t at = out->view.size();
   out->view.resize(at + image);
   to_unit(frame(f, e.step), size_, out->view.data() + at);
-  if (rng) jitter_colors(out->view.data() + at, size_, jitter, rng);
-
-  out->goal_view.resize(at + image, 0.f);
-  if (image_goal) {
-    const int g = e.step + goal_ahead_steps;
-    to_unit(g < f.steps.rows ? frame(f, g) : f.goal.data(), size_, out->goal_view.data() + at);
-    if (rng) jitter_colors(out->goal_view.data() + at, size_, jitter, rng);
-  }
-
-  for (int k = extras_.context_frames; k >= 1; --k) {
-    const size_t c = out->context.size();
-    out->context.resize(c + image);
-    to_unit(frame(f, std::max(0, e.step - k * kN)), size_, out->context.data() + c);
-    if (rng) jitter_colors(out->context.data() + c, size_, jitter, rng);
-  }
-  if (extras_.context_actions)
-    for (int k = extras_.context_frames; k >= 1; --k)
-      for (int i = 0; i < kN; ++i) {
-        const int step = e.step - k * kN + i;
-        for (int d = 0; d < kA; ++d)
-          out->context_actions.push_back(
-              step < 0 ? 0.f : norm.action_to_unit(d, f.steps.at(step, kActionColumn + d)));
-      }
-  const int goal_step = std::min(e.step + goal_ahead_steps, f.steps.rows - 1);
-  out->goal_time.push_back(static_cast<float>(goal_step - e.step) / eval::kDemoRateHz);
+  if (rng) jitter_colors(out->view.data() + at, size_, d.jitter, rng);
+  append_goal(e, d, rng, out);
+  append_context(e, d, norm, rng, out);
   for (int k = 1; k <= extras_.waypoints; ++k) {
-    const std::array<float, 3> w = heading_frame_pose(
-        f.steps, e.step, std::min(e.step + k * extras_.waypoint_spacing, f.steps.rows - 1));
+    const std::array<float, 3> w =
+        heading_frame_pose(f.steps, e.step, std::min(e.step + k * extras_.waypoint_spacing, last));
     out->waypoints.insert(out->waypoints.end(), w.begin(), w.begin() + 2);
   }
-  const std::array<float, 3> goal_pose =
-      image_goal ? heading_frame_pose(f.steps, e.step, goal_step) : std::array<float, 3>{};
-  out->goal_pose.insert(out->goal_pose.end(), goal_pose.begin(), goal_pose.end());
-
   for (int k = 0; k < kClip; ++k) {
     const size_t c = out->clip.size();
     out->clip.resize(c + image);
     to_unit(frame(f, e.step + k), size_, out->clip.data() + c);
   }
-
   std::array<float, kS> raw;
-  for (int d = 0; d < kS; ++d) raw[d] = f.steps.at(e.step, kStateColumn + d);
-  const std::array<float, kS> s = policy_state(norm, raw, point_goal);
+  for (int i = 0; i < kS; ++i) raw[i] = f.steps.at(e.step, kStateColumn + i);
+  const std::array<float, kS> s = policy_state(norm, raw, d.point_goal, d.drop_motion);
   out->state.insert(out->state.end(), s.begin(), s.end());
-  out->modes.push_back(point_goal ? 1.f : 0.f);
-  out->modes.push_back(image_goal ? 1.f : 0.f);
+  out->modes.push_back(d.point_goal ? 1.f : 0.f);
+  out->modes.push_back(d.image_goal ? 1.f : 0.f);
   for (int n = 0; n < kN; ++n)
-    for (int d = 0; d < kA; ++d)
-      out->actions.push_back(norm.action_to_unit(d, f.steps.at(e.step + n, kActionColumn + d)));
+    for (int i = 0; i < kA; ++i)
+      out->actions.push_back(
+          norm.action_to_unit(i, f.steps.at(std::min(e.step + n, last), kActionColumn + i)));
   out->size += 1;
+}
+
+void DemoDataset::append_goal(const Example& e, const Draw& d, core::Rng* rng, Batch* out) const {
+  const Flight& f = flights_[e.flight];
+  const size_t image = 3 * static_cast<size_t>(size_) * size_;
+  const size_t at = out->goal_view.size();
+  out->goal_view.resize(at + image, 0.f);
+  const int reached = goal_row(f, e.step, d);
+  out->goal_time.push_back(static_cast<float>(reached - e.step) / eval::kDemoRateHz);
+  std::array<float, 3> pose{};
+  if (d.image_goal) {
+    const uint8_t* view = nullptr;
+    const auto subgoal_view = [&](int g) {
+      return f.goals + static_cast<size_t>(g) * size_ * size_ * 3;
+    };
+    if (extras_.goal_views_ahead) {
+      const int g = e.step + d.goal_ahead_steps;
+      view = g < f.steps.rows ? frame(f, g) : subgoal_view(static_cast<int>(f.subgoals.size()) - 1);
+      pose = heading_frame_pose(f.steps, e.step, reached);
+    } else {
+      const eval::Subgoal& g = f.subgoals[static_cast<size_t>(subgoal_at(f, e.step))];
+      view = subgoal_view(subgoal_at(f, e.step));
+      pose = pose_seen_from(f.steps, e.step, g.position.x(), g.position.y(), g.yaw);
+    }
+    to_unit(view, size_, out->goal_view.data() + at);
+    if (rng) jitter_colors(out->goal_view.data() + at, size_, d.jitter, rng);
+  }
+  out->goal_pose.insert(out->goal_pose.end(), pose.begin(), pose.end());
+}
+
+void DemoDataset::append_context(const Example& e, const Draw& d, const Normalizer& norm,
+                                 core::Rng* rng, Batch* out) const {
+  const Flight& f = flights_[e.flight];
+  const size_t image = 3 * static_cast<size_t>(size_) * size_;
+  for (int k = extras_.context_frames; k >= 1; --k) {
+    const size_t c = out->context.size();
+    out->context.resize(c + image);
+    to_unit(frame(f, std::max(0, e.step - k * kN)), size_, out->context.data() + c);
+    if (rng) jitter_colors(out->context.data() + c, size_, d.jitter, rng);
+  }
+  if (!extras_.context_actions) return;
+  for (int k = extras_.context_frames; k >= 1; --k)
+    for (int i = 0; i < kN; ++i) {
+      const int step = e.step - k * kN + i;
+      for (int a = 0; a < kA; ++a)
+        out->context_actions.push_back(
+            step < 0 ? 0.f : norm.action_to_unit(a, f.steps.at(step, kActionColumn + a)));
+    }
 }
 
 Batch DemoDataset::sample(int batch, const TrainConfig& train, const Normalizer& norm,
@@ -318,9 +383,13 @@ Batch DemoDataset::sample(int batch, const TrainConfig& train, const Normalizer&
     const int mode = draw_mode(train.goal_modes, rng);
     const double ahead_s = rng->uniform(static_cast<float>(train.goal_ahead_min_s),
                                         static_cast<float>(train.goal_ahead_max_s));
-    const int ahead = static_cast<int>(std::lround(ahead_s * eval::kDemoRateHz));
-    append(e, mode == 1 || mode == 3, mode == 2 || mode == 3, ahead, norm,
-           static_cast<float>(train.jitter), rng, &out);
+    Draw d;
+    d.point_goal = mode == 1 || mode == 3;
+    d.image_goal = mode == 2 || mode == 3;
+    d.goal_ahead_steps = static_cast<int>(std::lround(ahead_s * eval::kDemoRateHz));
+    d.drop_motion = norm.motion_state && rng->chance(train.motion_dropout);
+    d.jitter = static_cast<float>(train.jitter);
+    append(e, d, norm, rng, &out);
   }
   return out;
 }
@@ -331,7 +400,11 @@ void DemoDataset::fill(size_t index, bool point_goal, bool image_goal, int goal_
   out->image_size = size_;
   out->context_frames = extras_.context_frames;
   out->waypoint_count = extras_.waypoints;
-  append(examples_[index], point_goal, image_goal, goal_ahead_steps, norm, 0.f, nullptr, out);
+  Draw d;
+  d.point_goal = point_goal;
+  d.image_goal = image_goal;
+  d.goal_ahead_steps = goal_ahead_steps;
+  append(examples_[index], d, norm, nullptr, out);
 }
 
 }  // namespace skytopia::policy

@@ -1,20 +1,26 @@
-// Training examples cut from `skytopia collect`'s demonstrations (engine/eval/demonstrations.h).
+// Training examples cut from `skytopia collect`'s shards (engine/eval/demonstrations.h).
 //
 //   std::vector<eval::FlightInfo> flights = eval::list_flights("data/train");
-//   policy::DemoDataset data(flights, /*image_size=*/64, on_loaded);   // decodes and resizes
-//   frames policy::Normalizer norm = data.fit_normalizer();                   // training-set
-//   statistics policy::Batch b = data.sample(32, config.train, norm, &rng);
+//   policy::DemoDataset data(flights, /*image_size=*/64, on_loaded);  // maps the shards
+//   policy::Normalizer norm = data.fit_normalizer();                   // training-set statistics
+//   policy::Batch b = data.sample(32, config.train, norm, &rng);
 //
-// An example is a step t of a flight with 8 frames and 7 commands ahead of it: the current view
-// o_t, the clip o_t..o_{t+7} for the frozen encoder's targets, the chunk a_t..a_{t+6}, the state
-// s_t and a goal mode drawn from the config's categorical. In image-goal modes the goal view is the
-// frame Δ ~ U[0.5, 4] s ahead, or the flight's goal view when that is past the end. Both views get
-// photometric jitter. Everything here is plain C++: the tensors are made in the trainer.
+// An example is any step t of a flight: the current view o_t, the clip o_t..o_{t+7} for the
+// frozen encoder's targets, the chunk of labels a_t..a_{t+6}, the state s_t and a goal mode drawn
+// from the config's categorical. In flights that arrived, clips and chunks that run past the last
+// row repeat it, so the steps where the expert stops and holds at the goal are examples too; other
+// flights (a collision, a timeout) end in motion and keep only the steps with a full clip ahead. In
+// image-goal modes the goal view is the subgoal view evaluation shows at that step (or, with
+// train.goal_views "ahead", the frame Δ ~ U[0.5, 4] s ahead). Views get photometric jitter. Frames
+// stored at the model's size are read in place from the mapped shards, so a dataset larger than
+// memory streams from disk; other sizes are area-resized on loading. Everything here is plain C++:
+// the tensors are made in the trainer.
 #pragma once
 
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <span>
 #include <string>
@@ -22,6 +28,7 @@
 
 #include "engine/core/rng.h"
 #include "engine/eval/demonstrations.h"
+#include "engine/eval/mapped_file.h"
 #include "engine/render/frame.h"
 #include "policy/config.h"
 
@@ -37,6 +44,7 @@ struct Normalizer {
   std::array<float, ModelConfig::kStateDims> state_mean{};
   std::array<float, ModelConfig::kStateDims> state_std{1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1};
   bool proprioception = true;
+  bool motion_state = false;  ///< ModelConfig::motion_state; absent from older checkpoints
 
   float action_to_unit(int d, float v) const;
   float action_from_unit(int d, float u) const;
@@ -76,17 +84,19 @@ struct Batch {
 struct ExampleExtras {
   int context_frames = 0;
   int waypoints = 0;
-  int waypoint_spacing = 10;     ///< steps; positions past the flight's end stay at its last row
-  bool context_actions = false;  ///< for recurrent models, which step through the context
+  int waypoint_spacing = 10;      ///< steps; positions past the flight's end stay at its last row
+  bool context_actions = false;   ///< for recurrent models, which step through the context
+  bool goal_views_ahead = false;  ///< train.goal_views "ahead": the recorded frame Δ ahead
 };
 /// The extras a config's method trains on.
 ExampleExtras example_extras(const Config& config);
 
 /// The 13-d state the policy sees: normalised, with the goal vector (dims 6..8) zeroed unless
-/// `point_goal`, and velocity and attitude zeroed unless `n.proprioception`. Training and
-/// deployment share it.
+/// `point_goal`, and velocity and attitude zeroed unless `n.proprioception`, except the motion
+/// dims (0, 1, 5) when `n.motion_state` and not `drop_motion`. Training and deployment share it.
 std::array<float, ModelConfig::kStateDims> policy_state(
-    const Normalizer& n, std::span<const float, ModelConfig::kStateDims> raw, bool point_goal);
+    const Normalizer& n, std::span<const float, ModelConfig::kStateDims> raw, bool point_goal,
+    bool drop_motion = false);
 
 /// Area-average resize of an RGB8 image to size×size, channels first, in [0, 1]. `out` has
 /// 3·size² floats.
@@ -105,7 +115,7 @@ class DemoDataset {
               ExampleExtras extras = {});
 
   int flights() const { return static_cast<int>(flights_.size()); }
-  /// Steps that have a full clip and chunk ahead of them.
+  /// Every step of a flight that arrived; the steps with a full clip ahead of the others.
   size_t examples() const { return examples_.size(); }
   int image_size() const { return size_; }
 
@@ -119,9 +129,9 @@ class DemoDataset {
   Normalizer fit_normalizer() const;
   /// `batch` random examples.
   Batch sample(int batch, const TrainConfig& train, const Normalizer& norm, core::Rng* rng) const;
-  /// Example `index` (0..examples()-1) with a fixed goal mode and Δ, without jitter: for probes
-  /// and evaluation losses, which must not depend on randomness.
-  /// The Δ both use: 2 s, the middle of training's U[0.5, 4].
+  /// Example `index` (0..examples()-1) with a fixed goal mode and Δ (for "ahead" goal views),
+  /// without jitter or dropout: for probes and evaluation losses, which must not depend on
+  /// randomness. The Δ both use: 2 s, the middle of training's U[0.5, 4].
   static constexpr int kFixedGoalAheadSteps = 100;
   void fill(size_t index, bool point_goal, bool image_goal, int goal_ahead_steps,
             const Normalizer& norm, Batch* out) const;
@@ -129,16 +139,34 @@ class DemoDataset {
  private:
   struct Flight {
     eval::FlightSteps steps;
-    std::vector<uint8_t> frames;  ///< [rows][S][S][3] resized
-    std::vector<uint8_t> goal;    ///< [S][S][3]
+    std::shared_ptr<const eval::MappedFile> shard;  ///< holds `frames` and `goals` in place
+    std::vector<uint8_t> resized;                   ///< or holds them, at another stored size
+    const uint8_t* frames = nullptr;                ///< [rows][S][S][3]
+    const uint8_t* goals = nullptr;                 ///< [subgoals][S][S][3]
+    std::vector<eval::Subgoal> subgoals;
+    int arrival = -1;  ///< the row from which the drone holds at the goal, or -1
   };
   struct Example {
     int flight;
     int step;
   };
-  void append(const Example& e, bool point_goal, bool image_goal, int goal_ahead_steps,
-              const Normalizer& norm, float jitter, core::Rng* rng, Batch* out) const;
+  // What one example draws: its goal inputs, Δ, and whether its motion dims are dropped.
+  struct Draw {
+    bool point_goal = false, image_goal = false, drop_motion = false;
+    int goal_ahead_steps = 0;
+    float jitter = 0.f;
+  };
+  void append(const Example& e, const Draw& d, const Normalizer& norm, core::Rng* rng,
+              Batch* out) const;
+  void append_goal(const Example& e, const Draw& d, core::Rng* rng, Batch* out) const;
+  void append_context(const Example& e, const Draw& d, const Normalizer& norm, core::Rng* rng,
+                      Batch* out) const;
   const uint8_t* frame(const Flight& f, int step) const;
+  int subgoal_at(const Flight& f, int step) const;
+  /// The row at which the goal view of step `step` was reached (the last row at the latest).
+  int goal_row(const Flight& f, int step, const Draw& d) const;
+  Flight load(const eval::FlightInfo& info,
+              const std::shared_ptr<const eval::MappedFile>& shard) const;
 
   int size_;
   ExampleExtras extras_;

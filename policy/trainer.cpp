@@ -35,7 +35,8 @@ nlohmann::json weight_shapes(const ModelConfig& m) {
   Config c;
   c.model = m;
   nlohmann::json j = config_json(c)["model"];
-  for (const char* key : {"proprioception", "flow_steps", "pooled_goal", "head"}) j.erase(key);
+  for (const char* key : {"proprioception", "motion_state", "flow_steps", "pooled_goal", "head"})
+    j.erase(key);
   return j;
 }
 
@@ -167,6 +168,7 @@ TrainSummary train(const Config& config, const TrainOptions& options,
     meta.provenance["init"] = {
         {"checkpoint", options.init}, {"config", from.config.name}, {"step", from.step}};
   meta.normalizer.proprioception = config.model.proprioception;
+  meta.normalizer.motion_state = config.model.motion_state;
 
   // One group per learning rate, in the Learner's order.
   std::vector<double> peaks;

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs every Debian package the project needs. Safe to run twice.
 # Usage: scripts/setup.sh [--test]   (as root, or with sudo available)
-#   --test also installs what the test suite needs beyond the build: Chromium for the browser tests.
+#   --test also installs what the test suite needs beyond the build: Chromium for the browser tests,
+#   and numpy for the shard reader's test.
 set -euo pipefail
 
 packages=(
@@ -27,6 +28,7 @@ if ! command -v node > /dev/null || ! command -v npm > /dev/null; then
 fi
 if [ "${1:-}" = "--test" ]; then
   packages+=(chromium)  # /usr/bin/chromium, driven by playwright-core in the browser tests
+  packages+=(python3 python3-numpy)  # scripts/read_shards.py, run on collected shards by a test
 fi
 
 run_root() {

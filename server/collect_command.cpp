@@ -2,18 +2,19 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <map>
 #include <string>
 #include <vector>
 
 #include "engine/core/error.h"
 #include "engine/core/rng.h"
 #include "engine/eval/demonstrations.h"
-#include "engine/eval/episode_runner.h"
+#include "engine/eval/recorder.h"
 #include "engine/nav/episode_sampler.h"
 #include "engine/nav/expert_agent.h"
-#include "engine/render/image_io.h"
 #include "engine/render/renderer.h"
 #include "engine/scene/catalogue.h"
+#include "server/agents.h"
 #include "server/progress.h"
 #include "server/scene_args.h"
 
@@ -29,7 +30,17 @@ struct CollectArgs {
   uint64_t seed = 0;
   std::string renderer = "auto";
   int threads = 0;
-  int quality = 90;
+  int image_size = 64;
+  std::string difficulty = "any";
+  float dart = 0.3f;
+  std::vector<float> hold_s = {1.f, 2.f};
+  int round = 0;
+  std::string dagger;
+  std::string learner = "skytopia";
+  float beta = 0.5f;
+  std::string modes = "point,image,free";
+  int shard_flights = 32;
+  int max_steps = eval::kMaxSteps;
 };
 
 std::vector<const scene::CatalogueEntry*> chosen_scenes(const CollectArgs& a) {
@@ -53,100 +64,132 @@ std::vector<const scene::CatalogueEntry*> chosen_scenes(const CollectArgs& a) {
   return out;
 }
 
-// One expert flight of `episode` with a view at every control step.
-eval::Flight fly(const scene::Scene& s, render::Renderer* renderer, const eval::Episode& episode,
-                 int index, int quality) {
-  eval::RunnerOptions options;
-  options.render_every = 1;
-  eval::EpisodeRunner runner(s, renderer, options);
-  nav::ExpertAgent expert(&s.sdf);
-  eval::Flight flight;
-  flight.episode = episode;
-  flight.index = index;
-  physics::State before;
-  before.position = episode.start_position;
-  before.orientation =
-      Eigen::Quaternionf(Eigen::AngleAxisf(episode.start_yaw, Eigen::Vector3f::UnitZ()));
-  const auto record = [&](const eval::StepRecord& r) {
-    std::array<float, eval::kDemoColumns> row{};
-    row[0] = static_cast<float>(r.step - 1);
-    std::copy(r.state_vector.begin(), r.state_vector.end(), row.begin() + 1);
-    row[14] = r.command.vx;
-    row[15] = r.command.vy;
-    row[16] = r.command.yaw_rate;
-    row[17] = before.position.x();
-    row[18] = before.position.y();
-    row[19] = before.position.z();
-    row[20] = before.yaw();
-    row[21] = episode.goal_position.x();
-    row[22] = episode.goal_position.y();
-    row[23] = episode.goal_position.z();
-    flight.steps.push_back(row);
-    SKY_DEMAND(r.frame != nullptr);
-    flight.frames.push_back(render::encode_jpeg(*r.frame, quality));
-    before = r.state;
-    return true;
-  };
-  // Point-goal mode, so the recorded state carries the goal vector; training masks it itself.
-  const eval::EpisodeResult result =
-      runner.run(episode, expert, eval::GoalMode::kPoint, episode.seed, record);
-  flight.outcome = result.outcome;
-  const render::Camera goal_camera = render::Camera::from_body(
-      options.camera, episode.goal_position,
-      Eigen::Quaternionf(Eigen::AngleAxisf(episode.goal_yaw, Eigen::Vector3f::UnitZ())),
-      options.mount);
-  flight.goal_view = render::encode_jpeg(renderer->render(goal_camera), quality);
-  return flight;
+std::vector<eval::GoalMode> learner_modes(const std::string& text) {
+  std::vector<eval::GoalMode> out;
+  for (const std::string& m : split_list(text)) {
+    const std::optional<eval::GoalMode> mode = eval::parse_goal_mode(m);
+    if (!mode) throw core::InputError("--modes", "'" + m + "' is not point, image or free");
+    out.push_back(*mode);
+  }
+  if (out.empty()) throw core::InputError("--modes", "names no goal mode");
+  return out;
+}
+
+void check_args(const CollectArgs& a) {
+  if (a.hold_s.size() != 2 || !(a.hold_s[0] >= 0.f) || !(a.hold_s[1] >= a.hold_s[0]))
+    throw core::InputError("--hold", "must be MIN,MAX seconds with 0 <= MIN <= MAX");
+  if (!nav::parse_difficulty(a.difficulty))
+    throw core::InputError("--difficulty",
+                           "'" + a.difficulty + "' is not easy, medium, hard or any");
+  if (a.dagger.empty() != (a.round == 0))
+    throw core::InputError(a.dagger.empty() ? "--round" : "--dagger",
+                           "a DAgger round (--round 1 or more) flies a --dagger checkpoint, and "
+                           "round 0 (the expert's) flies none");
+  if (!a.dagger.empty()) check_agent(a.learner, {.checkpoint = a.dagger});
+  learner_modes(a.modes);
+}
+
+// Everything collection needs of one scene.
+struct SceneWork {
+  const scene::CatalogueEntry* entry;
+  scene::Scene scene;
+  nav::OccupancyGrid grid;
+  eval::EpisodeSet episodes;
+};
+
+// The scene's episodes: the same for every run with the same seed and round, whatever the count
+// already done, since the sampler is sequential.
+eval::EpisodeSet scene_episodes(const SceneWork& w, const CollectArgs& a) {
+  nav::SamplerOptions o;
+  o.count = a.per_scene;
+  o.seed = core::Rng(a.seed).fork(w.entry->seed).next();
+  if (a.round > 0) o.seed = core::Rng(o.seed).fork(static_cast<uint64_t>(a.round)).next();
+  o.difficulty = *nav::parse_difficulty(a.difficulty);
+  return nav::sample_episodes(w.scene, w.grid, o);
+}
+
+// The recording settings of flight `index`, drawn from its own stream.
+eval::RecordOptions flight_options(const CollectArgs& a, const SceneWork& w, int index,
+                                   const std::vector<eval::GoalMode>& modes) {
+  core::Rng rng(core::Rng(a.seed ^ 0xC011EC7ULL)
+                    .fork(w.entry->seed)
+                    .fork(static_cast<uint64_t>(a.round) * 100003 + static_cast<uint64_t>(index))
+                    .next());
+  eval::RecordOptions o;
+  o.runner.max_steps = a.max_steps;
+  o.image_size = a.image_size;
+  o.dart_sigma = rng.uniform(0.f, a.dart);
+  o.hold_steps =
+      static_cast<int>(std::lround(rng.uniform(a.hold_s[0], a.hold_s[1]) * eval::kDemoRateHz));
+  o.beta = a.beta;
+  o.learner_mode = modes[static_cast<size_t>(rng.integer(0, static_cast<int>(modes.size()) - 1))];
+  o.learner_name = a.dagger;
+  o.round = a.round;
+  o.index = index;
+  o.seed = rng.next();
+  return o;
+}
+
+// Flies the scene's flights that are not on disk yet; returns how they ended.
+void collect_scene(SceneWork& w, const CollectArgs& a, render::Renderer& renderer,
+                   eval::DemoWriter& writer, Progress& bar, std::map<std::string, int>* ends) {
+  std::unique_ptr<eval::Agent> learner;
+  if (!a.dagger.empty()) learner = make_agent(a.learner, w.scene, {.checkpoint = a.dagger});
+  nav::ExpertAgent expert(&w.scene.sdf, {}, &w.grid);
+  const std::vector<eval::GoalMode> modes = learner_modes(a.modes);
+  for (int i = 0; i < a.per_scene; ++i) {
+    const std::string key = eval::flight_key(w.entry->id, a.round, i);
+    if (writer.done(key)) {
+      bar.step(key + " (on disk)");
+      continue;
+    }
+    const eval::Flight flight =
+        eval::record_flight(w.scene, renderer, w.episodes.episodes[static_cast<size_t>(i)], expert,
+                            learner.get(), flight_options(a, w, i, modes));
+    writer.write_flight(flight);
+    ++(*ends)[std::string(eval::termination_name(flight.outcome.termination))];
+    bar.step(key);
+  }
 }
 
 void run_collect(const CollectArgs& a) {
+  check_args(a);
   const std::vector<const scene::CatalogueEntry*> scenes = chosen_scenes(a);
-  eval::DemoWriter writer(a.out);
+  eval::DemoWriter writer(a.out, a.image_size, a.shard_flights);
   std::unique_ptr<render::Renderer> renderer =
       render::make_renderer(render::parse_backend(a.renderer), a.threads);
-  Progress bar("collect", scenes.size() * static_cast<size_t>(a.per_scene));
-  int failed = 0;
+  Progress bar("collect", scenes.size() * static_cast<size_t>(a.per_scene), 10);
+  std::map<std::string, int> ends;
   for (const scene::CatalogueEntry* entry : scenes) {
-    int have = writer.flights(entry->id);
-    for (int k = 0; k < std::min(have, a.per_scene); ++k) bar.step(entry->id + " (on disk)");
-    if (have >= a.per_scene) continue;
-    const scene::Scene s = scene::load_scene(scene_dir(entry->id));
-    renderer->set_cloud(s.gaussians, s.spec.transform);
-    // Candidates beyond the count stand in for flights the expert fails; the sampler is
-    // sequential, so episode i is the same whatever the count, and a resumed run sees the same.
-    nav::SamplerOptions o;
-    o.count = 2 * a.per_scene + 4;
-    o.seed = core::Rng(a.seed).fork(entry->seed).next();
-    eval::EpisodeSet candidates;
+    int have = 0;
+    for (int i = 0; i < a.per_scene; ++i)
+      have += writer.done(eval::flight_key(entry->id, a.round, i));
+    if (have == a.per_scene) {
+      for (int i = 0; i < have; ++i) bar.step(entry->id + " (on disk)");
+      continue;
+    }
+    SceneWork w{entry, scene::load_scene(scene_dir(entry->id)), {}, {}};
+    w.grid =
+        nav::OccupancyGrid::from_sdf(w.scene.sdf, w.scene.spec.bounds, w.scene.spec.flight_z_min,
+                                     w.scene.spec.flight_z_max, nav::kDefaultInflation);
     try {
-      candidates = nav::sample_episodes(s, o);
+      w.episodes = scene_episodes(w, a);
     } catch (const core::InputError& e) {
       // A scene too cramped for episodes is reported; the other scenes are still collected.
       std::fprintf(stderr, "skytopia: %s\n", e.what());
+      for (int i = 0; i < a.per_scene; ++i) bar.step(entry->id + " (no episodes)");
       continue;
     }
-    for (int i = 0; i < o.count && have < a.per_scene; ++i) {
-      if (writer.done(entry->id, i)) continue;
-      const eval::Episode& episode = candidates.episodes[static_cast<size_t>(i)];
-      const eval::Flight flight = fly(s, renderer.get(), episode, i, a.quality);
-      if (flight.outcome.termination == eval::Termination::kSuccess) {
-        writer.write_flight(flight);
-        ++have;
-        bar.step(episode.episode_id);
-      } else {
-        writer.mark_failed(entry->id, i, eval::termination_name(flight.outcome.termination));
-        ++failed;
-      }
-    }
-    writer.write_manifest();
-    if (have < a.per_scene)
-      std::fprintf(stderr, "skytopia: %s: only %d of %d flights succeeded\n", entry->id.c_str(),
-                   have, a.per_scene);
+    renderer->set_cloud(w.scene.gaussians, w.scene.spec.transform);
+    collect_scene(w, a, *renderer, writer, bar, &ends);
   }
   bar.finish();
-  writer.write_manifest();
-  std::printf("%zu flights in %s (%d expert failures skipped)\n", eval::list_flights(a.out).size(),
-              a.out.c_str(), failed);
+  writer.close();
+  std::string summary;
+  for (const auto& [end, n] : ends)
+    summary += (summary.empty() ? "" : ", ") + std::to_string(n) + " " + end;
+  std::printf("%zu flights in %s; this run flew %s\n", eval::list_flights(a.out).size(),
+              a.out.c_str(), summary.empty() ? "none" : summary.c_str());
 }
 
 }  // namespace
@@ -154,21 +197,57 @@ void run_collect(const CollectArgs& a) {
 void add_collect_command(CLI::App& app) {
   static CollectArgs ca;
   CLI::App* c = app.add_subcommand(
-      "collect", "Record expert demonstrations at 50 Hz on train scenes (resumable)");
+      "collect",
+      "Record training flights at 50 Hz on train scenes into shards: the expert with DART noise, "
+      "or a DAgger round of a learner that the expert labels (resumable)");
   c->add_option("--split", ca.split, "Scene split: train (OOD scenes are never collected)")
       ->capture_default_str();
-  c->add_option("--per-scene", ca.per_scene, "Successful flights per scene")
+  c->add_option("--per-scene", ca.per_scene,
+                "Flights per scene (every flight is kept, with how it ended)")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
   c->add_option("--out", ca.out, "Demonstration folder (created, or resumed)")->required();
   c->add_option("--scenes", ca.scenes, "Only these train scenes, comma-separated");
-  c->add_option("--seed", ca.seed, "Episode sampling seed")->capture_default_str();
+  c->add_option("--seed", ca.seed, "Episode and noise seed")->capture_default_str();
+  c->add_option("--difficulty", ca.difficulty, "Episodes: easy, medium, hard or any")
+      ->capture_default_str();
+  c->add_option("--image-size", ca.image_size,
+                "Stored view size S (the policy's input): the 256² render area-averaged to S²")
+      ->check(CLI::Range(8, 256))
+      ->capture_default_str();
+  c->add_option("--dart", ca.dart,
+                "DART: each flight's executed command is the expert's plus noise of a std drawn "
+                "from [0, DART] (m/s and rad/s); the label stays the clean command")
+      ->check(CLI::Range(0.f, 2.f))
+      ->capture_default_str();
+  c->add_option("--hold", ca.hold_s,
+                "MIN,MAX: seconds flown on after arrival, drawn per flight (stop examples)")
+      ->delimiter(',')
+      ->expected(2)
+      ->capture_default_str();
+  c->add_option("--round", ca.round, "0: the expert's flights; N >= 1: DAgger round N")
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
+  c->add_option("--dagger", ca.dagger,
+                "A DAgger round: fly this checkpoint, mixed chunk by chunk with the expert by "
+                "--beta; the expert labels every state");
+  c->add_option("--learner", ca.learner, "The --dagger checkpoint's agent (its method)")
+      ->capture_default_str();
+  c->add_option("--beta", ca.beta, "P(the expert flies a chunk) in a DAgger round")
+      ->check(CLI::Range(0.f, 1.f))
+      ->capture_default_str();
+  c->add_option("--modes", ca.modes, "Goal modes the learner is flown in, drawn per flight")
+      ->capture_default_str();
+  c->add_option("--max-steps", ca.max_steps, "Control steps before a flight times out")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
+  c->add_option("--shard-flights", ca.shard_flights,
+                "Flights per shard: an interrupted run flies at most this many again")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
   c->add_option("--renderer", ca.renderer, "auto, cpu or gl")->capture_default_str();
   c->add_option("--threads", ca.threads, "CPU renderer threads (0: all cores)")
       ->check(CLI::Range(0, 256));
-  c->add_option("--quality", ca.quality, "JPEG quality")
-      ->check(CLI::Range(1, 100))
-      ->capture_default_str();
   c->callback([] { run_collect(ca); });
 }
 

@@ -1,13 +1,13 @@
 #include "engine/eval/demonstrations.h"
 
-#include <algorithm>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "engine/core/error.h"
 #include "engine/core/json_reader.h"
+#include "engine/eval/npy.h"
 
 namespace skytopia::eval {
 
@@ -16,143 +16,255 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-constexpr const char* kFlightFile = "flight.json";
-constexpr const char* kStepsFile = "steps.f32";
+constexpr const char* kManifest = "manifest.json";
 
-std::string index_name(int index) {
-  char buf[16];
-  std::snprintf(buf, sizeof buf, "%04d", index);
+fs::path shard_dir(const std::string& dir) { return fs::path(dir) / "shards"; }
+
+std::string shard_name(int n) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%06d.tar", n);
   return buf;
 }
 
-void write_bytes(const fs::path& path, const void* data, size_t size) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out.write(static_cast<const char*>(data), static_cast<std::streamsize>(size));
-  if (!out) throw core::InputError(path.string(), "cannot write");
+json recording_json(const Recording& r) {
+  return {{"round", r.round},
+          {"dart_sigma", r.dart_sigma},
+          {"beta", r.beta},
+          {"learner", r.learner},
+          {"mode", r.mode},
+          {"hold_steps", r.hold_steps},
+          {"arrival_step", r.arrival_step}};
 }
 
-}  // namespace
-
-DemoWriter::DemoWriter(std::string dir) : dir_(std::move(dir)) {
-  fs::create_directories(dir_);
-  // Temporary flight folders are what an interrupted write leaves; they are never complete.
-  for (const fs::directory_entry& scene : fs::directory_iterator(dir_)) {
-    if (!scene.is_directory()) continue;
-    for (const fs::directory_entry& f : fs::directory_iterator(scene.path()))
-      if (f.path().extension() == ".tmp") fs::remove_all(f.path());
-  }
+Recording parse_recording(const core::JsonReader& r) {
+  Recording out;
+  out.round = static_cast<int>(r.num("recording.round"));
+  out.dart_sigma = static_cast<float>(r.num("recording.dart_sigma"));
+  out.beta = static_cast<float>(r.num("recording.beta"));
+  out.learner = r.str("recording.learner");
+  out.mode = r.str("recording.mode");
+  out.hold_steps = static_cast<int>(r.num("recording.hold_steps"));
+  out.arrival_step = static_cast<int>(r.num("recording.arrival_step"));
+  return out;
 }
 
-std::string DemoWriter::flight_dir(const std::string& scene, int index) const {
-  return (fs::path(dir_) / scene / index_name(index)).string();
-}
-
-bool DemoWriter::done(const std::string& scene, int index) const {
-  const std::string d = flight_dir(scene, index);
-  return fs::exists(fs::path(d) / kFlightFile) || fs::exists(d + ".failed");
-}
-
-int DemoWriter::flights(const std::string& scene) const {
-  int n = 0;
-  const fs::path root = fs::path(dir_) / scene;
-  if (!fs::is_directory(root)) return 0;
-  for (const fs::directory_entry& f : fs::directory_iterator(root))
-    if (f.is_directory() && fs::exists(f.path() / kFlightFile)) ++n;
-  return n;
-}
-
-void DemoWriter::write_flight(const Flight& flight) {
-  const std::string final_dir = flight_dir(flight.episode.scene_id, flight.index);
-  const fs::path tmp = final_dir + ".tmp";
-  fs::remove_all(tmp);
-  fs::create_directories(tmp / "frames");
-  for (size_t t = 0; t < flight.frames.size(); ++t) {
-    char name[32];
-    std::snprintf(name, sizeof name, "%06zu.jpg", t);
-    write_bytes(tmp / "frames" / name, flight.frames[t].data(), flight.frames[t].size());
-  }
-  write_bytes(tmp / "goal.jpg", flight.goal_view.data(), flight.goal_view.size());
-  write_bytes(tmp / kStepsFile, flight.steps.data(), flight.steps.size() * sizeof(flight.steps[0]));
+std::string flight_meta(const Flight& f, const std::string& key) {
   EpisodeSet one;
-  one.episodes.push_back(flight.episode);
+  one.episodes.push_back(f.episode);
   const json meta = {
       {"format", "skytopia-flight"},
-      {"version", 1},
+      {"version", kDemoFormatVersion},
+      {"key", key},
+      {"image_size", f.image_size},
       {"episode", json::parse(format_episodes(one))["episodes"][0]},
-      {"termination", termination_name(flight.outcome.termination)},
-      {"steps", flight.steps.size()},
-      {"frames", flight.frames.size()},
-      {"path_length", flight.outcome.path_length},
-      {"final_distance", flight.outcome.final_distance},
+      {"termination", termination_name(f.outcome.termination)},
+      {"steps", f.steps.size()},
+      {"path_length", f.outcome.path_length},
+      {"final_distance", f.outcome.final_distance},
+      {"recording", recording_json(f.recording)},
   };
-  // flight.json goes last: its presence is what marks the flight complete.
-  core::write_text_atomic((tmp / kFlightFile).string(), meta.dump(1) + "\n");
-  fs::remove_all(final_dir);
-  fs::rename(tmp, final_dir);
+  return meta.dump(1) + "\n";
 }
 
-void DemoWriter::mark_failed(const std::string& scene, int index, std::string_view reason) {
-  fs::create_directories(fs::path(dir_) / scene);
-  core::write_text_atomic(flight_dir(scene, index) + ".failed", std::string(reason) + "\n");
+// A folder written by the version-1 collector has a manifest of version 1 and no shards.
+void refuse_other_format(const std::string& dir) {
+  const fs::path manifest = fs::path(dir) / kManifest;
+  if (!fs::exists(manifest)) return;
+  const json j = core::parse_json(core::read_text_file(manifest.string()), manifest.string());
+  if (j.value("version", 0) != kDemoFormatVersion)
+    throw core::InputError(dir, "holds demonstrations of format version " +
+                                    std::to_string(j.value("version", 0)) + "; this build reads " +
+                                    std::to_string(kDemoFormatVersion) +
+                                    " (shards): collect them again into a new folder");
 }
 
-void DemoWriter::write_manifest() const {
-  json flights = json::array();
-  for (const FlightInfo& f : list_flights(dir_))
-    flights.push_back({{"scene_id", f.scene_id},
-                       {"episode_id", f.episode_id},
-                       {"dir", fs::relative(f.dir, dir_).string()},
-                       {"steps", f.steps}});
-  json columns = json::array();
-  for (std::string_view c : kDemoColumnNames) columns.push_back(c);
-  const json manifest = {{"format", "skytopia-demos"}, {"version", 1},
-                         {"rate_hz", kDemoRateHz},     {"image_size", {256, 256}},
-                         {"columns", columns},         {"flights", flights}};
-  core::write_text_atomic((fs::path(dir_) / "manifest.json").string(), manifest.dump(1) + "\n");
+// KEY.json's parsed flight, with its shard and members filled in.
+FlightInfo flight_info(const std::string& shard, const std::string& key, const std::string& text,
+                       const std::map<std::string, TarMember>& members) {
+  const std::string source = shard + ":" + key + ".json";
+  const json j = core::parse_json(text, source);
+  const core::JsonReader r(j, source);
+  FlightInfo f;
+  f.shard = shard;
+  f.key = key;
+  EpisodeSet one = parse_episodes(json{{"episodes", {r.at("episode")}}}.dump(), source);
+  f.episode = std::move(one.episodes.at(0));
+  f.scene_id = f.episode.scene_id;
+  f.episode_id = f.episode.episode_id;
+  f.recording = parse_recording(r);
+  f.termination = r.str("termination");
+  f.steps = static_cast<int>(r.count("steps"));
+  f.image_size = static_cast<int>(r.count("image_size"));
+  const auto member = [&](const char* suffix) {
+    const auto it = members.find(key + suffix);
+    if (it == members.end()) throw core::InputError(shard, "flight " + key + " has no " + suffix);
+    return it->second;
+  };
+  f.steps_member = member(".steps.npy");
+  f.frames = member(".frames.npy");
+  f.goals = member(".goals.npy");
+  return f;
 }
 
-std::vector<FlightInfo> list_flights(const std::string& dir) {
+std::vector<FlightInfo> flights_in_shard(const std::string& shard) {
+  std::map<std::string, TarMember> members;
+  for (const TarMember& m : list_tar(shard)) members[m.name] = m;
   std::vector<FlightInfo> out;
-  if (!fs::is_directory(dir)) throw core::InputError(dir, "not a folder of demonstrations");
-  std::vector<fs::path> scenes;
-  for (const fs::directory_entry& e : fs::directory_iterator(dir))
-    if (e.is_directory()) scenes.push_back(e.path());
-  std::sort(scenes.begin(), scenes.end());
-  for (const fs::path& scene : scenes) {
-    std::vector<fs::path> flights;
-    for (const fs::directory_entry& f : fs::directory_iterator(scene))
-      if (f.is_directory() && fs::exists(f.path() / kFlightFile)) flights.push_back(f.path());
-    std::sort(flights.begin(), flights.end());
-    for (const fs::path& f : flights) {
-      const std::string source = (f / kFlightFile).string();
-      const json j = core::parse_json(core::read_text_file(source), source);
-      const core::JsonReader r(j, source);
-      out.push_back({f.string(), r.str("episode.scene_id"), r.str("episode.episode_id"),
-                     static_cast<int>(r.count("steps"))});
-    }
+  for (const auto& [name, m] : members) {
+    constexpr std::string_view kJson = ".json";
+    if (name.size() <= kJson.size() ||
+        name.compare(name.size() - kJson.size(), kJson.size(), kJson))
+      continue;
+    const std::string key = name.substr(0, name.size() - kJson.size());
+    out.push_back(flight_info(shard, key, read_member(shard, m), members));
   }
   return out;
 }
 
+void write_manifest(const std::string& dir, int image_size) {
+  json flights = json::array();
+  for (const FlightInfo& f : list_flights(dir)) {
+    const auto span = [](const TarMember& m) { return json{m.offset, m.size}; };
+    flights.push_back({{"key", f.key},
+                       {"shard", fs::relative(f.shard, dir).string()},
+                       {"scene_id", f.scene_id},
+                       {"episode_id", f.episode_id},
+                       {"round", f.recording.round},
+                       {"termination", f.termination},
+                       {"steps", f.steps},
+                       {"members",
+                        {{"steps", span(f.steps_member)},
+                         {"frames", span(f.frames)},
+                         {"goals", span(f.goals)}}}});
+  }
+  json columns = json::array();
+  for (std::string_view c : kDemoColumnNames) columns.push_back(c);
+  const json manifest = {{"format", "skytopia-demos"}, {"version", kDemoFormatVersion},
+                         {"rate_hz", kDemoRateHz},     {"image_size", image_size},
+                         {"columns", columns},         {"flights", flights}};
+  core::write_text_atomic((fs::path(dir) / kManifest).string(), manifest.dump(1) + "\n");
+}
+
+}  // namespace
+
+std::string flight_key(std::string_view scene, int round, int index) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "/r%d/%04d", round, index);
+  return std::string(scene) + buf;
+}
+
+DemoWriter::DemoWriter(std::string dir, int image_size, int flights_per_shard)
+    : dir_(std::move(dir)), image_size_(image_size), per_shard_(std::max(1, flights_per_shard)) {
+  std::error_code ec;
+  fs::create_directories(shard_dir(dir_), ec);
+  if (ec) throw core::InputError(dir_, "cannot create the folder: " + ec.message());
+  refuse_other_format(dir_);
+  // Open shards are what an interrupted run leaves; their flights are flown again.
+  for (const fs::directory_entry& e : fs::directory_iterator(shard_dir(dir_)))
+    if (e.path().extension() == ".tmp") fs::remove(e.path());
+  for (const FlightInfo& f : list_flights(dir_)) {
+    if (f.image_size != image_size_)
+      throw core::InputError(dir_, "holds " + std::to_string(f.image_size) +
+                                       "² flights; this run "
+                                       "records " +
+                                       std::to_string(image_size_) + "²: use another folder");
+    keys_.insert(f.key);
+  }
+}
+
+DemoWriter::~DemoWriter() {
+  try {
+    close();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "skytopia: %s\n", e.what());
+  }
+}
+
+int DemoWriter::flights(std::string_view scene, int round) const {
+  const std::string prefix =
+      flight_key(scene, round, 0).substr(0, scene.size() + 1 + std::to_string(round).size() + 2);
+  int n = 0;
+  for (const std::string& k : keys_) n += k.compare(0, prefix.size(), prefix) == 0;
+  return n;
+}
+
+void DemoWriter::write_flight(const Flight& f) {
+  SKY_DEMAND(f.image_size == image_size_);
+  const size_t view = static_cast<size_t>(f.image_size) * f.image_size * 3;
+  SKY_DEMAND(f.frames.size() == f.steps.size() * view);
+  SKY_DEMAND(f.goal_views.size() % view == 0);
+  const std::string key = flight_key(f.episode.scene_id, f.recording.round, f.index);
+  if (!shard_) {
+    int next = 0;
+    for (const fs::directory_entry& e : fs::directory_iterator(shard_dir(dir_)))
+      if (e.path().extension() == ".tar") next = std::max(next, std::stoi(e.path().stem()) + 1);
+    shard_final_ = (shard_dir(dir_) / shard_name(next)).string();
+    shard_ = std::make_unique<TarWriter>(shard_final_ + ".tmp");
+  }
+  const int64_t t = static_cast<int64_t>(f.steps.size()), s = f.image_size;
+  const int64_t g = static_cast<int64_t>(f.goal_views.size() / view);
+  shard_->add(key + ".json", flight_meta(f, key));
+  shard_->add(key + ".steps.npy", npy_bytes(kFloat32, {t, kDemoColumns}, f.steps.data()));
+  shard_->add(key + ".frames.npy", npy_bytes(kUint8, {t, s, s, 3}, f.frames.data()));
+  shard_->add(key + ".goals.npy", npy_bytes(kUint8, {g, s, s, 3}, f.goal_views.data()));
+  keys_.insert(key);
+  if (++in_shard_ >= per_shard_) close_shard();
+}
+
+void DemoWriter::close_shard() {
+  if (!shard_) return;
+  shard_->close();
+  fs::rename(shard_->path(), shard_final_);
+  shard_.reset();
+  in_shard_ = 0;
+  write_manifest(dir_, image_size_);
+}
+
+void DemoWriter::close() {
+  close_shard();
+  write_manifest(dir_, image_size_);
+}
+
+std::vector<FlightInfo> list_flights(const std::string& dir) {
+  if (!fs::is_directory(dir)) throw core::InputError(dir, "not a folder of demonstrations");
+  refuse_other_format(dir);
+  std::vector<std::string> shards;
+  if (fs::is_directory(shard_dir(dir)))
+    for (const fs::directory_entry& e : fs::directory_iterator(shard_dir(dir)))
+      if (e.path().extension() == ".tar") shards.push_back(e.path().string());
+  std::sort(shards.begin(), shards.end());
+  std::vector<FlightInfo> out;
+  for (const std::string& shard : shards)
+    for (FlightInfo& f : flights_in_shard(shard)) out.push_back(std::move(f));
+  std::sort(out.begin(), out.end(),
+            [](const FlightInfo& a, const FlightInfo& b) { return a.key < b.key; });
+  return out;
+}
+
 FlightSteps read_steps(const FlightInfo& flight) {
-  const std::string path = (fs::path(flight.dir) / kStepsFile).string();
-  const std::string bytes = core::read_text_file(path);
-  const size_t row = sizeof(float) * kDemoColumns;
-  if (bytes.size() % row != 0)
-    throw core::InputError(path, "size " + std::to_string(bytes.size()) +
-                                     " is not a whole number of " + std::to_string(row) +
-                                     "-byte rows");
+  const std::string source = flight.shard + ":" + flight.key + ".steps.npy";
+  const std::string bytes = read_member(flight.shard, flight.steps_member);
+  const NpyArray a = parse_npy(bytes, source);
+  if (a.type != kFloat32 || a.shape.size() != 2 || a.shape[1] != kDemoColumns)
+    throw core::InputError(source,
+                           "is not a float32 [steps][" + std::to_string(kDemoColumns) + "] array");
   FlightSteps s;
-  s.rows = static_cast<int>(bytes.size() / row);
-  s.values.resize(bytes.size() / sizeof(float));
-  std::copy(bytes.begin(), bytes.end(), reinterpret_cast<char*>(s.values.data()));
+  s.rows = static_cast<int>(a.shape[0]);
+  s.values.assign(a.as<float>(), a.as<float>() + a.count());
   return s;
 }
 
-std::string frame_path(const FlightInfo& flight, int step) {
-  char name[32];
-  std::snprintf(name, sizeof name, "%06d.jpg", step);
-  return (fs::path(flight.dir) / "frames" / name).string();
+ViewArray locate_views(const FlightInfo& flight, const TarMember& member) {
+  const std::string source = flight.shard + ":" + member.name;
+  TarMember head = member;
+  head.size = std::min<uint64_t>(member.size, 512);
+  const NpyHeader h = parse_npy_header(read_member(flight.shard, head), member.size, source);
+  const int64_t s = flight.image_size;
+  if (h.type != kUint8 || h.shape.size() != 4 || h.shape[1] != s || h.shape[2] != s ||
+      h.shape[3] != 3)
+    throw core::InputError(source, "is not a uint8 [n][" + std::to_string(s) + "][" +
+                                       std::to_string(s) + "][3] array");
+  return {member.offset + h.data_offset, static_cast<int>(h.shape[0])};
 }
 
 }  // namespace skytopia::eval

@@ -25,6 +25,14 @@ float progress_along(const std::vector<Eigen::Vector3f>& path, const Eigen::Vect
   return best_s;
 }
 
+size_t subgoal_shown(const Episode& episode, const Eigen::Vector3f& position, float lead,
+                     size_t current) {
+  const float s = progress_along(episode.reference_path, position);
+  while (current + 1 < episode.subgoals.size() && episode.subgoals[current].path_s < s + lead)
+    ++current;
+  return current;
+}
+
 EpisodeRunner::EpisodeRunner(const scene::Scene& scene, render::Renderer* renderer,
                              RunnerOptions options)
     : scene_(scene), renderer_(renderer), options_(std::move(options)) {}
@@ -87,6 +95,7 @@ EpisodeResult EpisodeRunner::run(const Episode& episode, Agent& agent, GoalMode 
   size_t next = 0;
   Termination end = Termination::kTimeout;
   int step = 0;
+  int arrived = -1;  // the step at which the success condition first held
   while (step < options_.max_steps) {
     const physics::State before = drone.state();
     const bool query = next >= chunk.size();
@@ -99,10 +108,7 @@ EpisodeResult EpisodeRunner::run(const Episode& episode, Agent& agent, GoalMode 
     }
     const render::Frame* goal_view = nullptr;
     if (image_goal) {
-      const float s = progress_along(episode.reference_path, before.position);
-      while (subgoal + 1 < episode.subgoals.size() &&
-             episode.subgoals[subgoal].path_s < s + options_.subgoal_lead)
-        ++subgoal;
+      subgoal = subgoal_shown(episode, before.position, options_.subgoal_lead, subgoal);
       if (!goal_views[subgoal] && renderer_) {
         const Subgoal& g = episode.subgoals[subgoal];
         goal_views[subgoal] = std::make_unique<render::Frame>(
@@ -157,11 +163,15 @@ EpisodeResult EpisodeRunner::run(const Episode& episode, Agent& agent, GoalMode 
       }
     }
     if (contact) break;
-    if (distance <= kSuccessDistance && after.velocity.norm() < kSuccessSpeed) {
+    if (arrived < 0 && distance <= kSuccessDistance && after.velocity.norm() < kSuccessSpeed)
+      arrived = step;
+    if (arrived >= 0 && step - arrived >= options_.hold_steps) {
       end = Termination::kSuccess;
       break;
     }
   }
+  // The step limit may fall inside the hold after an arrival, which is still a success.
+  if (end == Termination::kTimeout && arrived >= 0) end = Termination::kSuccess;
   result.outcome.termination = end;
   result.outcome.steps = step;
   result.outcome.final_distance = (result.trajectory.back() - goal).norm();

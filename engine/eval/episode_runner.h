@@ -41,6 +41,9 @@ struct RunnerOptions {
   int render_every = 0;
   /// Metres ahead of the drone's progress along the reference path for the image-goal subgoal.
   float subgoal_lead = 0.5f;
+  /// Control steps flown on after arrival before the episode ends with success: 0 in evaluation;
+  /// collection records the expert holding position, so that policies see how to stop.
+  int hold_steps = 0;
 };
 
 /// One control step as the runner saw it, given to the step callback.
@@ -96,5 +99,11 @@ render::Frame render_goal_view(render::Renderer& renderer, const RunnerOptions& 
 
 /// Progress along a polyline: the arc length of the point on it nearest to p.
 float progress_along(const std::vector<Eigen::Vector3f>& path, const Eigen::Vector3f& p);
+
+/// The image-goal subgoal shown at `position`, given the one shown before (`current`, 0 at the
+/// start): the first subgoal more than `lead` metres ahead of the drone's progress along the
+/// reference path, never an earlier one than before. The runner and collection share it.
+size_t subgoal_shown(const Episode& episode, const Eigen::Vector3f& position, float lead,
+                     size_t current);
 
 }  // namespace skytopia::eval

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "engine/core/error.h"
+#include "engine/nav/planner.h"
 #include "engine/nav/waypoint_tracker.h"
 
 namespace skytopia::nav {
@@ -17,12 +18,26 @@ float heading(const Eigen::Vector3f& d) { return std::atan2(d.y(), d.x()); }
 
 }  // namespace
 
-ExpertAgent::ExpertAgent(const scene::Sdf* sdf, ExpertOptions options)
-    : sdf_(sdf), options_(options) {}
+ExpertAgent::ExpertAgent(const scene::Sdf* sdf, ExpertOptions options, const OccupancyGrid* grid)
+    : sdf_(sdf), options_(options), grid_(grid) {}
 
 void ExpertAgent::reset(const eval::Episode& episode, eval::GoalMode, uint64_t) {
-  path_ = episode.reference_path;
-  if (path_.size() < 2) path_ = {episode.start_position, episode.goal_position};
+  set_path(episode.reference_path.size() >= 2
+               ? episode.reference_path
+               : std::vector<Eigen::Vector3f>{episode.start_position, episode.goal_position});
+  since_replan_ = options_.replan_every;
+  replans_ = 0;
+  // A path that is not free on the grid (one not planned on it) is replaced at once.
+  if (grid_)
+    for (size_t i = 1; i < path_.size(); ++i)
+      if (!grid_->segment_free(path_[i - 1].head<2>(), path_[i].head<2>())) {
+        replan(episode.start_position);
+        break;
+      }
+}
+
+void ExpertAgent::set_path(std::vector<Eigen::Vector3f> path) {
+  path_ = std::move(path);
   s_.assign(path_.size(), 0.f);
   for (size_t i = 1; i < path_.size(); ++i) s_[i] = s_[i - 1] + (path_[i] - path_[i - 1]).norm();
   // A corner's speed falls with the turn angle: cruise when straight, the minimum at 90° or more.
@@ -36,6 +51,42 @@ void ExpertAgent::reset(const eval::Episode& episode, eval::GoalMode, uint64_t) 
         options_.cruise_speed + t * (options_.min_corner_speed - options_.cruise_speed);
   }
   progress_ = 0.f;
+}
+
+bool ExpertAgent::replan(const Eigen::Vector3f& p) {
+  const float z = path_.back().z();
+  Eigen::Vector2f from = p.head<2>();
+  if (!grid_->free_at(from)) {
+    // Inside the inflated margin: head for the nearest free cell within a metre first.
+    const Eigen::Vector2i c = grid_->cell_of(from);
+    const int reach = static_cast<int>(std::ceil(1.f / grid_->cell()));
+    float best = std::numeric_limits<float>::infinity();
+    for (int j = c.y() - reach; j <= c.y() + reach; ++j)
+      for (int i = c.x() - reach; i <= c.x() + reach; ++i)
+        if (grid_->free(i, j) && (grid_->centre(i, j) - p.head<2>()).norm() < best) {
+          best = (grid_->centre(i, j) - p.head<2>()).norm();
+          from = grid_->centre(i, j);
+        }
+    if (!std::isfinite(best)) return false;
+  }
+  const std::optional<Path> plan = plan_path(*grid_, from, path_.back().head<2>());
+  if (!plan) return false;
+  std::vector<Eigen::Vector3f> path{Eigen::Vector3f(p.x(), p.y(), z)};
+  for (const Eigen::Vector2f& q : plan->points)
+    if ((q - path.back().head<2>()).norm() > 1e-4f) path.emplace_back(q.x(), q.y(), z);
+  if (path.size() < 2) return false;
+  set_path(std::move(path));
+  ++replans_;
+  return true;
+}
+
+Eigen::Vector3f ExpertAgent::point_on_path(float s) const {
+  s = std::clamp(s, 0.f, s_.back());
+  size_t i = 1;
+  while (i + 1 < path_.size() && s_[i] < s) ++i;
+  const float len = s_[i] - s_[i - 1];
+  const float t = len > 0.f ? (s - s_[i - 1]) / len : 1.f;
+  return path_[i - 1] + t * (path_[i] - path_[i - 1]);
 }
 
 float ExpertAgent::profile_speed(float s) const {
@@ -71,23 +122,21 @@ std::vector<physics::Command> ExpertAgent::act(const eval::Observation& obs) {
     if (s >= progress_ && d < best) best = d, progress = s;
   }
   progress_ = progress;
-  const float total = s_.back();
-
-  const auto point_at = [&](float s) {
-    s = std::clamp(s, 0.f, total);
-    size_t i = 1;
-    while (i + 1 < path_.size() && s_[i] < s) ++i;
-    const float len = s_[i] - s_[i - 1];
-    const float t = len > 0.f ? (s - s_[i - 1]) / len : 1.f;
-    return Eigen::Vector3f(path_[i - 1] + t * (path_[i] - path_[i - 1]));
-  };
+  ++since_replan_;
+  if (grid_ && since_replan_ >= options_.replan_every) {
+    const Eigen::Vector3f ahead = point_on_path(progress_ + options_.lookahead);
+    if (best > options_.replan_distance || !grid_->segment_free(p.head<2>(), ahead.head<2>())) {
+      since_replan_ = 0;
+      replan(p);
+    }
+  }
 
   const Eigen::Vector3f goal = path_.back();
   Eigen::Vector3f to_goal = goal - p;
   to_goal.z() = 0.f;
   const float speed_now = state.velocity.norm();
   const float lookahead = options_.lookahead + options_.lookahead_per_mps * speed_now;
-  const Eigen::Vector3f target = point_at(progress_ + lookahead);
+  const Eigen::Vector3f target = point_on_path(progress_ + lookahead);
   Eigen::Vector3f direction = target - p;
   direction.z() = 0.f;
 

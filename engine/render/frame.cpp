@@ -7,6 +7,27 @@
 
 namespace skytopia::render {
 
+std::vector<uint8_t> resize_area(const Frame& f, int size) {
+  SKY_DEMAND(f.width >= size && f.height >= size);
+  std::vector<uint8_t> out(static_cast<size_t>(size) * size * 3);
+  for (int v = 0; v < size; ++v) {
+    const int y0 = v * f.height / size, y1 = (v + 1) * f.height / size;
+    for (int u = 0; u < size; ++u) {
+      const int x0 = u * f.width / size, x1 = (u + 1) * f.width / size;
+      int sum[3] = {0, 0, 0};
+      for (int y = y0; y < y1; ++y)
+        for (int x = x0; x < x1; ++x)
+          for (int c = 0; c < 3; ++c)
+            sum[c] += f.rgb[(static_cast<size_t>(y) * f.width + x) * 3 + c];
+      const int n = (y1 - y0) * (x1 - x0);
+      for (int c = 0; c < 3; ++c)
+        out[(static_cast<size_t>(v) * size + u) * 3 + c] =
+            static_cast<uint8_t>((sum[c] + n / 2) / n);
+    }
+  }
+  return out;
+}
+
 double psnr(const Frame& a, const Frame& b) {
   SKY_DEMAND(a.width == b.width && a.height == b.height && a.rgb.size() == b.rgb.size());
   SKY_DEMAND(!a.rgb.empty());

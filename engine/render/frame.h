@@ -40,6 +40,11 @@ inline uint8_t to_byte(float v) {
   return static_cast<uint8_t>((v < 0.f ? 0.f : v > 1.f ? 1.f : v) * 255.f + 0.5f);
 }
 
+/// The RGB of `f` area-averaged to size×size ([size][size][3]): each output pixel averages the
+/// source block [floor(i·W/size), floor((i+1)·W/size)) in both axes, rounded to nearest. How a
+/// policy shrinks the 256² render to its input, and how collection stores frames.
+std::vector<uint8_t> resize_area(const Frame& f, int size);
+
 /// Peak signal-to-noise ratio between two RGB8 frames of the same size, dB (infinity when equal).
 double psnr(const Frame& a, const Frame& b);
 

@@ -59,6 +59,25 @@ TEST(PolicyState, WithoutProprioceptionKeepsOnlyTheGoalVector) {
   }
 }
 
+TEST(PolicyState, TheMotionStateShowsSpeedAndYawRateUnlessDropped) {
+  Normalizer n;
+  n.proprioception = false;
+  n.motion_state = true;
+  std::array<float, 13> raw;
+  raw.fill(3.f);
+  const auto shown = policy_state(n, raw, false);
+  const auto dropped = policy_state(n, raw, false, /*drop_motion=*/true);
+  for (int d = 0; d < 13; ++d) {
+    const bool motion = d == 0 || d == 1 || d == 5;
+    EXPECT_EQ(shown[d], motion ? 3.f : 0.f) << d;
+    EXPECT_EQ(dropped[d], 0.f) << d;
+  }
+  EXPECT_TRUE(parse_normalizer(normalizer_json(n), "n").motion_state);
+  nlohmann::json old = normalizer_json(n);
+  old.erase("motion_state");
+  EXPECT_FALSE(parse_normalizer(old, "n").motion_state);  // checkpoints from before the switch
+}
+
 TEST(Normalizer, RoundTripsActionsAndJson) {
   Normalizer n;
   n.action_min = {-2.5f, -1.f, -1.f};
@@ -89,7 +108,7 @@ TEST(DemoDataset, CutsExamplesWithAClipAndAChunkAhead) {
   const std::string dir = demo_dir("ds_cut", 3, 30);
   const DemoDataset data(eval::list_flights(dir), 16);
   EXPECT_EQ(data.flights(), 3);
-  EXPECT_EQ(data.examples(), 3u * (30 - 8 + 1));
+  EXPECT_EQ(data.examples(), 3u * (30 - 8 + 1));  // flights that end in motion: a full clip ahead
   const Normalizer norm = data.fit_normalizer();
   EXPECT_LT(norm.action_min[0], norm.action_max[0]);
 
@@ -116,6 +135,23 @@ TEST(DemoDataset, CutsExamplesWithAClipAndAChunkAhead) {
   }
 }
 
+TEST(DemoDataset, FlightsThatArrivedGiveStopExamplesToTheirLastStep) {
+  const std::string dir = ::testing::TempDir() + "/ds_hold";
+  testing::write_demonstrations(dir, 2, 30, /*hold_steps=*/10);
+  const DemoDataset data(eval::list_flights(dir), 16);
+  EXPECT_EQ(data.examples(), 2u * 30);
+  const Normalizer norm = data.fit_normalizer();
+  Batch last, still;
+  data.fill(data.examples() - 1, true, false, 0, norm, &last);  // step 29: the clip repeats it
+  data.fill(data.examples() - 1, false, false, 0, norm, &still);
+  const size_t image = 3 * 16 * 16;
+  for (int k = 1; k < 8; ++k)
+    EXPECT_TRUE(
+        std::equal(last.clip.begin(), last.clip.begin() + image, last.clip.begin() + k * image));
+  const float zero_vx = norm.action_to_unit(0, 0.f);
+  for (int n = 0; n < 7; ++n) EXPECT_FLOAT_EQ(last.actions[n * 3], zero_vx);  // hold: stop
+}
+
 TEST(DemoDataset, GoalModesFollowTheConfiguredCategorical) {
   const std::string dir = demo_dir("ds_modes", 2, 20);
   const DemoDataset data(eval::list_flights(dir), 16);
@@ -129,37 +165,51 @@ TEST(DemoDataset, GoalModesFollowTheConfiguredCategorical) {
   }
 }
 
-TEST(DemoDataset, TheGoalViewIsTheFrameAheadOrTheFlightsGoal) {
-  const std::string dir = demo_dir("ds_goal", 1, 20);
+TEST(DemoDataset, TheGoalViewIsTheSubgoalViewEvaluationShowsAtTheStep) {
+  // Subgoal g is shown up to row 10g + 9; the flight holds on its last row, so every row is an
+  // example.
+  const std::string dir = ::testing::TempDir() + "/ds_goal";
+  testing::write_demonstrations(dir, 1, 30, /*hold_steps=*/1);
   const DemoDataset data(eval::list_flights(dir), 16);
   const Normalizer norm = data.fit_normalizer();
-  Batch ahead, past_end, frame5;
+  Batch at0, at25, frame9, frame29;
+  data.fill(0, false, true, 5, norm, &at0);  // Δ plays no part
+  data.fill(25, false, true, 5, norm, &at25);
+  data.fill(9, false, false, 0, norm, &frame9);
+  data.fill(29, false, false, 0, norm, &frame29);
+  EXPECT_EQ(at0.goal_view, frame9.view);  // no jitter in fill
+  EXPECT_EQ(at25.goal_view, frame29.view);
+  EXPECT_FLOAT_EQ(at0.goal_time[0], 10.f / eval::kDemoRateHz);  // the row where it advances
+}
+
+TEST(DemoDataset, AheadGoalViewsAreTheFrameAheadOrTheFlightsGoal) {
+  const std::string dir = ::testing::TempDir() + "/ds_goal_ahead";
+  testing::write_demonstrations(dir, 1, 20, /*hold_steps=*/1);
+  const DemoDataset data(eval::list_flights(dir), 16, {}, {.goal_views_ahead = true});
+  const Normalizer norm = data.fit_normalizer();
+  Batch ahead, past_end, frame5, frame19;
   data.fill(0, false, true, 5, norm, &ahead);
   data.fill(5, false, false, 0, norm, &frame5);
   data.fill(0, false, true, 500, norm, &past_end);
-  EXPECT_EQ(ahead.goal_view, frame5.view);  // no jitter in fill
-  render::Frame goal = render::decode_image(
-      [&] {
-        std::ifstream in(eval::list_flights(dir)[0].dir + "/goal.jpg", std::ios::binary);
-        return std::vector<uint8_t>(std::istreambuf_iterator<char>(in), {});
-      }(),
-      "goal.jpg");
-  std::vector<float> expected(3 * 16 * 16);
-  resize_to_unit(goal, 16, expected.data());
-  EXPECT_EQ(past_end.goal_view, expected);
+  data.fill(19, false, false, 0, norm, &frame19);
+  EXPECT_EQ(ahead.goal_view, frame5.view);
+  EXPECT_EQ(past_end.goal_view, frame19.view);  // the last subgoal's view: the goal's
 }
 
 TEST(DemoDataset, TheGoalPoseIsWhereTheGoalViewWasTakenInTheHeadingFrame) {
   const std::string dir = demo_dir("ds_goal_pose", 1, 30);
-  const DemoDataset data(eval::list_flights(dir), 16);
-  const Normalizer norm = data.fit_normalizer();
-  const eval::FlightSteps& s = data.flight_steps(0);
+  const std::vector<eval::FlightInfo> flights = eval::list_flights(dir);
+  const DemoDataset subgoals(flights, 16);
+  const DemoDataset ahead(flights, 16, {}, {.goal_views_ahead = true});
+  const Normalizer norm = ahead.fit_normalizer();
+  const eval::FlightSteps& s = ahead.flight_steps(0);
   const int x = eval::demo_column("x"), y = eval::demo_column("y"), yaw = eval::demo_column("yaw");
   Batch b;
-  data.fill(4, false, true, 9, norm, &b);    // step 4, goal view at step 13
-  data.fill(4, true, false, 9, norm, &b);    // no goal view: zeros
-  data.fill(4, false, true, 500, norm, &b);  // past the end: the last row
-  ASSERT_EQ(b.goal_pose.size(), 3u * 3);
+  ahead.fill(4, false, true, 9, norm, &b);     // step 4, goal view at step 13
+  ahead.fill(4, true, false, 9, norm, &b);     // no goal view: zeros
+  ahead.fill(4, false, true, 500, norm, &b);   // past the end: the last row
+  subgoals.fill(4, false, true, 0, norm, &b);  // subgoal 0, taken at row 9
+  ASSERT_EQ(b.goal_pose.size(), 4u * 3);
   auto expect_pose = [&](const float* pose, int to) {
     const float h = s.at(4, yaw), dx = s.at(to, x) - s.at(4, x), dy = s.at(to, y) - s.at(4, y);
     EXPECT_NEAR(pose[0], std::cos(h) * dx + std::sin(h) * dy, 1e-5f);
@@ -172,13 +222,15 @@ TEST(DemoDataset, TheGoalPoseIsWhereTheGoalViewWasTakenInTheHeadingFrame) {
   EXPECT_EQ(std::vector<float>(b.goal_pose.begin() + 3, b.goal_pose.begin() + 6),
             std::vector<float>(3, 0.f));
   expect_pose(&b.goal_pose[6], s.rows - 1);
+  expect_pose(&b.goal_pose[9], 9);
 }
 
 TEST(DemoDataset, ExtrasCarryContextViewsAGoalTimeAndHeadingFrameWaypoints) {
   const std::string dir = demo_dir("ds_extras", 1, 30);
   const std::vector<eval::FlightInfo> flights = eval::list_flights(dir);
-  const DemoDataset data(flights, 16, {},
-                         {.context_frames = 2, .waypoints = 3, .waypoint_spacing = 4});
+  const DemoDataset data(
+      flights, 16, {},
+      {.context_frames = 2, .waypoints = 3, .waypoint_spacing = 4, .goal_views_ahead = true});
   const Normalizer norm = data.fit_normalizer();
   Batch b, frame0, frame3;
   data.fill(10, false, false, 5, norm, &b);  // example 10 is step 10 of the only flight
@@ -203,7 +255,7 @@ TEST(DemoDataset, ExtrasCarryContextViewsAGoalTimeAndHeadingFrameWaypoints) {
   }
   // Near the end, waypoints and the goal stay at the last row.
   Batch last;
-  data.fill(data.examples() - 1, false, false, 100, norm, &last);
+  data.fill(data.examples() - 1, false, false, 100, norm, &last);  // step 22
   EXPECT_FLOAT_EQ(last.goal_time[0], 7.f / eval::kDemoRateHz);
   EXPECT_FLOAT_EQ(last.waypoints[4], last.waypoints[2]);
   EXPECT_FLOAT_EQ(last.waypoints[5], last.waypoints[3]);
@@ -236,15 +288,15 @@ TEST(DemoDataset, ExtrasCarryContextViewsAGoalTimeAndHeadingFrameWaypoints) {
   EXPECT_EQ(example_extras(vint).waypoints, 5);
 }
 
-TEST(DemoDataset, NamesABrokenFlight) {
+TEST(DemoDataset, NamesABrokenShard) {
   const std::string dir = demo_dir("ds_broken", 1, 12);
   const std::vector<eval::FlightInfo> flights = eval::list_flights(dir);
-  std::filesystem::resize_file(flights[0].dir + "/steps.f32", 13);
+  std::filesystem::resize_file(flights[0].shard, 4096);
   try {
-    DemoDataset data(flights, 16);
-    FAIL() << "a truncated steps.f32 was accepted";
+    DemoDataset data(eval::list_flights(dir), 16);
+    FAIL() << "a truncated shard was accepted";
   } catch (const core::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("steps.f32"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("000000.tar"), std::string::npos) << e.what();
   }
 }
 

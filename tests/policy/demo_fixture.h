@@ -1,13 +1,14 @@
-// Small synthetic demonstration folders for the policy tests: real JPEG frames whose content
-// moves with the commands, so every objective has something to learn from.
+// Small synthetic demonstration folders for the policy tests: frames whose content moves with the
+// commands, so every objective has something to learn from.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <string>
 
 #include "engine/eval/demonstrations.h"
-#include "engine/render/image_io.h"
+#include "engine/render/frame.h"
 
 namespace skytopia::policy::testing {
 
@@ -28,23 +29,31 @@ inline render::Frame synthetic_view(float phase, float forward) {
   return f;
 }
 
-/// `flights` flights of `steps` steps in DIR (replaced), in the layout `skytopia collect` writes.
-inline void write_demonstrations(const std::string& dir, int flights, int steps) {
+/// `flights` flights of `steps` steps of 32² views in DIR (replaced), in the shards `skytopia
+/// collect` writes. Each flight has three subgoals: subgoal g is shown up to row (g+1)·steps/3 and
+/// its view is the frame there (the last: the final row's). With `hold_steps`, the flights arrive
+/// that many rows before their end and hold still there, with zero commands.
+inline void write_demonstrations(const std::string& dir, int flights, int steps,
+                                 int hold_steps = 0) {
   std::filesystem::remove_all(dir);
-  eval::DemoWriter w(dir);
+  eval::DemoWriter w(dir, 32, /*flights_per_shard=*/4);
   for (int i = 0; i < flights; ++i) {
     eval::Flight f;
     f.episode.episode_id = "indoor-01/" + std::to_string(i);
     f.episode.scene_id = "indoor-01";
     f.episode.geodesic_distance = 3.f;
     f.index = i;
+    f.image_size = 32;
     f.outcome.termination = eval::Termination::kSuccess;
     f.outcome.steps = steps;
     float phase = 0.3f * i, forward = 0.f, x = 0.f, y = 0.f;
+    const auto subgoal_of = [&](int t) { return std::min(2, t * 3 / steps); };
+    if (hold_steps > 0) f.recording.arrival_step = steps - hold_steps;
     for (int t = 0; t < steps; ++t) {
-      const float vx = 0.6f + 0.5f * std::sin(0.11f * t + i);
-      const float vy = 0.3f * std::cos(0.07f * t + 2 * i);
-      const float yaw_rate = 0.9f * std::sin(0.13f * t + 0.5f * i);
+      const bool holding = hold_steps > 0 && t >= steps - hold_steps;
+      const float vx = holding ? 0.f : 0.6f + 0.5f * std::sin(0.11f * t + i);
+      const float vy = holding ? 0.f : 0.3f * std::cos(0.07f * t + 2 * i);
+      const float yaw_rate = holding ? 0.f : 0.9f * std::sin(0.13f * t + 0.5f * i);
       std::array<float, eval::kDemoColumns> row{};
       row[0] = static_cast<float>(t);
       row[1] = vx;  // body velocity, as the state shows it
@@ -54,23 +63,35 @@ inline void write_demonstrations(const std::string& dir, int flights, int steps)
       row[8] = 1.f + 0.1f * i;
       row[10] = std::cos(phase / 2);  // qw, qz: the heading
       row[13] = std::sin(phase / 2);
-      row[14] = vx;
+      row[14] = vx;  // the label
       row[15] = vy;
       row[16] = yaw_rate;
       row[17] = x;  // the true pose, on the frames' clock of 0.2 s a step
       row[18] = y;
       row[20] = phase;
+      row[eval::demo_column("e_vx")] = vx;
+      row[eval::demo_column("e_vy")] = vy;
+      row[eval::demo_column("e_yaw_rate")] = yaw_rate;
+      row[eval::demo_column("subgoal")] = static_cast<float>(subgoal_of(t));
+      row[eval::demo_column("holding")] = holding ? 1.f : 0.f;
+      row[eval::demo_column("expert_flying")] = 1.f;
       f.steps.push_back(row);
-      f.frames.push_back(render::encode_jpeg(synthetic_view(phase, forward), 95));
+      const render::Frame v = synthetic_view(phase, forward);
+      f.frames.insert(f.frames.end(), v.rgb.begin(), v.rgb.end());
+      const bool last_of_subgoal = t + 1 == steps || subgoal_of(t + 1) != subgoal_of(t);
+      if (last_of_subgoal) {
+        f.episode.subgoals.push_back(
+            {Eigen::Vector3f(x, y, 1.4f), phase, 1.f * f.episode.subgoals.size()});
+        f.goal_views.insert(f.goal_views.end(), v.rgb.begin(), v.rgb.end());
+      }
       x += (std::cos(phase) * vx - std::sin(phase) * vy) * 0.2f;
       y += (std::sin(phase) * vx + std::cos(phase) * vy) * 0.2f;
       phase += yaw_rate * 0.2f;
       forward += vx * 0.2f;
     }
-    f.goal_view = render::encode_jpeg(synthetic_view(phase, forward), 95);
     w.write_flight(f);
   }
-  w.write_manifest();
+  w.close();
 }
 
 }  // namespace skytopia::policy::testing

@@ -3,6 +3,8 @@ sky_test(scene_cli_test SOURCES scene_cli_test.cpp LIBS skytopia_core skytopia_r
 sky_test(eval_cli_test SOURCES eval_cli_test.cpp LIBS skytopia_core LABELS integration)
 sky_test(collect_cli_test SOURCES collect_cli_test.cpp LIBS skytopia_core LABELS "integration;slow")
 sky_test(policy_cli_test SOURCES policy_cli_test.cpp LIBS skytopia_core skytopia_eval LABELS integration)
+target_compile_definitions(collect_cli_test PRIVATE
+  SKYTOPIA_SHARD_READER="${PROJECT_SOURCE_DIR}/scripts/read_shards.py")
 foreach(t scene_cli_test eval_cli_test collect_cli_test policy_cli_test)
   add_dependencies(${t} skytopia)
 endforeach()

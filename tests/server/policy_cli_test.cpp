@@ -110,6 +110,27 @@ TEST_F(PolicyCli, TrainsResumesProbesAndFliesTheResult) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("| tiny |"), std::string::npos) << r.out;
   EXPECT_TRUE(fs::exists(dir_ / "eval" / "episodes" / "tiny" / "image" / "seed0"));
+
+  // A DAgger round flies the trained policy (β = 0: every chunk), and the expert labels it.
+  const fs::path dagger = dir_ / "dagger";
+  r = run("collect --scenes indoor-01 --per-scene 1 --round 1 --dagger '" + deployed +
+          "' --beta 0 --modes image --max-steps 60 --hold 0,0 --threads 1 --out '" +
+          dagger.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::vector<skytopia::eval::FlightInfo> flown = skytopia::eval::list_flights(dagger);
+  ASSERT_EQ(flown.size(), 1u);
+  EXPECT_EQ(flown[0].key, "indoor-01/r1/0000");
+  EXPECT_EQ(flown[0].recording.learner, deployed);
+  EXPECT_EQ(flown[0].recording.mode, "image");
+  const skytopia::eval::FlightSteps steps = skytopia::eval::read_steps(flown[0]);
+  EXPECT_LE(steps.rows, 60);
+  double disagreement = 0;
+  for (int t = 0; t < steps.rows; ++t) {
+    EXPECT_EQ(steps.at(t, skytopia::eval::demo_column("expert_flying")), 0.f) << t;
+    disagreement += std::abs(steps.at(t, skytopia::eval::demo_column("a_vx")) -
+                             steps.at(t, skytopia::eval::demo_column("e_vx")));
+  }
+  EXPECT_GT(disagreement, 0.0);  // the labels are the expert's, not what the learner flew
 }
 
 TEST_F(PolicyCli, TrainsABaselineAndEvalFliesIt) {

@@ -7,3 +7,4 @@ sky_test(perturbation_test SOURCES perturbation_test.cpp LIBS ${eval_libs} LABEL
 sky_test(results_table_test SOURCES results_table_test.cpp LIBS ${eval_libs} LABELS unit)
 sky_test(demonstrations_test SOURCES demonstrations_test.cpp LIBS ${eval_libs} LABELS unit)
 sky_test(goal_follower_test SOURCES goal_follower_test.cpp LIBS ${eval_libs} LABELS unit)
+sky_test(recorder_test SOURCES recorder_test.cpp LIBS ${eval_libs} skytopia_nav LABELS unit)

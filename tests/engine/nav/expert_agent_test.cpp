@@ -10,6 +10,7 @@
 
 #include "engine/eval/episode_runner.h"
 #include "engine/nav/episode_sampler.h"
+#include "engine/nav/occupancy_grid.h"
 #include "engine/scene/scene_generator.h"
 
 namespace skytopia::nav {
@@ -78,6 +79,28 @@ TEST_F(Expert, TheSameEpisodeGivesTheSameTrajectoryBitForBit) {
   ASSERT_EQ(ra.trajectory.size(), rb.trajectory.size());
   EXPECT_EQ(0, std::memcmp(ra.trajectory.data(), rb.trajectory.data(),
                            ra.trajectory.size() * sizeof(Eigen::Vector3f)));
+}
+
+TEST_F(Expert, WithTheGridItReplansFromStatesOffItsPath) {
+  // Handed a straight path through the obstacles instead of the planned one, and started off it,
+  // the expert with the grid replans and still arrives: what labelling DART and DAgger states
+  // needs.
+  const OccupancyGrid grid =
+      OccupancyGrid::from_sdf(scene_->sdf, scene_->spec.bounds, scene_->spec.flight_z_min,
+                              scene_->spec.flight_z_max, kDefaultInflation);
+  SamplerOptions o;
+  o.count = 3;
+  o.seed = 11;
+  o.difficulty = DifficultyLevel::kHard;  // the straight line is blocked
+  const eval::EpisodeSet hard = sample_episodes(*scene_, grid, o);
+  eval::EpisodeRunner runner(*scene_, nullptr);
+  for (eval::Episode e : hard.episodes) {
+    e.reference_path = {e.start_position, e.goal_position};
+    ExpertAgent expert(&scene_->sdf, {}, &grid);
+    const eval::EpisodeResult r = runner.run(e, expert, eval::GoalMode::kPoint, 0);
+    EXPECT_EQ(r.outcome.termination, eval::Termination::kSuccess) << e.episode_id;
+    EXPECT_GE(expert.replans(), 1) << e.episode_id;
+  }
 }
 
 TEST_F(Expert, CornerSpeedFallsWithTheTurn) {
