@@ -1,0 +1,98 @@
+#!/usr/bin/env bash
+# The recipe from an empty scene cache to a policy that sees (issue "Policies that see"): expert
+# flights with DART noise and stop examples, f_phi pretraining, training, DAgger rounds that the
+# expert labels, and the frozen OOD benchmark. Every stage resumes: run it again and it goes on
+# where it stopped (collect skips closed shards, train resumes from its checkpoint). Run it in the
+# background with a log, e.g.
+#   setsid nohup bash scripts/recipe.sh all > runs/recipe.log 2>&1 &
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+usage() {
+  cat <<'USAGE'
+Usage: scripts/recipe.sh STAGE [STAGE...]
+
+Stages (in this order; each needs the ones above it):
+  data      PER_SCENE expert flights per train scene, DART noise up to DART, into DATA
+  encoder   pretrain f_phi for ENCODER_STEPS steps on DATA into RUNS/encoder.pt
+  train     train CONFIG for STEPS steps on DATA into RUNS/round0
+  dagger    ROUNDS DAgger rounds: round k flies RUNS/round(k-1)/deployed.pt (beta BETA) for
+            DAGGER_PER_SCENE flights per scene into DATA, then trains RUNS/roundk from the
+            previous round's weights on everything collected (STEPS more steps)
+  eval      the frozen OOD benchmark (assets/benchmark/ood.json), point, image and free, seeds
+            0,1,2, of the last round, into RUNS/eval_ood
+  all       every stage
+
+Environment (defaults in brackets):
+  SKYTOPIA [build/dev/bin/skytopia]  CONFIG [policy/configs/skytopia_vision.json]
+  DATA [data/vision]  RUNS [runs/vision]  PER_SCENE [12]  DART [0.3]  ENCODER_STEPS [1200]
+  STEPS [2500]  ROUNDS [2]  DAGGER_PER_SCENE [4]  BETA [0.5]  THREADS [2]
+USAGE
+}
+
+B=${SKYTOPIA:-build/dev/bin/skytopia}
+CONFIG=${CONFIG:-policy/configs/skytopia_vision.json}
+DATA=${DATA:-data/vision}
+RUNS=${RUNS:-runs/vision}
+PER_SCENE=${PER_SCENE:-12}
+DART=${DART:-0.3}
+ENCODER_STEPS=${ENCODER_STEPS:-1200}
+STEPS=${STEPS:-2500}
+ROUNDS=${ROUNDS:-2}
+DAGGER_PER_SCENE=${DAGGER_PER_SCENE:-4}
+BETA=${BETA:-0.5}
+THREADS=${THREADS:-2}
+
+stage() { echo "== recipe: $* ($(date -u +%H:%M:%S))"; }
+
+stage_data() {
+  stage "data: $PER_SCENE flights per train scene into $DATA"
+  "$B" collect --per-scene "$PER_SCENE" --dart "$DART" --out "$DATA" --threads "$THREADS"
+}
+
+stage_encoder() {
+  stage "encoder: $ENCODER_STEPS steps"
+  [ -f "$RUNS/encoder.pt" ] ||
+    "$B" pretrain-encoder --config "$CONFIG" --data "$DATA" --out "$RUNS/encoder.pt" \
+      --steps "$ENCODER_STEPS" --threads "$THREADS"
+}
+
+stage_train() {
+  stage "train: round 0, $STEPS steps"
+  "$B" train --config "$CONFIG" --data "$DATA" --out "$RUNS/round0" --steps "$STEPS" \
+    --encoder "$RUNS/encoder.pt" --threads "$THREADS"
+}
+
+stage_dagger() {
+  for k in $(seq 1 "$ROUNDS"); do
+    local previous="$RUNS/round$((k - 1))"
+    stage "dagger: round $k flies $previous/deployed.pt"
+    "$B" collect --per-scene "$DAGGER_PER_SCENE" --round "$k" --dagger "$previous/deployed.pt" \
+      --beta "$BETA" --dart "$DART" --out "$DATA" --threads "$THREADS"
+    stage "dagger: round $k trains on every round so far"
+    if [ -f "$RUNS/round$k/checkpoint.pt" ]; then
+      "$B" train --config "$CONFIG" --data "$DATA" --out "$RUNS/round$k" --steps "$STEPS" \
+        --threads "$THREADS"
+    else
+      "$B" train --config "$CONFIG" --data "$DATA" --out "$RUNS/round$k" --steps "$STEPS" \
+        --init "$previous/checkpoint.pt" --threads "$THREADS"
+    fi
+  done
+}
+
+stage_eval() {
+  local last="$RUNS/round$ROUNDS"
+  stage "eval: $last on the OOD benchmark"
+  "$B" eval --agent skytopia --checkpoint "$last/deployed.pt" --benchmark ood \
+    --modes point,image,free --seeds 0,1,2 --threads "$THREADS" --out "$RUNS/eval_ood"
+}
+
+[ $# -gt 0 ] || { usage; exit 2; }
+for s in "$@"; do
+  case "$s" in
+    data | encoder | train | dagger | eval) "stage_$s" ;;
+    all) stage_data; stage_encoder; stage_train; stage_dagger; stage_eval ;;
+    -h | --help) usage ;;
+    *) echo "recipe: unknown stage '$s'" >&2; usage >&2; exit 2 ;;
+  esac
+done
