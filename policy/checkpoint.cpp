@@ -75,6 +75,7 @@ void save_checkpoint(const std::string& path, SkytopiaModel& model, const Checkp
   write_module(&archive, "forward_head", *model->forward_head);
   write_module(&archive, "inverse_head", *model->inverse_head);
   write_module(&archive, "goal_head", *model->goal_head);
+  write_module(&archive, "depth_head", *model->depth_head);
   save(path, archive);
 }
 
@@ -122,6 +123,7 @@ void load_checkpoint(const std::string& path, SkytopiaModel& model) {
   read_module(archive, path, "inverse_head", model->inverse_head.get());
   // Checkpoints written before G_χ existed have none; it keeps its initial weights then.
   read_module(archive, path, "goal_head", model->goal_head.get(), /*required=*/false);
+  read_module(archive, path, "depth_head", model->depth_head.get(), /*required=*/false);
 }
 
 void load_control_path(const std::string& path, Backbone& backbone, ActionHead& head) {

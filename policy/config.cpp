@@ -125,6 +125,7 @@ void train_fields(Visitor& v, TrainConfig* t) {
   v.number("lambda_fwd", &t->lambda_fwd, 0, 1e3);
   v.number("lambda_inv", &t->lambda_inv, 0, 1e3);
   v.number("lambda_goal", &t->lambda_goal, 0, 1e3);
+  v.number("lambda_depth", &t->lambda_depth, 0, 1e3);
   v.number("state_dropout", &t->state_dropout, 0, 1);
   v.integer("noise_samples", &t->noise_samples, 1, 64);
   v.number("beta_alpha", &t->beta_alpha, 1e-3, 100);

@@ -93,6 +93,10 @@ struct TrainConfig {
   double lambda_inv = 0.1;  ///< 0 drops Q_ξ's loss (an ablation)
   /// The goal-pose head G_χ's weight: not in the paper, so 0 (off) unless a config sets it.
   double lambda_goal = 0;
+  /// The depth head D_δ's weight (not in the paper, 0 = off): it predicts the view's expected depth
+  /// from the backbone's view tokens, the classic way to make a navigation network attend to
+  /// geometry (Mirowski et al. 2017); training only, deployment drops it.
+  double lambda_depth = 0;
   double state_dropout = 0.3;  ///< probability that h_k is zeroed before Q_ξ
   int noise_samples = 8;       ///< flow-matching samples per example
   double beta_alpha = 1.5, beta_beta = 1.0, tau_scale = 0.999;  ///< τ = s·(1 − u), u ~ Beta

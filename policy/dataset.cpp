@@ -153,6 +153,7 @@ ExampleExtras example_extras(const Config& config) {
   e.context_frames = config.baseline.context;
   e.context_actions = config.method == "navmorph";
   e.goal_views_ahead = config.train.goal_views == "ahead";
+  e.depth = config.train.lambda_depth > 0;
   if (config.method == "vint" || config.method == "navmorph") {
     e.waypoints = config.baseline.waypoints;
     e.waypoint_spacing = std::max(
@@ -198,8 +199,9 @@ DemoDataset::Flight DemoDataset::load(const eval::FlightInfo& info,
   f.arrival = info.recording.arrival_step;
   const eval::ViewArray frames = eval::locate_views(info, info.frames);
   const eval::ViewArray goals = eval::locate_views(info, info.goals);
+  const eval::ViewArray depth = eval::locate_views(info, info.depth, 1);
   const std::string where = info.shard + ":" + info.key;
-  if (frames.count != f.steps.rows)
+  if (frames.count != f.steps.rows || depth.count != f.steps.rows)
     throw core::InputError(where, "has " + std::to_string(frames.count) + " frames for " +
                                       std::to_string(f.steps.rows) + " steps");
   if (goals.count < 1 || goals.count != static_cast<int>(f.subgoals.size()))
@@ -213,25 +215,32 @@ DemoDataset::Flight DemoDataset::load(const eval::FlightInfo& info,
     f.shard = shard;
     f.frames = shard->data() + frames.offset;
     f.goals = shard->data() + goals.offset;
+    f.depth = shard->data() + depth.offset;
     return f;
   }
-  // Another stored size: read both arrays and shrink every view to the model's.
-  const auto shrink = [&](const eval::ViewArray& a, std::vector<uint8_t>* out) {
+  // Another stored size: read the arrays and shrink every view to the model's (a depth plane as
+  // grey: the area average is the same on every channel).
+  const auto shrink = [&](const eval::ViewArray& a, int channels, std::vector<uint8_t>* out) {
     const int s = info.image_size;
     render::Frame v = render::Frame::sized(s, s, false, false);
-    eval::TarMember m{info.key, a.offset, static_cast<uint64_t>(a.count) * s * s * 3};
+    const size_t plane = static_cast<size_t>(s) * s * channels;
+    eval::TarMember m{info.key, a.offset, static_cast<uint64_t>(a.count) * plane};
     const std::string bytes = eval::read_member(info.shard, m);
     for (int k = 0; k < a.count; ++k) {
-      std::copy_n(bytes.data() + static_cast<size_t>(k) * v.rgb.size(), v.rgb.size(), v.rgb.data());
+      for (size_t p = 0; p < v.rgb.size(); ++p)
+        v.rgb[p] = static_cast<uint8_t>(bytes[k * plane + (channels == 3 ? p : p / 3)]);
       const std::vector<uint8_t> r = render::resize_area(v, size_);
-      out->insert(out->end(), r.begin(), r.end());
+      for (size_t p = 0; p < r.size(); p += 3 / channels) out->push_back(r[p]);
     }
   };
-  shrink(frames, &f.resized);
+  shrink(frames, 3, &f.resized);
   const size_t goal_start = f.resized.size();
-  shrink(goals, &f.resized);
+  shrink(goals, 3, &f.resized);
+  const size_t depth_start = f.resized.size();
+  shrink(depth, 1, &f.resized);
   f.frames = f.resized.data();
   f.goals = f.resized.data() + goal_start;
+  f.depth = f.resized.data() + depth_start;
   return f;
 }
 
@@ -300,6 +309,12 @@ void DemoDataset::append(const Example& e, const Draw& d, const Normalizer& norm
   to_unit(frame(f, e.step), size_, out->view.data() + at);
   if (rng) jitter_colors(out->view.data() + at, size_, d.jitter, rng);
   append_goal(e, d, rng, out);
+  if (extras_.depth) {
+    // log(1 + d) / log(1 + 25.5): metres near the drone matter more than those far away.
+    const uint8_t* dm = f.depth + static_cast<size_t>(e.step) * size_ * size_;
+    for (int p = 0; p < size_ * size_; ++p)
+      out->depth.push_back(std::log1p(dm[p] / 10.f) / std::log1p(25.5f));
+  }
   append_context(e, d, norm, rng, out);
   for (int k = 1; k <= extras_.waypoints; ++k) {
     const std::array<float, 3> w =

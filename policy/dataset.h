@@ -77,6 +77,9 @@ struct Batch {
   /// [B][C][7][3] in [-1, 1]: the chunk flown into each later context view and into o_t, from
   /// t − 7C on (zero commands before the flight's start); empty unless asked for.
   std::vector<float> context_actions;
+  /// [B][S][S] o_t's expected depth d as log(1 + d) / log(1 + 25.5 m), in [0, 1] (1: the sky or
+  /// farther); empty unless asked for.
+  std::vector<float> depth;
 };
 
 /// What examples carry beyond Skytopia's needs, for the baselines: context views one query (7
@@ -87,6 +90,7 @@ struct ExampleExtras {
   int waypoint_spacing = 10;      ///< steps; positions past the flight's end stay at its last row
   bool context_actions = false;   ///< for recurrent models, which step through the context
   bool goal_views_ahead = false;  ///< train.goal_views "ahead": the recorded frame Δ ahead
+  bool depth = false;             ///< the depth target of o_t, for train.lambda_depth
 };
 /// The extras a config's method trains on.
 ExampleExtras example_extras(const Config& config);
@@ -143,6 +147,7 @@ class DemoDataset {
     std::vector<uint8_t> resized;                   ///< or holds them, at another stored size
     const uint8_t* frames = nullptr;                ///< [rows][S][S][3]
     const uint8_t* goals = nullptr;                 ///< [subgoals][S][S][3]
+    const uint8_t* depth = nullptr;                 ///< [rows][S][S], decimetres
     std::vector<eval::Subgoal> subgoals;
     int arrival = -1;  ///< the row from which the drone holds at the goal, or -1
   };

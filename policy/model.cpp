@@ -193,6 +193,19 @@ torch::Tensor GoalPoseHeadImpl::forward(const torch::Tensor& control) {
   return fc2(torch::gelu(fc1(control.mean(1))));
 }
 
+DepthHeadImpl::DepthHeadImpl(const ModelConfig& c) : grid(c.image_size / c.patch), patch(c.patch) {
+  out = register_module("out", torch::nn::Linear(c.width, c.patch * c.patch));
+}
+
+torch::Tensor DepthHeadImpl::forward(const torch::Tensor& view_tokens) {
+  const int64_t b = view_tokens.size(0);
+  // [B, g·g, P·P] → [B, g, g, P, P] → [B, g, P, g, P] → [B, S, S], row-major like the patches.
+  return torch::sigmoid(out(view_tokens))
+      .reshape({b, grid, grid, patch, patch})
+      .permute({0, 1, 3, 2, 4})
+      .reshape({b, grid * patch, grid * patch});
+}
+
 torch::Tensor time_features(const torch::Tensor& tau, int width) {
   const int half = width / 2;
   const torch::Tensor freqs =
@@ -279,6 +292,7 @@ SkytopiaModelImpl::SkytopiaModelImpl(const ModelConfig& c) : config(c) {
   inverse_head = register_module("inverse_head", InverseHead(c));
   head = register_module("head", ActionHead(c));
   goal_head = register_module("goal_head", GoalPoseHead(c));
+  depth_head = register_module("depth_head", DepthHead(c));
 }
 
 }  // namespace skytopia::policy

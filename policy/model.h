@@ -114,6 +114,18 @@ struct GoalPoseHeadImpl : torch::nn::Module {
 };
 TORCH_MODULE(GoalPoseHead);
 
+/// D_δ (not in the paper; trained only when TrainConfig::lambda_depth > 0): a linear map from each
+/// of the current view's tokens after the backbone to its patch's P² depths, squashed to [0, 1]
+/// like DemoDataset's depth target. Deployment drops it.
+struct DepthHeadImpl : torch::nn::Module {
+  explicit DepthHeadImpl(const ModelConfig& c);
+  /// view tokens [B, (S/P)², D] → [B, S, S]
+  torch::Tensor forward(const torch::Tensor& view_tokens);
+  int grid, patch;
+  torch::nn::Linear out{nullptr};
+};
+TORCH_MODULE(DepthHead);
+
 /// v_ω: a DiT over the chunk's N tokens with adaLN-Zero conditioning on (τ, s̃), cross-attending to
 /// z^c. With HeadKind::kRegression the same network is called with x = 0, τ = 0 and predicts A.
 struct ActionHeadImpl : torch::nn::Module {
@@ -150,6 +162,7 @@ struct SkytopiaModelImpl : torch::nn::Module {
   ActionHead head{nullptr};
   /// G_χ, registered last, so that the other modules' initial weights are drawn as before it.
   GoalPoseHead goal_head{nullptr};
+  DepthHead depth_head{nullptr};  ///< D_δ, registered after G_χ for the same reason
 };
 TORCH_MODULE(SkytopiaModel);
 

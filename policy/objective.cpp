@@ -25,6 +25,7 @@ BatchTensors to_tensors(const Batch& b) {
   if (t.modes.select(1, 1).sum().item<float>() > 0) t.goal_view = from(b.goal_view, {n, 3, s, s});
   t.goal_time = from(b.goal_time, {n});
   t.goal_pose = from(b.goal_pose, {n, 3});
+  if (!b.depth.empty()) t.depth = from(b.depth, {n, s, s});
   if (b.context_frames > 0) t.context = from(b.context, {n, b.context_frames, 3, s, s});
   if (b.waypoint_count > 0) t.waypoints = from(b.waypoints, {n, b.waypoint_count, 2});
   if (!b.context_actions.empty())
@@ -99,7 +100,12 @@ LossTerms skytopia_losses(SkytopiaModel& model, const BatchTensors& batch, const
   l.fwd = torch::zeros({});
   l.inv = torch::zeros({});
   l.goal = torch::zeros({});
+  l.depth = torch::zeros({});
   l.total = l.act;
+  if (t.lambda_depth > 0 && batch.depth.defined()) {
+    l.depth = (model->depth_head(z.view) - batch.depth).abs().mean();
+    l.total = l.total + t.lambda_depth * l.depth;
+  }
   if (t.lambda_goal > 0 && batch.goal_view.defined()) {
     l.goal = goal_pose_loss(model->goal_head, z.control, batch);
     l.total = l.total + t.lambda_goal * l.goal;

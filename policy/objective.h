@@ -10,7 +10,8 @@
 // zeroed with probability state_dropout. A zero λ skips its head entirely (the ablations), and
 // with both zero neither f_φ nor P_ψ runs. With λ_goal > 0 (an extension, off by default) the
 // total adds λ_goal·L_goal: the goal-pose head G_χ's mean absolute error, over the image-goal
-// examples, of where the goal view was taken.
+// examples, of where the goal view was taken. With λ_depth > 0 (an extension too) it adds
+// λ_depth·L_depth: the depth head D_δ's mean absolute error on o_t's normalised depth.
 #pragma once
 
 #include "engine/eval/agent.h"
@@ -23,6 +24,7 @@ struct BatchTensors {
   torch::Tensor view, goal_view, clip, state, modes, actions;    ///< shapes as in Batch
   torch::Tensor context, goal_time, waypoints, context_actions;  ///< ExampleExtras, as in Batch
   torch::Tensor goal_pose;                                       ///< [B, 3], as in Batch
+  torch::Tensor depth;  ///< [B, S, S], as in Batch; undefined when the batch has none
 };
 /// Copies a Batch into tensors; goal_view is left undefined when no example has m^g = 1, and
 /// context and waypoints when the batch has none.
@@ -39,7 +41,7 @@ std::vector<physics::Command> chunk_commands(const torch::Tensor& chunk, const N
                                              int count);
 
 struct LossTerms {
-  torch::Tensor total, act, fwd, inv, goal;  ///< fwd, inv and goal are 0 when their λ is 0
+  torch::Tensor total, act, fwd, inv, goal, depth;  ///< 0 when their λ is 0
 };
 
 LossTerms skytopia_losses(SkytopiaModel& model, const BatchTensors& batch, const TrainConfig& t);

@@ -12,19 +12,26 @@ namespace {
 class SkytopiaLearner : public Learner {
  public:
   explicit SkytopiaLearner(const Config& config)
-      : model_(config.model), goal_pose_(config.train.lambda_goal > 0) {}
+      : model_(config.model),
+        goal_pose_(config.train.lambda_goal > 0),
+        depth_(config.train.lambda_depth > 0) {}
 
   torch::nn::Module& module() override { return *model_; }
-  // "goal" only when G_χ trains, so that runs without it keep their loss.csv columns.
+  // "goal" and "depth" only when G_χ and D_δ train, so that runs without them keep their
+  // loss.csv columns.
   std::vector<std::string> terms() const override {
-    if (goal_pose_) return {"act", "fwd", "inv", "goal"};
-    return {"act", "fwd", "inv"};
+    std::vector<std::string> t = {"act", "fwd", "inv"};
+    if (goal_pose_) t.push_back("goal");
+    if (depth_) t.push_back("depth");
+    return t;
   }
 
   std::vector<torch::Tensor> losses(const BatchTensors& batch, const TrainConfig& t) override {
     const LossTerms l = skytopia_losses(model_, batch, t);
-    if (goal_pose_) return {l.total, l.act, l.fwd, l.inv, l.goal};
-    return {l.total, l.act, l.fwd, l.inv};
+    std::vector<torch::Tensor> out = {l.total, l.act, l.fwd, l.inv};
+    if (goal_pose_) out.push_back(l.goal);
+    if (depth_) out.push_back(l.depth);
+    return out;
   }
 
   // Backbone with both query groups; action head; P_ψ and Q_ξ, and G_χ when it trains (so that
@@ -36,6 +43,8 @@ class SkytopiaLearner : public Learner {
     for (const torch::Tensor& p : model_->inverse_head->parameters()) dynamics.params.push_back(p);
     if (goal_pose_)
       for (const torch::Tensor& p : model_->goal_head->parameters()) dynamics.params.push_back(p);
+    if (depth_)
+      for (const torch::Tensor& p : model_->depth_head->parameters()) dynamics.params.push_back(p);
     return {backbone, {model_->head->parameters(), t.lr_action}, dynamics};
   }
 
@@ -52,6 +61,7 @@ class SkytopiaLearner : public Learner {
  private:
   SkytopiaModel model_;
   bool goal_pose_;
+  bool depth_;
 };
 
 }  // namespace

@@ -19,14 +19,19 @@ Stages (in this order; each needs the ones above it):
   dagger    ROUNDS DAgger rounds: round k flies RUNS/round(k-1)/deployed.pt (beta BETA) for
             DAGGER_PER_SCENE flights per scene into DATA, then trains RUNS/roundk from the
             previous round's weights on everything collected (STEPS more steps)
-  eval      the frozen OOD benchmark (assets/benchmark/ood.json), point, image and free, seeds
-            0,1,2, of the last round, into RUNS/eval_ood
+  eval      the last round on the frozen OOD benchmark (assets/benchmark/ood.json), point,
+            image and free, seeds SEEDS, into RUNS/eval_ood (EPISODES: an episode file instead)
   all       every stage
 
 Environment (defaults in brackets):
   SKYTOPIA [build/dev/bin/skytopia]  CONFIG [policy/configs/skytopia_vision.json]
   DATA [data/vision]  RUNS [runs/vision]  PER_SCENE [12]  DART [0.3]  ENCODER_STEPS [1200]
-  STEPS [2500]  ROUNDS [2]  DAGGER_PER_SCENE [4]  BETA [0.5]  THREADS [2]
+  STEPS [2500]  ROUNDS [2]  DAGGER_PER_SCENE [4]  BETA [0.5]  THREADS [2]  SEEDS [0,1,2]
+  SCENES [every train scene: comma-separated ids]  EPISODES [the benchmark]
+A small end-to-end run of every stage (about 40 minutes on 2 cores):
+  SCENES=indoor-01,urban-01,vegetation-01 PER_SCENE=4 ENCODER_STEPS=200 STEPS=300 ROUNDS=1 \
+  DAGGER_PER_SCENE=2 EPISODES=runs/ood/urban-13.json SEEDS=0 RUNS=runs/pilot DATA=data/pilot \
+  bash scripts/recipe.sh all
 USAGE
 }
 
@@ -42,12 +47,18 @@ ROUNDS=${ROUNDS:-2}
 DAGGER_PER_SCENE=${DAGGER_PER_SCENE:-4}
 BETA=${BETA:-0.5}
 THREADS=${THREADS:-2}
+SEEDS=${SEEDS:-0,1,2}
+SCENES=${SCENES:-}
+EPISODES=${EPISODES:-}
+scene_args=()
+[ -z "$SCENES" ] || scene_args=(--scenes "$SCENES")
 
 stage() { echo "== recipe: $* ($(date -u +%H:%M:%S))"; }
 
 stage_data() {
   stage "data: $PER_SCENE flights per train scene into $DATA"
-  "$B" collect --per-scene "$PER_SCENE" --dart "$DART" --out "$DATA" --threads "$THREADS"
+  "$B" collect --per-scene "$PER_SCENE" --dart "$DART" --out "$DATA" --threads "$THREADS" \
+    "${scene_args[@]}"
 }
 
 stage_encoder() {
@@ -68,7 +79,7 @@ stage_dagger() {
     local previous="$RUNS/round$((k - 1))"
     stage "dagger: round $k flies $previous/deployed.pt"
     "$B" collect --per-scene "$DAGGER_PER_SCENE" --round "$k" --dagger "$previous/deployed.pt" \
-      --beta "$BETA" --dart "$DART" --out "$DATA" --threads "$THREADS"
+      --beta "$BETA" --dart "$DART" --out "$DATA" --threads "$THREADS" "${scene_args[@]}"
     stage "dagger: round $k trains on every round so far"
     if [ -f "$RUNS/round$k/checkpoint.pt" ]; then
       "$B" train --config "$CONFIG" --data "$DATA" --out "$RUNS/round$k" --steps "$STEPS" \
@@ -81,10 +92,11 @@ stage_dagger() {
 }
 
 stage_eval() {
-  local last="$RUNS/round$ROUNDS"
-  stage "eval: $last on the OOD benchmark"
-  "$B" eval --agent skytopia --checkpoint "$last/deployed.pt" --benchmark ood \
-    --modes point,image,free --seeds 0,1,2 --threads "$THREADS" --out "$RUNS/eval_ood"
+  local last="$RUNS/round$ROUNDS" episodes=(--benchmark ood)
+  [ -z "$EPISODES" ] || episodes=(--episodes "$EPISODES")
+  stage "eval: $last on ${EPISODES:-the OOD benchmark}"
+  "$B" eval --agent skytopia --checkpoint "$last/deployed.pt" "${episodes[@]}" \
+    --modes point,image,free --seeds "$SEEDS" --threads "$THREADS" --out "$RUNS/eval_ood"
 }
 
 [ $# -gt 0 ] || { usage; exit 2; }

@@ -103,6 +103,7 @@ FlightInfo flight_info(const std::string& shard, const std::string& key, const s
   f.steps_member = member(".steps.npy");
   f.frames = member(".frames.npy");
   f.goals = member(".goals.npy");
+  f.depth = member(".depth.npy");
   return f;
 }
 
@@ -135,7 +136,8 @@ void write_manifest(const std::string& dir, int image_size) {
                        {"members",
                         {{"steps", span(f.steps_member)},
                          {"frames", span(f.frames)},
-                         {"goals", span(f.goals)}}}});
+                         {"goals", span(f.goals)},
+                         {"depth", span(f.depth)}}}});
   }
   json columns = json::array();
   for (std::string_view c : kDemoColumnNames) columns.push_back(c);
@@ -193,6 +195,7 @@ void DemoWriter::write_flight(const Flight& f) {
   const size_t view = static_cast<size_t>(f.image_size) * f.image_size * 3;
   SKY_DEMAND(f.frames.size() == f.steps.size() * view);
   SKY_DEMAND(f.goal_views.size() % view == 0);
+  SKY_DEMAND(f.depth.size() * 3 == f.frames.size());
   const std::string key = flight_key(f.episode.scene_id, f.recording.round, f.index);
   if (!shard_) {
     int next = 0;
@@ -207,6 +210,7 @@ void DemoWriter::write_flight(const Flight& f) {
   shard_->add(key + ".steps.npy", npy_bytes(kFloat32, {t, kDemoColumns}, f.steps.data()));
   shard_->add(key + ".frames.npy", npy_bytes(kUint8, {t, s, s, 3}, f.frames.data()));
   shard_->add(key + ".goals.npy", npy_bytes(kUint8, {g, s, s, 3}, f.goal_views.data()));
+  shard_->add(key + ".depth.npy", npy_bytes(kUint8, {t, s, s}, f.depth.data()));
   keys_.insert(key);
   if (++in_shard_ >= per_shard_) close_shard();
 }
@@ -254,16 +258,18 @@ FlightSteps read_steps(const FlightInfo& flight) {
   return s;
 }
 
-ViewArray locate_views(const FlightInfo& flight, const TarMember& member) {
+ViewArray locate_views(const FlightInfo& flight, const TarMember& member, int channels) {
   const std::string source = flight.shard + ":" + member.name;
   TarMember head = member;
   head.size = std::min<uint64_t>(member.size, 512);
   const NpyHeader h = parse_npy_header(read_member(flight.shard, head), member.size, source);
   const int64_t s = flight.image_size;
-  if (h.type != kUint8 || h.shape.size() != 4 || h.shape[1] != s || h.shape[2] != s ||
-      h.shape[3] != 3)
-    throw core::InputError(source, "is not a uint8 [n][" + std::to_string(s) + "][" +
-                                       std::to_string(s) + "][3] array");
+  const bool rgb = channels != 1;
+  if (h.type != kUint8 || h.shape.size() != (rgb ? 4u : 3u) || h.shape[1] != s || h.shape[2] != s ||
+      (rgb && h.shape[3] != channels))
+    throw core::InputError(
+        source, "is not a uint8 [n][" + std::to_string(s) + "][" + std::to_string(s) + "]" +
+                    (rgb ? "[" + std::to_string(channels) + "]" : "") + " array");
   return {member.offset + h.data_offset, static_cast<int>(h.shape[0])};
 }
 

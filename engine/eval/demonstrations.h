@@ -18,6 +18,8 @@
 //                           evaluation camera's render exactly as a deployed policy resizes it
 //     KEY.goals.npy         uint8 [G][S][S][3]: the level view at each subgoal of the reference
 //                           path, as EpisodeRunner shows it in image-goal mode (the last: the goal)
+//     KEY.depth.npy         uint8 [T][S][S]: each view's expected depth, area-averaged, in
+//                           decimetres (255: 25.5 m or more, or the sky); an auxiliary target
 // A shard is written as NNNNNN.tar.tmp and renamed when it is closed, so an interrupted run loses
 // only the open shard's flights, which a resumed run flies again. One writer per folder.
 #pragma once
@@ -76,6 +78,7 @@ struct Flight {
   std::vector<std::array<float, kDemoColumns>> steps;
   std::vector<uint8_t> frames;      ///< [steps][S][S][3]
   std::vector<uint8_t> goal_views;  ///< [subgoals][S][S][3]
+  std::vector<uint8_t> depth;       ///< [steps][S][S], decimetres
 };
 
 /// KEY of flight `index` of `scene` in `round`.
@@ -122,7 +125,7 @@ struct FlightInfo {
   std::string termination;
   int steps = 0;
   int image_size = 0;
-  TarMember steps_member, frames, goals;  ///< KEY.steps.npy, KEY.frames.npy, KEY.goals.npy
+  TarMember steps_member, frames, goals, depth;  ///< KEY.steps.npy, .frames, .goals, .depth
 };
 
 /// Every flight in the shards under `dir`, ordered by key. Throws core::InputError naming the
@@ -139,12 +142,13 @@ struct FlightSteps {
 /// Throws core::InputError naming the shard and member when the array is not [steps][columns].
 FlightSteps read_steps(const FlightInfo& flight);
 
-/// Where the elements of a uint8 [n][S][S][3] .npy member start in its shard, and n; throws
-/// core::InputError naming the member when its shape is not that.
+/// Where the elements of a uint8 [n][S][S][channels] .npy member start in its shard, and n (with
+/// channels 1 the shape is [n][S][S]); throws core::InputError naming the member when its shape is
+/// not that.
 struct ViewArray {
   uint64_t offset = 0;
   int count = 0;
 };
-ViewArray locate_views(const FlightInfo& flight, const TarMember& member);
+ViewArray locate_views(const FlightInfo& flight, const TarMember& member, int channels = 3);
 
 }  // namespace skytopia::eval

@@ -44,6 +44,8 @@ struct RunnerOptions {
   /// Control steps flown on after arrival before the episode ends with success: 0 in evaluation;
   /// collection records the expert holding position, so that policies see how to stop.
   int hold_steps = 0;
+  /// Render the expected depth with every view (collection stores it as a training target).
+  bool render_depth = false;
 };
 
 /// One control step as the runner saw it, given to the step callback.

@@ -82,6 +82,7 @@ Flight record_flight(const scene::Scene& scene, render::Renderer& renderer, cons
   RunnerOptions ro = options.runner;
   ro.render_every = 1;
   ro.hold_steps = options.hold_steps;
+  ro.render_depth = true;
   EpisodeRunner runner(scene, &renderer, ro);
   Mixer mixer(expert, learner, options);
 
@@ -133,6 +134,9 @@ Flight record_flight(const scene::Scene& scene, render::Renderer& renderer, cons
     flight.steps.push_back(row);
     const std::vector<uint8_t> view = render::resize_area(*r.frame, options.image_size);
     flight.frames.insert(flight.frames.end(), view.begin(), view.end());
+    const std::vector<uint8_t> depth =
+        render::resize_depth_decimetres(*r.frame, options.image_size);
+    flight.depth.insert(flight.depth.end(), depth.begin(), depth.end());
     if (arrived < 0 && r.goal_distance <= kSuccessDistance &&
         r.state.velocity.norm() < kSuccessSpeed)
       arrived = row_index + 1;

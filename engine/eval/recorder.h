@@ -12,7 +12,8 @@
 // deployed policy shrinks it, and every subgoal's level view is rendered as EpisodeRunner shows it
 // in image-goal mode and shrunk the same way, so training sees what a policy is shown. A flight
 // that collides is kept up to the contact; one that arrives flies on `hold_steps` more steps with
-// the expert holding position, so policies see how to stop.
+// the expert holding position, so policies see how to stop. Each view's expected depth is stored
+// beside it, shrunk the same way, as an auxiliary training target.
 #pragma once
 
 #include <string>

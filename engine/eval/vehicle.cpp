@@ -11,6 +11,7 @@ SimVehicle::SimVehicle(const scene::Scene& scene, render::Renderer* renderer,
       renderer_(renderer),
       camera_(options.camera),
       mount_(options.mount),
+      depth_(options.render_depth),
       drone_(options.vehicle, options.limits) {}
 
 void SimVehicle::reset(const Episode& episode) {
@@ -31,7 +32,8 @@ physics::Contact SimVehicle::step(const physics::Command& command) {
 render::Frame SimVehicle::view() {
   SKY_DEMAND(renderer_ != nullptr);
   const physics::State s = drone_.state();
-  return renderer_->render(render::Camera::from_body(camera_, s.position, s.orientation, mount_));
+  return renderer_->render(render::Camera::from_body(camera_, s.position, s.orientation, mount_),
+                           {.depth = depth_});
 }
 
 }  // namespace skytopia::eval

@@ -50,6 +50,7 @@ class SimVehicle : public Vehicle {
   render::Renderer* renderer_;
   render::Intrinsics camera_;
   render::CameraMount mount_;
+  bool depth_;
   physics::Quadrotor drone_;
 };
 

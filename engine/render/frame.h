@@ -45,6 +45,11 @@ inline uint8_t to_byte(float v) {
 /// policy shrinks the 256² render to its input, and how collection stores frames.
 std::vector<uint8_t> resize_area(const Frame& f, int size);
 
+/// The depth plane of `f` area-averaged to size×size ([size][size]) in decimetres, rounded and
+/// capped at 255 (25.5 m); where nothing was drawn (depth 0: the sky) counts as 255. The auxiliary
+/// depth target that collection stores.
+std::vector<uint8_t> resize_depth_decimetres(const Frame& f, int size);
+
 /// Peak signal-to-noise ratio between two RGB8 frames of the same size, dB (infinity when equal).
 double psnr(const Frame& a, const Frame& b);
 

@@ -78,6 +78,9 @@ inline void write_demonstrations(const std::string& dir, int flights, int steps,
       f.steps.push_back(row);
       const render::Frame v = synthetic_view(phase, forward);
       f.frames.insert(f.frames.end(), v.rgb.begin(), v.rgb.end());
+      // Depth the view shows: farther up the image, and the bright bar 2 m away.
+      for (int p = 0; p < 32 * 32; ++p)
+        f.depth.push_back(v.rgb[p * 3 + 1] == 220 ? 20 : static_cast<uint8_t>(200 - 5 * (p / 32)));
       const bool last_of_subgoal = t + 1 == steps || subgoal_of(t + 1) != subgoal_of(t);
       if (last_of_subgoal) {
         f.episode.subgoals.push_back(

@@ -146,7 +146,7 @@ TEST(Train, TheGoalPoseHeadTrainsWhenItsLambdaIsSetAndOlderCheckpointsStillLoad)
   SkytopiaModel loaded(c.model);
   load_checkpoint(older_path, loaded);
   for (const auto& p : trained->named_parameters()) {
-    if (p.key().starts_with("goal_head.")) continue;
+    if (p.key().starts_with("goal_head.") || p.key().starts_with("depth_head.")) continue;
     EXPECT_TRUE(torch::equal(p.value(), loaded->named_parameters()[p.key()])) << p.key();
   }
 
@@ -159,6 +159,27 @@ TEST(Train, TheGoalPoseHeadTrainsWhenItsLambdaIsSetAndOlderCheckpointsStillLoad)
     EXPECT_TRUE(std::isfinite(e) && e > 0) << e;
   EXPECT_NE(probed.goal_pose->image, probed.goal_pose->unrelated);
   EXPECT_FALSE(goal_probe(out + "/deployed.pt", data, 64, 0).goal_pose);
+}
+
+TEST(Train, TheDepthHeadLearnsTheViewsDepthWhenItsLambdaIsSet) {
+  Config c = testing::tiny_config();
+  c.train.lambda_depth = 1;
+  const std::string out = run_dir("depth");
+  train(c, {.data_dir = demo_dir(), .out_dir = out, .steps = 300, .holdout_every = 0});
+  const auto [header, cells] = read_csv(out + "/loss.csv");
+  ASSERT_EQ(header, "kind,step,lr,loss,act,fwd,inv,depth,grad_norm,seconds");
+  std::vector<double> depth;
+  for (const std::vector<std::string>& row : cells) depth.push_back(std::stod(row.at(7)));
+  ASSERT_EQ(depth.size(), 300u);
+  const double first = std::accumulate(depth.begin(), depth.begin() + 10, 0.0) / 10;
+  const double last = std::accumulate(depth.end() - 10, depth.end(), 0.0) / 10;
+  EXPECT_LT(last, 0.5 * first) << "depth: first " << first << " last " << last;
+  // Training only: the deployed file has no depth head, and loads as before.
+  torch::serialize::InputArchive deployed;
+  deployed.load_from(out + "/deployed.pt");
+  torch::serialize::InputArchive nested;
+  EXPECT_FALSE(deployed.try_read("depth_head", nested));
+  EXPECT_TRUE(read_meta(out + "/deployed.pt").deployed);
 }
 
 TEST(Train, AResumedRunEqualsAnUninterruptedOne) {

@@ -35,6 +35,7 @@ Flight small_flight(const std::string& scene, int index, int steps, int size = 4
     for (int p = 0; p < size * size * 3; ++p) f.frames.push_back(static_cast<uint8_t>(t + p));
   }
   f.goal_views.assign(2 * size * size * 3, 7);
+  f.depth.assign(static_cast<size_t>(steps) * size * size, 42);
   return f;
 }
 
@@ -84,6 +85,8 @@ TEST(Demonstrations, WriteListAndRead) {
   EXPECT_EQ(static_cast<uint8_t>(bytes[0]), 2);
   EXPECT_EQ(static_cast<uint8_t>(bytes[47]), 49);
   EXPECT_EQ(locate_views(all[0], all[0].goals).count, 2);
+  EXPECT_EQ(locate_views(all[0], all[0].depth, 1).count, 5);
+  EXPECT_THROW(locate_views(all[0], all[0].depth), core::InputError);  // not [n][S][S][3]
 
   const nlohmann::json manifest =
       core::parse_json(core::read_text_file((d / "manifest.json").string()), "manifest.json");
