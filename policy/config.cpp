@@ -132,6 +132,8 @@ void train_fields(Visitor& v, TrainConfig* t) {
   v.number("beta_beta", &t->beta_beta, 1e-3, 100);
   v.number("tau_scale", &t->tau_scale, 1e-3, 1);
   v.number("jitter", &t->jitter, 0, 1);
+  v.number("augment_noise", &t->augment_noise, 0, 1);
+  v.number("augment_blur", &t->augment_blur, 0, 1);
   v.number("goal_ahead_min_s", &t->goal_ahead_min_s, 0.02, 60);
   v.number("goal_ahead_max_s", &t->goal_ahead_max_s, 0.02, 60);
   v.text("goal_views", &t->goal_views);

@@ -101,6 +101,9 @@ struct TrainConfig {
   int noise_samples = 8;       ///< flow-matching samples per example
   double beta_alpha = 1.5, beta_beta = 1.0, tau_scale = 0.999;  ///< τ = s·(1 − u), u ~ Beta
   double jitter = 0.3;  ///< photometric jitter strength on both views
+  /// Augmentations that keep geometry, per example on both views: evaluation's additive noise and
+  /// motion blur (eval::Perturber, its blur scaled to the image size), with these probabilities.
+  double augment_noise = 0, augment_blur = 0;
   /// P(m^p, m^g) for (0,0), (1,0), (0,1), (1,1).
   std::array<double, 4> goal_modes = {0.2, 0.3, 0.4, 0.1};
   /// Where image-goal views come from: "subgoal", the level view at the reference-path subgoal

@@ -306,7 +306,10 @@ void DemoDataset::append(const Example& e, const Draw& d, const Normalizer& norm
   const size_t image = 3 * static_cast<size_t>(size_) * size_;
   const size_t at = out->view.size();
   out->view.resize(at + image);
-  to_unit(frame(f, e.step), size_, out->view.data() + at);
+  std::vector<uint8_t> scratch;
+  const float* velocity =
+      &f.steps.values[static_cast<size_t>(e.step) * eval::kDemoColumns + kStateColumn];
+  to_unit(shown(frame(f, e.step), d, velocity, &scratch), size_, out->view.data() + at);
   if (rng) jitter_colors(out->view.data() + at, size_, d.jitter, rng);
   append_goal(e, d, rng, out);
   if (extras_.depth) {
@@ -339,6 +342,23 @@ void DemoDataset::append(const Example& e, const Draw& d, const Normalizer& norm
   out->size += 1;
 }
 
+const uint8_t* DemoDataset::shown(const uint8_t* hwc, const Draw& d, const float* body_velocity,
+                                  std::vector<uint8_t>* scratch) const {
+  if (d.perturbation == eval::Perturbation::kNone) return hwc;
+  render::Frame f = render::Frame::sized(size_, size_, false, false);
+  std::copy_n(hwc, f.rgb.size(), f.rgb.data());
+  // Evaluation perturbs the 256² render; at S² the blur is as long relative to the image, and at
+  // least 2 px, or a 64² view would not blur at rest.
+  eval::PerturbationStrength strength;
+  strength.blur_pixels_per_mps *= size_ / 256.f;
+  strength.blur_min_pixels =
+      std::max(2, static_cast<int>(std::lround(strength.blur_min_pixels * size_ / 256.f)));
+  eval::Perturber(d.perturbation, d.perturbation_seed, strength)
+      .apply(&f, Eigen::Vector3f(body_velocity[0], body_velocity[1], body_velocity[2]));
+  *scratch = std::move(f.rgb);
+  return scratch->data();
+}
+
 void DemoDataset::append_goal(const Example& e, const Draw& d, core::Rng* rng, Batch* out) const {
   const Flight& f = flights_[e.flight];
   const size_t image = 3 * static_cast<size_t>(size_) * size_;
@@ -361,7 +381,9 @@ void DemoDataset::append_goal(const Example& e, const Draw& d, core::Rng* rng, B
       view = subgoal_view(subgoal_at(f, e.step));
       pose = pose_seen_from(f.steps, e.step, g.position.x(), g.position.y(), g.yaw);
     }
-    to_unit(view, size_, out->goal_view.data() + at);
+    std::vector<uint8_t> scratch;
+    const float at_rest[3] = {0.f, 0.f, 0.f};  // goal views are rendered still
+    to_unit(shown(view, d, at_rest, &scratch), size_, out->goal_view.data() + at);
     if (rng) jitter_colors(out->goal_view.data() + at, size_, d.jitter, rng);
   }
   out->goal_pose.insert(out->goal_pose.end(), pose.begin(), pose.end());
@@ -404,6 +426,12 @@ Batch DemoDataset::sample(int batch, const TrainConfig& train, const Normalizer&
     d.goal_ahead_steps = static_cast<int>(std::lround(ahead_s * eval::kDemoRateHz));
     d.drop_motion = norm.motion_state && rng->chance(train.motion_dropout);
     d.jitter = static_cast<float>(train.jitter);
+    // Drawn only when asked for, so that runs without augmentation keep their batches.
+    if (train.augment_noise > 0 && rng->chance(train.augment_noise))
+      d.perturbation = eval::Perturbation::kNoise;
+    else if (train.augment_blur > 0 && rng->chance(train.augment_blur))
+      d.perturbation = eval::Perturbation::kBlur;
+    if (d.perturbation != eval::Perturbation::kNone) d.perturbation_seed = rng->next();
     append(e, d, norm, rng, &out);
   }
   return out;

@@ -11,10 +11,11 @@
 // row repeat it, so the steps where the expert stops and holds at the goal are examples too; other
 // flights (a collision, a timeout) end in motion and keep only the steps with a full clip ahead. In
 // image-goal modes the goal view is the subgoal view evaluation shows at that step (or, with
-// train.goal_views "ahead", the frame Δ ~ U[0.5, 4] s ahead). Views get photometric jitter. Frames
-// stored at the model's size are read in place from the mapped shards, so a dataset larger than
-// memory streams from disk; other sizes are area-resized on loading. Everything here is plain C++:
-// the tensors are made in the trainer.
+// train.goal_views "ahead", the frame Δ ~ U[0.5, 4] s ahead). Views get photometric jitter, and
+// with train.augment_noise and augment_blur evaluation's noise or motion blur. Frames stored at the
+// model's size are read in place from the mapped shards, so a dataset larger than memory streams
+// from disk; other sizes are area-resized on loading. Everything here is plain C++: the tensors are
+// made in the trainer.
 #pragma once
 
 #include <array>
@@ -29,6 +30,7 @@
 #include "engine/core/rng.h"
 #include "engine/eval/demonstrations.h"
 #include "engine/eval/mapped_file.h"
+#include "engine/eval/perturbation.h"
 #include "engine/render/frame.h"
 #include "policy/config.h"
 
@@ -160,7 +162,12 @@ class DemoDataset {
     bool point_goal = false, image_goal = false, drop_motion = false;
     int goal_ahead_steps = 0;
     float jitter = 0.f;
+    eval::Perturbation perturbation = eval::Perturbation::kNone;  ///< noise or blur, if any
+    uint64_t perturbation_seed = 0;
   };
+  /// The view at `hwc` as the example shows it: itself, or a perturbed copy in `scratch`.
+  const uint8_t* shown(const uint8_t* hwc, const Draw& d, const float* body_velocity,
+                       std::vector<uint8_t>* scratch) const;
   void append(const Example& e, const Draw& d, const Normalizer& norm, core::Rng* rng,
               Batch* out) const;
   void append_goal(const Example& e, const Draw& d, core::Rng* rng, Batch* out) const;

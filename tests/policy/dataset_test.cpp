@@ -152,6 +152,33 @@ TEST(DemoDataset, FlightsThatArrivedGiveStopExamplesToTheirLastStep) {
   for (int n = 0; n < 7; ++n) EXPECT_FLOAT_EQ(last.actions[n * 3], zero_vx);  // hold: stop
 }
 
+TEST(DemoDataset, NoiseAndBlurPerturbTheViewsButNeverTheEncodersClip) {
+  const std::string dir = demo_dir("ds_augment", 2, 30);
+  const DemoDataset data(eval::list_flights(dir), 16);
+  const Normalizer norm = data.fit_normalizer();
+  const size_t image = 3 * 16 * 16;
+  const auto mean_change = [&](const TrainConfig& t) {
+    core::Rng rng(4);
+    const Batch b = data.sample(8, t, norm, &rng);
+    double change = 0;
+    for (int i = 0; i < b.size; ++i)
+      for (size_t p = 0; p < image; ++p)
+        change += std::abs(b.view[i * image + p] - b.clip[i * 8 * image + p]);  // o_t in the clip
+    return change / (b.size * image);
+  };
+  TrainConfig plain;
+  plain.jitter = 0;
+  EXPECT_EQ(mean_change(plain), 0.0);
+  TrainConfig noise = plain, blur = plain;
+  noise.augment_noise = 1;
+  blur.augment_blur = 1;
+  for (const TrainConfig& t : {noise, blur}) {
+    const double change = mean_change(t);
+    EXPECT_GT(change, 0.005);
+    EXPECT_LT(change, 0.15);  // the scene is still there
+  }
+}
+
 TEST(DemoDataset, GoalModesFollowTheConfiguredCategorical) {
   const std::string dir = demo_dir("ds_modes", 2, 20);
   const DemoDataset data(eval::list_flights(dir), 16);
