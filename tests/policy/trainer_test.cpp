@@ -53,6 +53,20 @@ std::vector<Row> read_log(const std::string& path) {
   return rows;
 }
 
+// The mean of column `column` of loss.csv over its first and its last ten rows; checks the header
+// and that there are `steps` rows.
+std::pair<double, double> first_and_last(const std::string& path, const std::string& header,
+                                         size_t column, size_t steps) {
+  const auto [read_header, cells] = read_csv(path);
+  EXPECT_EQ(read_header, header);
+  std::vector<double> v;
+  for (const std::vector<std::string>& row : cells) v.push_back(std::stod(row.at(column)));
+  EXPECT_EQ(v.size(), steps);
+  if (v.size() < 10) return {0, 0};
+  return {std::accumulate(v.begin(), v.begin() + 10, 0.0) / 10,
+          std::accumulate(v.end() - 10, v.end(), 0.0) / 10};
+}
+
 const std::string& demo_dir() {
   static const std::string dir = [] {
     const std::string d = ::testing::TempDir() + "/trainer_demos";
@@ -110,13 +124,8 @@ TEST(Train, TheGoalPoseHeadTrainsWhenItsLambdaIsSetAndOlderCheckpointsStillLoad)
   c.train.goal_modes = {0, 0, 0.5, 0.5};  // every example has a goal view to locate
   const std::string out = run_dir("goal_pose");
   train(c, {.data_dir = demo_dir(), .out_dir = out, .steps = 300, .holdout_every = 0});
-  const auto [header, cells] = read_csv(out + "/loss.csv");
-  ASSERT_EQ(header, "kind,step,lr,loss,act,fwd,inv,goal,grad_norm,seconds");
-  std::vector<double> goal;
-  for (const std::vector<std::string>& row : cells) goal.push_back(std::stod(row.at(7)));
-  ASSERT_EQ(goal.size(), 300u);
-  const double first = std::accumulate(goal.begin(), goal.begin() + 10, 0.0) / 10;
-  const double last = std::accumulate(goal.end() - 10, goal.end(), 0.0) / 10;
+  const auto [first, last] = first_and_last(
+      out + "/loss.csv", "kind,step,lr,loss,act,fwd,inv,goal,grad_norm,seconds", 7, 300);
   EXPECT_LT(last, 0.7 * first) << "goal: first " << first << " last " << last;
 
   // A checkpoint from before G_χ existed (the same archive without "goal_head") loads, and every
@@ -166,13 +175,8 @@ TEST(Train, TheDepthHeadLearnsTheViewsDepthWhenItsLambdaIsSet) {
   c.train.lambda_depth = 1;
   const std::string out = run_dir("depth");
   train(c, {.data_dir = demo_dir(), .out_dir = out, .steps = 300, .holdout_every = 0});
-  const auto [header, cells] = read_csv(out + "/loss.csv");
-  ASSERT_EQ(header, "kind,step,lr,loss,act,fwd,inv,depth,grad_norm,seconds");
-  std::vector<double> depth;
-  for (const std::vector<std::string>& row : cells) depth.push_back(std::stod(row.at(7)));
-  ASSERT_EQ(depth.size(), 300u);
-  const double first = std::accumulate(depth.begin(), depth.begin() + 10, 0.0) / 10;
-  const double last = std::accumulate(depth.end() - 10, depth.end(), 0.0) / 10;
+  const auto [first, last] = first_and_last(
+      out + "/loss.csv", "kind,step,lr,loss,act,fwd,inv,depth,grad_norm,seconds", 7, 300);
   EXPECT_LT(last, 0.5 * first) << "depth: first " << first << " last " << last;
   // Training only: the deployed file has no depth head, and loads as before.
   torch::serialize::InputArchive deployed;
