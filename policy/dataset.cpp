@@ -2,14 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <map>
 #include <mutex>
 #include <numbers>
 
 #include "engine/core/error.h"
 #include "engine/core/thread_pool.h"
-#include "engine/render/image_io.h"
 
 namespace skytopia::policy {
 namespace {

@@ -183,8 +183,7 @@ DemoWriter::~DemoWriter() {
 }
 
 int DemoWriter::flights(std::string_view scene, int round) const {
-  const std::string prefix =
-      flight_key(scene, round, 0).substr(0, scene.size() + 1 + std::to_string(round).size() + 2);
+  const std::string prefix = std::string(scene) + "/r" + std::to_string(round) + "/";
   int n = 0;
   for (const std::string& k : keys_) n += k.compare(0, prefix.size(), prefix) == 0;
   return n;
