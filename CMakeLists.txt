@@ -15,6 +15,20 @@ option(SKYTOPIA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanit
 # single source.
 option(SKYTOPIA_UNITY_TORCH "Compile the torch sources of a target as one translation unit" ON)
 
+# ccache, when it is installed, launches the compilers. Its cache lives outside the clone
+# (~/.cache/ccache), and paths are hashed relative to the source folder, so a fresh clone elsewhere
+# on the same machine (CI's) recompiles only what changed. SKYTOPIA_CCACHE=OFF turns it off.
+option(SKYTOPIA_CCACHE "Launch the compilers through ccache when it is installed" ON)
+find_program(SKYTOPIA_CCACHE_PROGRAM ccache)
+# (ccache keeps its cache under $HOME unless CCACHE_DIR says where; with neither it is not used.)
+if(SKYTOPIA_CCACHE AND SKYTOPIA_CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER AND
+   (DEFINED ENV{CCACHE_DIR} OR DEFINED ENV{HOME}))
+  set(launcher ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${PROJECT_SOURCE_DIR} CCACHE_NOHASHDIR=1
+               ${SKYTOPIA_CCACHE_PROGRAM})
+  set(CMAKE_C_COMPILER_LAUNCHER ${launcher})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${launcher})
+endif()
+
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release)
 endif()

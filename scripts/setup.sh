@@ -21,6 +21,7 @@ packages=(
   libtorch-dev       # the policies (policy/): libtorch 1.13
   cyclonedds-dev cyclonedds-tools  # Cyclone DDS 0.10 and idlc: the DDS topics (server/dds)
   libopenblas0-openmp  # BLAS for libtorch: about 10x the reference BLAS on its layers
+  ccache             # compiler cache outside the clone: a rebuild compiles only what changed
 )
 # The web client is built with Node.js and npm; a machine that has them already keeps its own.
 if ! command -v node > /dev/null || ! command -v npm > /dev/null; then
