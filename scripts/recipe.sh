@@ -25,12 +25,18 @@ Stages (in this order; each needs the ones above it):
 
 Environment (defaults in brackets):
   SKYTOPIA [build/dev/bin/skytopia]  CONFIG [policy/configs/skytopia_vision.json]
-  DATA [data/vision]  RUNS [runs/vision]  PER_SCENE [12]  DART [0.3]  ENCODER_STEPS [1200]
-  STEPS [2500]  ROUNDS [2]  DAGGER_PER_SCENE [4]  BETA [0.5]  THREADS [2]  SEEDS [0,1,2]
-  SCENES [every train scene: comma-separated ids]  EPISODES [the benchmark]
-A small end-to-end run of every stage (about 40 minutes on 2 cores):
-  SCENES=indoor-01,urban-01,vegetation-01 PER_SCENE=4 ENCODER_STEPS=200 STEPS=300 ROUNDS=1 \
-  DAGGER_PER_SCENE=2 EPISODES=runs/ood/urban-13.json SEEDS=0 RUNS=runs/pilot DATA=data/pilot \
+  DATA [data/vision]  RUNS [runs/vision]  PER_SCENE [4]  DART [0.3]  ENCODER_STEPS [1200]
+  STEPS [1500]  ROUNDS [1]  DAGGER_PER_SCENE [2]  BETA [0.5]  THREADS [2]  SEEDS [0,1,2]
+  SCENES [every train scene: comma-separated ids]  EPISODES [the benchmark: an episode file]
+
+The defaults fit the 3-hour budget on 2 cores by these rates (docs/data.md): 356 expert flights
+(about 60 min at 360 an hour), f_phi (about 25 min), 1500 steps (about 35 min at 1.4 s a step),
+178 DAgger flights (about 35 min) and 1500 more steps; evaluation comes on top.
+
+A small run of every stage, to try it (a few minutes with a small CONFIG):
+  skytopia episodes sample --scene indoor-07 --count 2 --out runs/pilot_episodes.json
+  SCENES=indoor-01,urban-01 PER_SCENE=1 ENCODER_STEPS=20 STEPS=30 DAGGER_PER_SCENE=1 \
+  EPISODES=runs/pilot_episodes.json SEEDS=0 RUNS=runs/pilot DATA=data/pilot \
   bash scripts/recipe.sh all
 USAGE
 }
@@ -39,12 +45,12 @@ B=${SKYTOPIA:-build/dev/bin/skytopia}
 CONFIG=${CONFIG:-policy/configs/skytopia_vision.json}
 DATA=${DATA:-data/vision}
 RUNS=${RUNS:-runs/vision}
-PER_SCENE=${PER_SCENE:-12}
+PER_SCENE=${PER_SCENE:-4}
 DART=${DART:-0.3}
 ENCODER_STEPS=${ENCODER_STEPS:-1200}
-STEPS=${STEPS:-2500}
-ROUNDS=${ROUNDS:-2}
-DAGGER_PER_SCENE=${DAGGER_PER_SCENE:-4}
+STEPS=${STEPS:-1500}
+ROUNDS=${ROUNDS:-1}
+DAGGER_PER_SCENE=${DAGGER_PER_SCENE:-2}
 BETA=${BETA:-0.5}
 THREADS=${THREADS:-2}
 SEEDS=${SEEDS:-0,1,2}
