@@ -188,8 +188,8 @@ void run_collect(const CollectArgs& a) {
   std::string summary;
   for (const auto& [end, n] : ends)
     summary += (summary.empty() ? "" : ", ") + std::to_string(n) + " " + end;
-  std::printf("%zu flights in %s; this run flew %s\n", eval::list_flights(a.out).size(),
-              a.out.c_str(), summary.empty() ? "none" : summary.c_str());
+  std::printf("%zu flights in %s; this run flew %s\n", writer.size(), a.out.c_str(),
+              summary.empty() ? "none" : summary.c_str());
 }
 
 }  // namespace

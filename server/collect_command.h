@@ -1,5 +1,6 @@
 // `skytopia collect`: training flights on train scenes (the expert with DART noise, or a DAgger
-// round of a learner, always labelled by the expert), in the shards of engine/eval/demonstrations.h.
+// round of a learner, always labelled by the expert), in the shards of
+// engine/eval/demonstrations.h.
 #pragma once
 
 namespace CLI {

@@ -224,8 +224,11 @@ void DemoWriter::close_shard() {
 }
 
 void DemoWriter::close() {
-  close_shard();
-  write_manifest(dir_, image_size_);
+  if (shard_) {
+    close_shard();  // which rewrites the manifest
+  } else {
+    write_manifest(dir_, image_size_);
+  }
 }
 
 std::vector<FlightInfo> list_flights(const std::string& dir) {

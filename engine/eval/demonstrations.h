@@ -103,6 +103,8 @@ class DemoWriter {
   /// Closes the open shard, if any, and rewrites manifest.json.
   void close();
   const std::string& dir() const { return dir_; }
+  /// Flights on disk or in the open shard, in every round.
+  size_t size() const { return keys_.size(); }
 
  private:
   void close_shard();
