@@ -1,8 +1,8 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# Every suite gets the shared real-world 3DGS files (../shared/testdata) and the skytopia binary's path.
-set(SKYTOPIA_TESTDATA_DIR "${PROJECT_SOURCE_DIR}/../shared/testdata" CACHE PATH "Real 3DGS files for tests")
+# Every suite gets the real-world 3DGS fixtures (tests/data, README.md there) and the skytopia binary's path.
+set(SKYTOPIA_TESTDATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 # Each test process gets a scratch folder of its own for ::testing::TempDir().
 add_library(sky_test_main STATIC test_main.cpp)

@@ -25,8 +25,8 @@ using skytopia::testing::slurp;
 
 class SceneCli : public skytopia::testing::CliTest {};
 
-const std::string kInria = std::string(SKYTOPIA_TESTDATA_DIR) + "/inria-sh3-9080.ply";
-const std::string kSplat = std::string(SKYTOPIA_TESTDATA_DIR) + "/antimatter-22764.splat";
+const std::string kInria = std::string(SKYTOPIA_TESTDATA_DIR) + "/inria-sh3-3027.ply";
+const std::string kSplat = std::string(SKYTOPIA_TESTDATA_DIR) + "/antimatter-5691.splat";
 
 TEST_F(SceneCli, VersionAndHelpOnEveryVerb) {
   EXPECT_EQ(run("--version").code, 0);
@@ -83,17 +83,17 @@ TEST_F(SceneCli, TheCacheFollowsTheCatalogueVersion) {
 TEST_F(SceneCli, ImportsRealCaptures) {
   Result r = run("scene import '" + kInria + "' --out '" + (dir_ / "inria").string() + "'");
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(r.out.find("gaussians  9080  (SH degree 3)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("gaussians  3027  (SH degree 3)"), std::string::npos) << r.out;
   r = run("scene info '" + (dir_ / "inria").string() + "'");
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(r.out.find("gaussians  9080  (SH degree 3)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("gaussians  3027  (SH degree 3)"), std::string::npos) << r.out;
 
   r = run("scene import '" + kSplat + "' --out '" + (dir_ / "splat").string() + "'");
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(r.out.find("gaussians  22764  (SH degree 0)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("gaussians  5691  (SH degree 0)"), std::string::npos) << r.out;
   r = run("scene info '" + kSplat + "'");
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(r.out.find("gaussians  22764  (SH degree 0)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("gaussians  5691  (SH degree 0)"), std::string::npos) << r.out;
 }
 
 TEST_F(SceneCli, ImportsAPropertySubsetWithAMesh) {
@@ -124,10 +124,10 @@ TEST_F(SceneCli, BadCapturesExitTwoWithOneLine) {
 
   const fs::path truncated = write("truncated.ply", good.substr(0, good.size() / 2));
   std::string more = header;
-  more.replace(more.find("element vertex 9080"), 19, "element vertex 9081");
+  more.replace(more.find("element vertex 3027"), 19, "element vertex 3028");
   const fs::path too_many = write("too_many.ply", more + good.substr(header_end));
   std::string huge = header;
-  huge.replace(huge.find("element vertex 9080"), 19, "element vertex 1099511627776");
+  huge.replace(huge.find("element vertex 3027"), 19, "element vertex 1099511627776");
   const fs::path enormous = write("enormous.ply", huge + good.substr(header_end));
   std::string nan = good;
   const float qnan = std::numeric_limits<float>::quiet_NaN(),

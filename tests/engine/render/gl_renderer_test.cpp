@@ -246,14 +246,14 @@ TEST(GlRenderer, MatchesTheTileRasterizerOnEachFamily) {
 
 TEST(GlRenderer, MatchesTheTileRasterizerOnACapture) {
   const scene::GaussianCloud cloud =
-      scene::read_gaussians(std::string(SKYTOPIA_TESTDATA_DIR) + "/inria-sh3-9080.ply");
+      scene::read_gaussians(std::string(SKYTOPIA_TESTDATA_DIR) + "/inria-sh3-3027.ply");
   ASSERT_EQ(cloud.sh_degree, 3);
   const scene::Aabb box = cloud.bounds();
   // Just outside the box, past its nearest face (y), looking back at its centre.
   const Eigen::Vector3f eye = box.center() - Eigen::Vector3f(0.f, 0.6f * box.size().y(), 0.f);
   const Intrinsics k = Intrinsics::from_fov(kDefaultFovDeg, 128, 128);
   expect_matches_cpu(cloud, look_at(k, eye, box.center(), -Eigen::Vector3f::UnitZ()),
-                     "inria-sh3-9080");
+                     "inria-sh3-3027");
 }
 
 TEST(GlRenderer, TwoRenderersInterleave) {

@@ -128,7 +128,7 @@ INSTANTIATE_TEST_SUITE_P(Families, FamilyScene,
 
 TEST(TileRasterizer, InriaCaptureMatchesReference) {
   const scene::GaussianCloud cloud =
-      scene::read_gaussians(std::string(SKYTOPIA_TESTDATA_DIR) + "/inria-sh3-9080.ply");
+      scene::read_gaussians(std::string(SKYTOPIA_TESTDATA_DIR) + "/inria-sh3-3027.ply");
   ASSERT_EQ(cloud.sh_degree, 3);
   const scene::Aabb box = cloud.bounds();
   const Eigen::Vector3f centre = box.center();

@@ -20,20 +20,20 @@ using testing::write_file;
 const std::string kData = SKYTOPIA_TESTDATA_DIR;
 
 TEST(GaussianIo, DispatchesOnTheExtension) {
-  const GaussianCloud ply = read_gaussians(kData + "/inria-sh3-9080.ply");
-  EXPECT_EQ(ply.size(), 9080u);
+  const GaussianCloud ply = read_gaussians(kData + "/inria-sh3-3027.ply");
+  EXPECT_EQ(ply.size(), 3027u);
   EXPECT_EQ(ply.sh_degree, 3);
-  const GaussianCloud splat = read_gaussians(kData + "/antimatter-22764.splat");
-  EXPECT_EQ(splat.size(), 22764u);
+  const GaussianCloud splat = read_gaussians(kData + "/antimatter-5691.splat");
+  EXPECT_EQ(splat.size(), 5691u);
   EXPECT_EQ(splat.sh_degree, 0);
 }
 
 TEST(GaussianIo, IgnoresTheExtensionsCase) {
   const std::string dir = temp_dir();
-  std::filesystem::copy_file(kData + "/inria-sh3-9080.ply", dir + "/scene.PLY");
-  std::filesystem::copy_file(kData + "/antimatter-22764.splat", dir + "/scene.Splat");
-  EXPECT_EQ(read_gaussians(dir + "/scene.PLY").size(), 9080u);
-  EXPECT_EQ(read_gaussians(dir + "/scene.Splat").size(), 22764u);
+  std::filesystem::copy_file(kData + "/inria-sh3-3027.ply", dir + "/scene.PLY");
+  std::filesystem::copy_file(kData + "/antimatter-5691.splat", dir + "/scene.Splat");
+  EXPECT_EQ(read_gaussians(dir + "/scene.PLY").size(), 3027u);
+  EXPECT_EQ(read_gaussians(dir + "/scene.Splat").size(), 5691u);
 }
 
 TEST(GaussianIo, RejectsUnknownExtensionsAndUnopenableFiles) {

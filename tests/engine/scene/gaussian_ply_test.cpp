@@ -127,9 +127,9 @@ void expect_activated(const GaussianCloud& cloud, int n, int degree) {
 }
 
 TEST(GaussianPly, ReadsTheRealInriaFile) {
-  const std::string path = std::string(SKYTOPIA_TESTDATA_DIR) + "/inria-sh3-9080.ply";
+  const std::string path = std::string(SKYTOPIA_TESTDATA_DIR) + "/inria-sh3-3027.ply";
   const GaussianCloud cloud = read_gaussian_ply(path);
-  ASSERT_EQ(cloud.size(), 9080u);
+  ASSERT_EQ(cloud.size(), 3027u);
   EXPECT_EQ(cloud.sh_degree, 3);
   ASSERT_TRUE(cloud.consistent());
   expect_activated(cloud);
@@ -336,7 +336,7 @@ TEST(GaussianPly, WritesTheInriaLayout) {
 
 TEST(GaussianPly, RealFileSurvivesARoundTrip) {
   const GaussianCloud cloud =
-      read_gaussian_ply(std::string(SKYTOPIA_TESTDATA_DIR) + "/inria-sh3-9080.ply");
+      read_gaussian_ply(std::string(SKYTOPIA_TESTDATA_DIR) + "/inria-sh3-3027.ply");
   const std::string path = temp_dir() + "/again.ply";
   write_gaussian_ply(cloud, path);
   expect_near_cloud(cloud, read_gaussian_ply(path));

@@ -39,8 +39,8 @@ TEST(SceneImport, TransformCloudMovesMeansScalesAndRotations) {
 
 TEST(SceneImport, RealCapturePlacedOnTheFloorWithAField) {
   ImportOptions o;
-  const Scene s = import_capture(std::string(SKYTOPIA_TESTDATA_DIR) + "/inria-sh3-9080.ply", o);
-  EXPECT_EQ(s.spec.gaussian_count, 9080u);
+  const Scene s = import_capture(std::string(SKYTOPIA_TESTDATA_DIR) + "/inria-sh3-3027.ply", o);
+  EXPECT_EQ(s.spec.gaussian_count, 3027u);
   EXPECT_EQ(s.spec.sh_degree, 3);
   EXPECT_EQ(s.spec.sdf_source, "gaussians");
   EXPECT_FLOAT_EQ(s.spec.bounds.min.z(), 0.f);
@@ -57,13 +57,13 @@ TEST(SceneImport, RealCapturePlacedOnTheFloorWithAField) {
 TEST(SceneImport, SavedSceneLoadsBack) {
   ImportOptions o;
   o.id = "garden";
-  const Scene s = import_capture(std::string(SKYTOPIA_TESTDATA_DIR) + "/antimatter-22764.splat", o);
+  const Scene s = import_capture(std::string(SKYTOPIA_TESTDATA_DIR) + "/antimatter-5691.splat", o);
   const std::string dir = ::testing::TempDir() + "/import_roundtrip/garden";
   std::filesystem::remove_all(dir);
   save_scene(s, dir);
   const Scene back = load_scene(dir);
   EXPECT_EQ(back.spec.id, "garden");
-  EXPECT_EQ(back.gaussians.size(), 22764u);
+  EXPECT_EQ(back.gaussians.size(), 5691u);
   EXPECT_EQ(back.sdf.values(), s.sdf.values());
   // Saving again replaces it whole and leaves no temporary folders behind.
   save_scene(s, dir);

@@ -39,8 +39,8 @@ std::string record(const std::array<float, 3>& position, const std::array<float,
 
 TEST(SplatReader, ReadsTheRealAntimatterFile) {
   const GaussianCloud cloud =
-      read_splat(std::string(SKYTOPIA_TESTDATA_DIR) + "/antimatter-22764.splat");
-  ASSERT_EQ(cloud.size(), 22764u);
+      read_splat(std::string(SKYTOPIA_TESTDATA_DIR) + "/antimatter-5691.splat");
+  ASSERT_EQ(cloud.size(), 5691u);
   EXPECT_EQ(cloud.sh_degree, 0);
   ASSERT_TRUE(cloud.consistent());
   expect_activated(cloud);
