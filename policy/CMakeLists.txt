@@ -19,10 +19,11 @@ add_library(skytopia_policy STATIC
   probes.cpp
   encoder_pretraining.cpp
   optical_flow.cpp
+  threads.cpp
 )
 target_link_libraries(skytopia_policy
   PUBLIC skytopia_core skytopia_eval skytopia_render nlohmann_json::nlohmann_json
-         ${TORCH_LIBRARIES})
+         ${TORCH_LIBRARIES} ${CMAKE_DL_LIBS})
 # Torch's flags carry -D_GLIBCXX_USE_CXX11_ABI; keep its include path as a system one so its
 # headers do not trip our warnings.
 target_include_directories(skytopia_policy SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})

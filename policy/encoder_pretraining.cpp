@@ -7,6 +7,7 @@
 #include "policy/checkpoint.h"
 #include "policy/objective.h"
 #include "policy/optical_flow.h"
+#include "policy/threads.h"
 #include "policy/trainer.h"
 
 namespace skytopia::policy {
@@ -50,8 +51,7 @@ EncoderPretrainSummary pretrain_encoder(const ModelConfig& m, const DemoDataset&
                                         const std::function<void(int, int, double)>& on_step) {
   if (data.image_size() != m.image_size)
     throw core::InputError("encoder pretraining", "data and model image sizes differ");
-  torch::set_num_threads(o.threads > 0 ? o.threads
-                                       : int(std::max(1u, std::thread::hardware_concurrency())));
+  set_threads(o.threads > 0 ? o.threads : int(std::thread::hardware_concurrency()));
   torch::manual_seed(o.seed);
   const int grid = m.image_size / m.encoder_patch;
   VideoEncoder encoder(m);

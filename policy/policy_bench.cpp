@@ -6,6 +6,7 @@
 #include "policy/checkpoint.h"
 #include "policy/deployed.h"
 #include "policy/flops.h"
+#include "policy/threads.h"
 
 namespace skytopia::policy {
 namespace {
@@ -34,7 +35,7 @@ std::pair<double, double> latency_ms(const std::function<void()>& query, int war
 }
 
 PolicyBench bench_policy(const Config& config, const PolicyBenchOptions& o) {
-  torch::set_num_threads(std::max(1, o.threads));
+  set_threads(o.threads);
   torch::manual_seed(0);
   const ModelConfig& m = config.model;
   SkytopiaModel full(m);

@@ -5,6 +5,7 @@
 #include "policy/dataset.h"
 #include "policy/deployed.h"
 #include "policy/objective.h"
+#include "policy/threads.h"
 
 namespace skytopia::policy {
 
@@ -19,7 +20,7 @@ SkytopiaAgent::SkytopiaAgent(SkytopiaAgentOptions options) : options_(std::move(
   if (options_.rtc_frozen < 0 || options_.rtc_frozen > kN / 2)
     throw core::InputError("--rtc", "frozen commands must be in [0, " + std::to_string(kN / 2) +
                                         "], got " + std::to_string(options_.rtc_frozen));
-  if (options_.threads > 0) torch::set_num_threads(options_.threads);
+  if (options_.threads > 0) set_threads(options_.threads);
   model_ = std::make_unique<Model>(options_.checkpoint);
 }
 

@@ -13,6 +13,7 @@
 #include "policy/checkpoint.h"
 #include "policy/learner.h"
 #include "policy/objective.h"
+#include "policy/threads.h"
 
 namespace skytopia::policy {
 namespace fs = std::filesystem;
@@ -143,8 +144,7 @@ TrainSummary train(const Config& config, const TrainOptions& options,
   if (!val_flights.empty())
     val_set = std::make_unique<DemoDataset>(val_flights, size, on_flight, extras);
 
-  torch::set_num_threads(t.threads > 0 ? t.threads
-                                       : int(std::max(1u, std::thread::hardware_concurrency())));
+  set_threads(t.threads > 0 ? t.threads : int(std::thread::hardware_concurrency()));
   torch::manual_seed(t.seed);
   const std::unique_ptr<Learner> learner = make ? make(config) : make_skytopia_learner(config);
   CheckpointMeta meta;

@@ -4,6 +4,7 @@
 #include "policy/baselines/network.h"
 #include "policy/checkpoint.h"
 #include "policy/skytopia_agent.h"
+#include "policy/threads.h"
 
 namespace skytopia::policy::baselines {
 namespace {
@@ -41,7 +42,7 @@ class NetworkAgent : public eval::Agent {
 }  // namespace
 
 PolicyBench bench_network(const Config& config, const PolicyBenchOptions& o) {
-  torch::set_num_threads(std::max(1, o.threads));
+  set_threads(o.threads);
   torch::manual_seed(0);
   std::shared_ptr<Network> net = make_network(config);
   Normalizer normalizer;

@@ -2,6 +2,7 @@
 sky_test(policy_config_test SOURCES config_test.cpp LIBS skytopia_policy LABELS unit)
 target_compile_definitions(policy_config_test PRIVATE
   SKYTOPIA_POLICY_CONFIGS="${PROJECT_SOURCE_DIR}/policy/configs")
+sky_test(threads_test SOURCES threads_test.cpp LIBS skytopia_policy LABELS unit)
 sky_test(dataset_test SOURCES dataset_test.cpp LIBS skytopia_policy LABELS unit)
 # The torch unit suites share one binary, compiled as one unit (SKYTOPIA_UNITY_TORCH).
 sky_test(policy_model_test
