@@ -7,8 +7,8 @@ Usage: scripts/bundle_baseline.py NAME --commit REV [--steps 1000] [--seeds 0,1,
 Reads runs/baselines/NAME (config.json, loss.csv, deployed.pt) and its evaluation
 runs/baselines/eval_NAME_sSTEPS/table.json, then writes assets/policy/NAME.pt and the sidecar
 assets/policy/NAME.json: the commands, data, commit and metrics that produced it. REV is the
-commit of the binary that trained it. A checkpoint over 20 MB is refused (the README gives the
-command that makes it instead).
+commit of the binary that trained it. A checkpoint over 20 MB is refused (docs/baselines.md gives
+the command that makes it instead).
 """
 import argparse
 import csv

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The paper's experiments on this platform, step by step, as the README reports them. Every step
-# is resumable: run it again and it skips what is finished (train resumes from its checkpoint).
+# The paper's experiments on this platform, step by step, as docs/experiments/ reports them. Every
+# step is resumable: run it again and it skips what is finished (train resumes from its checkpoint).
 # Long steps belong in the background, e.g.
 #   setsid nohup bash scripts/experiments.sh baselines > runs/baselines.log 2>&1 &
 set -euo pipefail

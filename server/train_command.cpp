@@ -74,7 +74,7 @@ void run_train(const TrainArgs& a, const std::string& command) {
   policy::Config config = policy::read_config(a.config);
   if (a.threads > 0) config.train.threads = a.threads;
   // L_fwd and L_inv are only as good as f_phi's latents, and a random f_phi's carry no motion
-  // (README, "Probes and the encoder"); a fresh run that would use one says so as it starts.
+  // (docs/policy.md, "Encoder pretraining"); a fresh run that would use one says so as it starts.
   const bool random_encoder = config.method == "skytopia" && a.encoder.empty() && a.init.empty() &&
                               (config.train.lambda_fwd > 0 || config.train.lambda_inv > 0);
   policy::TrainOptions o{.data_dir = a.data,

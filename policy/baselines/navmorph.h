@@ -22,7 +22,7 @@
 // zero chunks standing in before there are enough, as training pads a flight's start), with z the
 // posterior's mean: flight sees what training saw. (The first trained run carried the state and
 // the bank over the whole episode, hundreds of steps where training saw context + 1; without
-// history_dropout it hovered near the start either way: README, Baselines.)
+// history_dropout it hovered near the start either way: docs/experiments/2026-12-v1-baselines.md.)
 #pragma once
 
 #include <deque>

@@ -3,7 +3,7 @@
      loopback interface. Cyclone 0.10 does not use multicast on `lo` unless told to, and without it
      discovery reaches only the ~10 participants its unicast port scan covers; so multicast is set
      explicitly here. To reach other hosts, point CYCLONEDDS_URI at cyclonedds-network.xml (or
-     your own file) on every machine; see the README, section "DDS". -->
+     your own file) on every machine; see docs/dds.md, "Configuration". -->
 <CycloneDDS xmlns="https://cdds.io/config">
   <Domain Id="any">
     <General>
