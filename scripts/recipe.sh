@@ -20,8 +20,12 @@ Stages (in this order; each needs the ones above it):
             DAGGER_PER_SCENE flights per scene into DATA, then trains RUNS/roundk from the
             previous round's weights on everything collected (STEPS more steps)
   eval      the last round on the frozen OOD benchmark (assets/benchmark/ood.json), point,
-            image and free, seeds SEEDS, into RUNS/eval_ood (EPISODES: an episode file instead)
-  all       every stage
+            image and free, seeds SEEDS, into RUNS/eval_ood (EPISODES: an episode file instead),
+            and goal-follower on the same episodes into RUNS/eval_goal_follower
+  probe     the goal-input probe of the last round on DATA into RUNS/probe_goals.txt
+  bundle    the last round as assets/policy/skytopia.pt with its sidecar (scripts/bundle_policy.py,
+            COMMIT the commit of the binary, default HEAD)
+  all       every stage but bundle
 
 Environment (defaults in brackets):
   SKYTOPIA [build/dev/bin/skytopia]  CONFIG [policy/configs/skytopia_vision.json]
@@ -103,13 +107,27 @@ stage_eval() {
   stage "eval: $last on ${EPISODES:-the OOD benchmark}"
   "$B" eval --agent skytopia --checkpoint "$last/deployed.pt" "${episodes[@]}" \
     --modes point,image,free --seeds "$SEEDS" --threads "$THREADS" --out "$RUNS/eval_ood"
+  "$B" eval --agent goal-follower "${episodes[@]}" --modes point,image,free --seeds "$SEEDS" \
+    --threads "$THREADS" --out "$RUNS/eval_goal_follower"
+}
+
+stage_probe() {
+  stage "probe: the goal inputs of $RUNS/round$ROUNDS"
+  "$B" probe --checkpoint "$RUNS/round$ROUNDS/deployed.pt" --data "$DATA" --windows 2000 --goals |
+    tee "$RUNS/probe_goals.txt"
+}
+
+stage_bundle() {
+  stage "bundle: $RUNS/round$ROUNDS as assets/policy/skytopia.pt"
+  python3 scripts/bundle_policy.py --commit "${COMMIT:-$(git rev-parse --short HEAD)}" \
+    --runs "$RUNS" --data "$DATA" --round "$ROUNDS" --probe "$RUNS/probe_goals.txt"
 }
 
 [ $# -gt 0 ] || { usage; exit 2; }
 for s in "$@"; do
   case "$s" in
-    data | encoder | train | dagger | eval) "stage_$s" ;;
-    all) stage_data; stage_encoder; stage_train; stage_dagger; stage_eval ;;
+    data | encoder | train | dagger | eval | probe | bundle) "stage_$s" ;;
+    all) stage_data; stage_encoder; stage_train; stage_dagger; stage_eval; stage_probe ;;
     -h | --help) usage ;;
     *) echo "recipe: unknown stage '$s'" >&2; usage >&2; exit 2 ;;
   esac
