@@ -60,6 +60,7 @@ struct TrainProgress {
   double loss = 0;
   std::vector<LossValue> terms{};  ///< the Learner's terms, after the total
   double lr = 0;                   ///< the backbone group's
+  double grad_norm = 0;            ///< before clipping
   bool loading = false;            ///< still decoding the demonstrations (step counts flights then)
 };
 
