@@ -77,25 +77,27 @@ std::vector<std::string> agent_names() {
 
 std::string default_agent() { return agents().front().name; }
 
-void check_agent_name(const std::string& name) {
+void check_agent_name(const std::string& name, const std::string& input) {
   for (const std::string& n : agent_names())
     if (n == name) return;
+  const bool flag = input.rfind("--", 0) == 0;
   if (is_method(name))
-    throw core::InputError("--agent", "'" + name + "' has no checkpoint: " + SKYTOPIA_ASSETS_DIR +
-                                          "/policy/" + name +
-                                          ".pt is missing; pass --checkpoint RUN/deployed.pt");
+    throw core::InputError(input, "'" + name + "' has no checkpoint: " + SKYTOPIA_ASSETS_DIR +
+                                      "/policy/" + name + ".pt is missing" +
+                                      (flag ? "; pass --checkpoint RUN/deployed.pt" : ""));
   std::string known;
   for (const std::string& n : agent_names()) known += (known.empty() ? "" : ", ") + n;
-  throw core::InputError("--agent", "unknown agent '" + name + "' (known: " + known + ")");
+  throw core::InputError(input, "unknown agent '" + name + "' (known: " + known + ")");
 }
 
-void check_agent(const std::string& name, const AgentOverrides& overrides) {
-  if (overrides.checkpoint.empty()) return check_agent_name(name);
+void check_agent(const std::string& name, const AgentOverrides& overrides, const std::string& input,
+                 const std::string& checkpoint_input) {
+  if (overrides.checkpoint.empty()) return check_agent_name(name, input);
   if (!is_method(name)) {
     std::string methods;
     for (const char* m : policy::kMethods) methods += std::string(methods.empty() ? "" : ", ") + m;
-    throw core::InputError("--checkpoint", "only learned policies (--agent " + methods +
-                                               ") take a checkpoint, not '" + name + "'");
+    throw core::InputError(checkpoint_input, "only learned policies (" + input + " " + methods +
+                                                 ") take a checkpoint, not '" + name + "'");
   }
 }
 

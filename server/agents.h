@@ -31,8 +31,9 @@ std::vector<std::string> agent_names();
 /// The first of agents(): the bundled policy when it is installed, else the expert.
 std::string default_agent();
 
-/// Throws core::InputError naming --agent unless `name` is in agent_names().
-void check_agent_name(const std::string& name);
+/// Throws core::InputError naming `input` unless `name` is in agent_names(). `input` is the
+/// caller's name for it: a flag on the command line ("--agent"), a field in a request ("agent").
+void check_agent_name(const std::string& name, const std::string& input = "--agent");
 
 struct AgentOverrides {
   std::string checkpoint;  ///< fly these weights (eval --checkpoint); the agent's name must be
@@ -40,8 +41,12 @@ struct AgentOverrides {
   int rtc_frozen = 0;      ///< real-time chunking for learned policies (eval --rtc)
 };
 
-/// check_agent_name, and that a checkpoint override goes with the learned policy's name.
-void check_agent(const std::string& name, const AgentOverrides& overrides);
+/// check_agent_name, and that a checkpoint override goes with the learned policy's name;
+/// `input` and `checkpoint_input` are the caller's names for the two (collect: --learner,
+/// --dagger).
+void check_agent(const std::string& name, const AgentOverrides& overrides,
+                 const std::string& input = "--agent",
+                 const std::string& checkpoint_input = "--checkpoint");
 
 /// A fresh agent for `scene` (which must outlive it). Throws core::InputError naming --agent for
 /// an unknown name, or naming the checkpoint when it cannot be read.

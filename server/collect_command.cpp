@@ -85,7 +85,7 @@ void check_args(const CollectArgs& a) {
     throw core::InputError(a.dagger.empty() ? "--round" : "--dagger",
                            "a DAgger round (--round 1 or more) flies a --dagger checkpoint, and "
                            "round 0 (the expert's) flies none");
-  if (!a.dagger.empty()) check_agent(a.learner, {.checkpoint = a.dagger});
+  if (!a.dagger.empty()) check_agent(a.learner, {.checkpoint = a.dagger}, "--learner", "--dagger");
   learner_modes(a.modes);
 }
 

@@ -289,7 +289,7 @@ std::vector<std::shared_ptr<GroundStation::Flight>> GroundStation::launch(
 }
 
 std::string GroundStation::fly(const FlightRequest& r) {
-  check_agent_name(r.agent);
+  check_agent_name(r.agent, "agent");
   std::shared_ptr<LoadedScene> s = scene(r.scene);
   const eval::Episode e = plan(r, *s);
   return launch(s, e, r, {r.agent}, "").front()->id;
@@ -299,7 +299,7 @@ Comparison GroundStation::compare(const CompareRequest& c) {
   if (c.agents.size() < 2 || c.agents.size() > protocol::kMaxCompareAgents)
     throw core::InputError("agents", "give 2 to " + std::to_string(protocol::kMaxCompareAgents) +
                                          " agents, not " + std::to_string(c.agents.size()));
-  for (const std::string& a : c.agents) check_agent_name(a);
+  for (const std::string& a : c.agents) check_agent_name(a, "agents");
   FlightRequest r = c.flight;
   eval::Episode episode;
   std::shared_ptr<LoadedScene> s;

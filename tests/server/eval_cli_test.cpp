@@ -179,6 +179,8 @@ TEST_F(EvalCli, BadArgumentsExitTwoNamingThem) {
   expect_bad_input("episodes info '" + (dir_ / "missing.json").string() + "'", "missing.json");
   expect_bad_input("collect --split ood --out " + (dir_ / "d").string(), "--split");
   expect_bad_input("collect --scenes indoor-07 --out " + (dir_ / "d").string(), "OOD");
+  expect_bad_input("collect --round 1 --dagger x.pt --learner pilot --out " + (dir_ / "d").string(),
+                   "--dagger: only learned policies (--learner skytopia");
   expect_bad_input("eval --agent expert" + o, "--episodes");
   expect_bad_input("eval --agent expert --episodes x.json", "--out");
   for (const char* bad : {"3/3", "1/3x"})
@@ -207,9 +209,10 @@ TEST_F(EvalCli, ShardsMergedGiveTheUnshardedTable) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.err.find("more than one folder"), std::string::npos) << r.err;
   // The merged folder holds every shard's results, as the unsharded run's folder does.
-  for (const auto& e : fs::recursive_directory_iterator(dir_ / "whole" / "episodes"))
-    if (e.is_regular_file())
-      EXPECT_EQ(slurp(dir_ / "merged" / fs::relative(e.path(), dir_ / "whole")), slurp(e.path()));
+  for (const auto& e : fs::recursive_directory_iterator(dir_ / "whole" / "episodes")) {
+    if (!e.is_regular_file()) continue;
+    EXPECT_EQ(slurp(dir_ / "merged" / fs::relative(e.path(), dir_ / "whole")), slurp(e.path()));
+  }
   EXPECT_EQ(count_files(dir_ / "merged" / "episodes"), 4u);
   const nlohmann::json whole = nlohmann::json::parse(slurp(dir_ / "whole" / "table.json"));
   const nlohmann::json merged = nlohmann::json::parse(slurp(dir_ / "merged" / "table.json"));

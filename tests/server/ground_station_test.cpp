@@ -361,12 +361,13 @@ TEST_F(Station, BadMessagesGetAnErrorAndTheStationCarriesOn) {
       {R"({"op":"fly","goal":[NaN,1,1]})", "not a JSON object"},
       {far.dump(), "outside the scene bounds"},
       {unknown_scene.dump(), "unknown scene"},
-      {unknown_agent.dump(), "unknown agent"},
+      {unknown_agent.dump(), "agent: unknown agent 'pilot'"},
       {bad_goal.dump(), "goal"},
       {bad_speed.dump(), "speed"},
       {R"({"op":"stop","flight":"f99"})", "no running flight"},
       {R"({"op":"compare","agents":["expert"],"goal":[1,1,1]})", "agents"},
-      {R"({"op":"compare","agents":["expert","pilot"],"goal":[1,1,1]})", "unknown agent"},
+      {R"({"op":"compare","agents":["expert","pilot"],"goal":[1,1,1]})",
+       "agents: unknown agent 'pilot'"},
       {R"({"op":"compare","from":999,"agents":["expert","expert"]})", "no recorded episode"},
       {R"({"op":"compare","from":1})", "agents"},
       {std::string(1100000, ' '), "over the"},
@@ -375,8 +376,11 @@ TEST_F(Station, BadMessagesGetAnErrorAndTheStationCarriesOn) {
     op->send(message);
     const json reply = json::parse(op->read());
     EXPECT_EQ(reply["op"], "error") << message.substr(0, 60);
-    EXPECT_NE(reply["message"].get<std::string>().find(expected), std::string::npos)
+    const std::string said = reply["message"].get<std::string>();
+    EXPECT_NE(said.find(expected), std::string::npos)
         << message.substr(0, 60) << " -> " << reply.dump();
+    // A browser is told the request's fields, never a command-line flag.
+    EXPECT_EQ(said.find("--"), std::string::npos) << said;
   }
   op->send_binary("\x01\x02");
   EXPECT_NE(json::parse(op->read())["message"].get<std::string>().find("binary"),
