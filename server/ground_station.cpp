@@ -13,7 +13,7 @@
 #include "engine/eval/episode_runner.h"
 #include "engine/eval/results_table.h"
 #include "engine/nav/difficulty.h"
-#include "engine/nav/episode_sampler.h"
+#include "engine/nav/episode_plan.h"
 #include "engine/nav/occupancy_grid.h"
 #include "engine/nav/planner.h"
 #include "engine/render/image_io.h"
@@ -212,7 +212,6 @@ std::shared_ptr<GroundStation::LoadedScene> GroundStation::scene(const std::stri
 eval::Episode GroundStation::plan(const FlightRequest& r, const LoadedScene& s) const {
   check_mode_and_speed(r);
   const scene::SceneSpec& spec = s.scene.spec;
-  const float z = nav::flight_altitude(spec);
   const auto check = [&](const Eigen::Vector3f& p, const std::string& what) {
     if (!p.allFinite()) throw core::InputError(what, "must be finite");
     if (p.x() < spec.bounds.min.x() || p.x() > spec.bounds.max.x() || p.y() < spec.bounds.min.y() ||
@@ -223,39 +222,18 @@ eval::Episode GroundStation::plan(const FlightRequest& r, const LoadedScene& s) 
   };
   check(r.goal, "goal");
   if (r.goal_yaw && !std::isfinite(*r.goal_yaw)) throw core::InputError("goal_yaw", "not finite");
-  Eigen::Vector3f start = Eigen::Vector3f::Zero();
-  if (r.start) {
-    check(*r.start, "start");
-    start = *r.start;
-  } else {
-    // A random free start with room around it, drawn from the request's seed.
-    core::Rng rng(r.seed);
-    bool found = false;
-    for (int attempt = 0; attempt < 10000 && !found; ++attempt) {
-      const Eigen::Vector2i c(rng.integer(0, s.grid.nx() - 1), rng.integer(0, s.grid.ny() - 1));
-      if (s.grid.free(c.x(), c.y()) && s.grid.clearance(c.x(), c.y()) >= 0.5f) {
-        start.head<2>() = s.grid.centre(c.x(), c.y());
-        found = nav::plan_path(s.grid, start.head<2>(), r.goal.head<2>()).has_value();
-      }
-    }
-    if (!found) throw core::InputError("start", "no free start reaches the goal");
-  }
-  start.z() = z;
-  const std::optional<nav::Path> path = nav::plan_path(s.grid, start.head<2>(), r.goal.head<2>());
-  if (!path) throw core::InputError("goal", "is not reachable from the start");
-
-  eval::Episode e;
-  e.scene_id = spec.id;
-  e.start_position = start;
-  e.start_yaw = std::isfinite(r.start_yaw) ? r.start_yaw : 0.f;
-  for (const Eigen::Vector2f& p : path->points) e.reference_path.emplace_back(p.x(), p.y(), z);
-  e.goal_position = e.reference_path.back();
-  e.geodesic_distance = std::max(path->length, 1e-3f);
-  e.euclidean_distance = (e.goal_position - e.start_position).norm();
-  e.subgoals = nav::subgoals_along(e.reference_path, 2.f);
+  if (r.start) check(*r.start, "start");
+  const std::optional<Eigen::Vector2f> start =
+      r.start ? std::optional(r.start->head<2>().eval())
+              : nav::random_start(s.grid, r.goal.head<2>(), r.seed);
+  if (!start) throw core::InputError("start", "no free start reaches the goal");
+  std::optional<eval::Episode> planned = nav::plan_episode(
+      spec, s.grid, *start, r.goal.head<2>(), std::isfinite(r.start_yaw) ? r.start_yaw : 0.f);
+  if (!planned) throw core::InputError("goal", "is not reachable from the start");
+  eval::Episode& e = *planned;
+  e.geodesic_distance = std::max(e.geodesic_distance, 1e-3f);
   // The operator's goal heading is the final goal view's.
-  if (r.goal_yaw && !e.subgoals.empty()) e.subgoals.back().yaw = *r.goal_yaw;
-  if (!e.subgoals.empty()) e.goal_yaw = e.subgoals.back().yaw;
+  if (r.goal_yaw) e.subgoals.back().yaw = e.goal_yaw = *r.goal_yaw;
   e.seed = r.seed;
   return e;
 }

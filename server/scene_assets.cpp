@@ -4,7 +4,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
-#include "engine/nav/episode_sampler.h"
+#include "engine/nav/episode_plan.h"
 #include "engine/nav/planner.h"
 
 namespace skytopia::server {

@@ -4,6 +4,7 @@ add_library(skytopia_nav
   occupancy_grid.cpp
   planner.cpp
   difficulty.cpp
+  episode_plan.cpp
   episode_sampler.cpp
   expert_agent.cpp
   waypoint_tracker.cpp

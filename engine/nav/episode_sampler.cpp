@@ -53,12 +53,6 @@ void check_options(const SamplerOptions& o) {
   if (!(o.min_ratio >= 1.f)) bad("min_ratio must be at least 1");
 }
 
-// Heading of segment a-b in the horizontal plane, or `fallback` when it has no horizontal extent.
-float heading(const Eigen::Vector3f& a, const Eigen::Vector3f& b, float fallback) {
-  const Eigen::Vector2f d = (b - a).head<2>();
-  return d.squaredNorm() > 0.f ? std::atan2(d.y(), d.x()) : fallback;
-}
-
 }  // namespace
 
 void geodesic_range(const scene::Aabb& bounds, float* min_m, float* max_m) {
@@ -66,39 +60,6 @@ void geodesic_range(const scene::Aabb& bounds, float* min_m, float* max_m) {
   const float diagonal = std::hypot(size.x(), size.y());
   *min_m = std::clamp(0.2f * diagonal, 2.f, 40.f);
   *max_m = std::clamp(0.75f * diagonal, 2.f, 40.f);
-}
-
-float flight_altitude(const scene::SceneSpec& spec) {
-  return 0.5f * (spec.flight_z_min + spec.flight_z_max);
-}
-
-std::vector<eval::Subgoal> subgoals_along(const std::vector<Eigen::Vector3f>& path, float spacing) {
-  SKY_DEMAND(spacing > 0.f);
-  std::vector<eval::Subgoal> out;
-  if (path.empty()) return out;
-  std::vector<double> s(path.size(), 0.0);  // arc length at each vertex
-  for (size_t k = 1; k < path.size(); ++k) {
-    s[k] = s[k - 1] + static_cast<double>((path[k] - path[k - 1]).norm());
-  }
-  const double total = s.back();
-  float yaw = 0.f;  // heading of the segment being walked, carried over degenerate ones
-  size_t seg = 0;
-  // s = m * spacing rather than a running sum, so long paths do not drift off the spacing.
-  for (int m = 1;; ++m) {
-    const double at = static_cast<double>(m) * spacing;
-    if (at >= total) break;
-    while (seg + 2 < path.size() && s[seg + 1] <= at) {
-      yaw = heading(path[seg], path[seg + 1], yaw);
-      ++seg;
-    }
-    yaw = heading(path[seg], path[seg + 1], yaw);
-    const double len = s[seg + 1] - s[seg];
-    const float t = len > 0.0 ? static_cast<float>((at - s[seg]) / len) : 0.f;
-    out.push_back({path[seg] + t * (path[seg + 1] - path[seg]), yaw, static_cast<float>(at)});
-  }
-  for (size_t k = seg; k + 1 < path.size(); ++k) yaw = heading(path[k], path[k + 1], yaw);
-  out.push_back({path.back(), yaw, static_cast<float>(total)});
-  return out;
 }
 
 eval::EpisodeSet sample_episodes(const scene::Scene& scene, const OccupancyGrid& grid,
@@ -130,8 +91,6 @@ eval::EpisodeSet sample_episodes(const scene::Scene& scene, const OccupancyGrid&
                                         " or more, so no episode can start there");
   }
 
-  const float z = flight_altitude(spec);
-  const auto lift = [z](const Eigen::Vector2f& p) { return Eigen::Vector3f(p.x(), p.y(), z); };
   const core::Rng seeds(options.seed);
   set.episodes.reserve(static_cast<size_t>(options.count));
   for (int index = 0; index < options.count; ++index) {
@@ -179,22 +138,14 @@ eval::EpisodeSet sample_episodes(const scene::Scene& scene, const OccupancyGrid&
         if (!path || path->length < lo || path->length > hi) continue;
         const float ratio = path->length / euclidean;
         if (ratio < options.min_ratio && !rng.chance(keep_rate(options, ratio) / upper)) continue;
-        eval::Episode e;
+        float yaw = rng.uniform(-std::numbers::pi_v<float>, std::numbers::pi_v<float>);
+        // The float draw can round up to the open end.
+        if (yaw >= std::numbers::pi_v<float>) yaw = -std::numbers::pi_v<float>;
+        eval::Episode e = episode_along(spec, *path, yaw, options.subgoal_spacing);
         char id[16];
         std::snprintf(id, sizeof(id), "%04d", index);
         e.episode_id = spec.id + "/" + id;
-        e.scene_id = spec.id;
-        e.start_position = lift(a);
-        e.start_yaw = rng.uniform(-std::numbers::pi_v<float>, std::numbers::pi_v<float>);
-        // The float draw can round up to the open end.
-        if (e.start_yaw >= std::numbers::pi_v<float>) e.start_yaw = -std::numbers::pi_v<float>;
-        e.goal_position = lift(b);
-        for (const Eigen::Vector2f& p : path->points) e.reference_path.push_back(lift(p));
-        e.geodesic_distance = path->length;
-        e.euclidean_distance = euclidean;
         e.seed = episode_seed;
-        e.subgoals = subgoals_along(e.reference_path, options.subgoal_spacing);
-        e.goal_yaw = e.subgoals.back().yaw;
         e.difficulty = measure_difficulty(grid, e);
         if (!meets(*e.difficulty, options.difficulty)) continue;
         episode = std::move(e);

@@ -17,6 +17,7 @@
 
 #include "engine/eval/episode.h"
 #include "engine/nav/difficulty.h"
+#include "engine/nav/episode_plan.h"
 #include "engine/nav/occupancy_grid.h"
 #include "engine/scene/scene_folder.h"
 
@@ -26,13 +27,13 @@ struct SamplerOptions {
   int count = 100;
   uint64_t seed = 0;
   float inflation = kDefaultInflation;
-  float min_clearance = 0.5f;  ///< at the start and the goal, m
-  float min_geodesic = 0.f;    ///< 0: chosen from the scene size (see geodesic_range)
-  float max_geodesic = 0.f;    ///< 0: chosen from the scene size
-  float min_ratio = 1.1f;      ///< geodesic / euclidean below this is "near-straight"
+  float min_clearance = kStartClearance;  ///< at the start and the goal, m
+  float min_geodesic = 0.f;               ///< 0: chosen from the scene size (see geodesic_range)
+  float max_geodesic = 0.f;               ///< 0: chosen from the scene size
+  float min_ratio = 1.1f;                 ///< geodesic / euclidean below this is "near-straight"
   /// Probability of keeping a near-straight episode; negative: Habitat's 20 (ratio - 0.98)^2.
   float straight_keep = -1.f;
-  float subgoal_spacing = 2.f;  ///< metres between image-goal subgoals along the path
+  float subgoal_spacing = kSubgoalSpacing;  ///< metres between image-goal subgoals along the path
   /// Episodes must meet this level (nav/difficulty.h); every episode's measures are stored.
   DifficultyLevel difficulty = DifficultyLevel::kAny;
   int max_attempts_per_episode = 5000;
@@ -42,16 +43,9 @@ struct SamplerOptions {
 /// diagonal, clamped to [2, 40] m.
 void geodesic_range(const scene::Aabb& bounds, float* min_m, float* max_m);
 
-/// The flight altitude episodes use: the middle of the band.
-float flight_altitude(const scene::SceneSpec& spec);
-
 /// Throws core::InputError naming the scene when it cannot yield `count` episodes.
 eval::EpisodeSet sample_episodes(const scene::Scene& scene, const OccupancyGrid& grid,
                                  const SamplerOptions& options);
 eval::EpisodeSet sample_episodes(const scene::Scene& scene, const SamplerOptions& options);
-
-/// Subgoals every `spacing` metres along a path (by arc length), yaw along the local tangent; the
-/// last subgoal is at the goal with the last segment's heading.
-std::vector<eval::Subgoal> subgoals_along(const std::vector<Eigen::Vector3f>& path, float spacing);
 
 }  // namespace skytopia::nav
