@@ -70,8 +70,7 @@ std::vector<RunOutcome> distribute(const std::vector<RunSpec>& runs,
   const std::string evaluation = unique_id("eval-");
   const std::string settings = format_settings(options.settings);
   std::vector<std::string> episode_json(runs.size());
-  for (size_t i = 0; i < runs.size(); ++i)
-    episode_json[i] = eval::format_episodes(eval::EpisodeSet{{runs[i].episode}, std::nullopt});
+  for (size_t i = 0; i < runs.size(); ++i) episode_json[i] = eval::format_episode(runs[i].episode);
 
   struct Out {
     size_t run;
@@ -274,12 +273,8 @@ void run_worker(const WorkerOptions& options, const std::atomic<bool>& stop) {
       const RunSettings settings = parse_settings(settings_text, source);
       auto& cache = caches[settings_text];
       if (!cache) cache = std::make_unique<RunCache>(settings);
-      eval::EpisodeSet set = eval::parse_episodes(dds::text(j.episode.json), source);
-      if (set.episodes.size() != 1)
-        throw core::InputError(source,
-                               "holds " + std::to_string(set.episodes.size()) + " episodes, not 1");
       RunSpec run;
-      run.episode = std::move(set.episodes.front());
+      run.episode = eval::parse_episode(dds::text(j.episode.json), source);
       run.agent = dds::text(j.agent);
       run.overrides = {.checkpoint = dds::text(j.checkpoint), .rtc_frozen = j.rtc};
       const auto mode = eval::parse_goal_mode(dds::text(j.mode));

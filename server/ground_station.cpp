@@ -284,9 +284,7 @@ Comparison GroundStation::compare(const CompareRequest& c) {
   if (c.from) {
     const std::optional<EpisodeRow> row = store_ ? store_->episode(*c.from) : std::nullopt;
     if (!row) throw core::InputError("from", "no recorded episode " + std::to_string(*c.from));
-    const eval::EpisodeSet set = eval::parse_episodes(
-        "{\"episodes\": [" + row->info.episode_json + "]}", "episode " + std::to_string(*c.from));
-    episode = set.episodes.at(0);
+    episode = eval::parse_episode(row->info.episode_json, "episode " + std::to_string(*c.from));
     r.scene = row->info.scene_id;
     r.seed = row->info.seed;
     if (r.mode.empty()) r.mode = row->info.mode;
@@ -310,9 +308,7 @@ void GroundStation::run_flight(std::shared_ptr<Flight> f) {
   const eval::GoalMode mode = *eval::parse_goal_mode(f->request.mode);
   std::lock_guard<std::mutex> busy(f->scene->busy);
   const scene::Scene& s = f->scene->scene;
-  eval::EpisodeSet one;
-  one.episodes.push_back(f->episode);
-  const json episode_json = json::parse(eval::format_episodes(one))["episodes"][0];
+  const json episode_json = json::parse(eval::format_episode(f->episode));
   // The row is made here, not by the recorder, so that the events can name it.
   int64_t record = -1;
   if (store_) {

@@ -49,14 +49,12 @@ Recording parse_recording(const core::JsonReader& r) {
 }
 
 std::string flight_meta(const Flight& f, const std::string& key) {
-  EpisodeSet one;
-  one.episodes.push_back(f.episode);
   const json meta = {
       {"format", "skytopia-flight"},
       {"version", kDemoFormatVersion},
       {"key", key},
       {"image_size", f.image_size},
-      {"episode", json::parse(format_episodes(one))["episodes"][0]},
+      {"episode", json::parse(format_episode(f.episode))},
       {"termination", termination_name(f.outcome.termination)},
       {"steps", f.steps.size()},
       {"path_length", f.outcome.path_length},
@@ -87,8 +85,7 @@ FlightInfo flight_info(const std::string& shard, const std::string& key, const s
   FlightInfo f;
   f.shard = shard;
   f.key = key;
-  EpisodeSet one = parse_episodes(json{{"episodes", {r.at("episode")}}}.dump(), source);
-  f.episode = std::move(one.episodes.at(0));
+  f.episode = parse_episode(r.at("episode").dump(), source);
   f.scene_id = f.episode.scene_id;
   f.episode_id = f.episode.episode_id;
   f.recording = parse_recording(r);

@@ -69,7 +69,7 @@ json episode_json(const Episode& e) {
   };
 }
 
-Episode parse_episode(const json& j, const std::string& source) {
+Episode episode_from_json(const json& j, const std::string& source) {
   if (!j.is_object()) throw core::InputError(source, "an episode must be an object");
   const core::JsonReader r(j, source);
   Episode e;
@@ -140,7 +140,7 @@ EpisodeSet parse_episodes(const std::string& text, const std::string& source) {
   const json& episodes = episode_array(j, source);
   set.catalogue_version = catalogue_version(j, source);
   for (size_t i = 0; i < episodes.size(); ++i)
-    set.episodes.push_back(parse_episode(episodes[i], episode_source(episodes[i], i, source)));
+    set.episodes.push_back(episode_from_json(episodes[i], episode_source(episodes[i], i, source)));
   return set;
 }
 
@@ -152,12 +152,19 @@ EpisodeSet parse_episodes_lenient(const std::string& text, const std::string& so
   set.catalogue_version = catalogue_version(j, source);
   for (size_t i = 0; i < episodes.size(); ++i) {
     try {
-      set.episodes.push_back(parse_episode(episodes[i], episode_source(episodes[i], i, source)));
+      set.episodes.push_back(
+          episode_from_json(episodes[i], episode_source(episodes[i], i, source)));
     } catch (const core::InputError& e) {
       errors->push_back(e.what());
     }
   }
   return set;
+}
+
+std::string format_episode(const Episode& e) { return episode_json(e).dump(); }
+
+Episode parse_episode(const std::string& text, const std::string& source) {
+  return episode_from_json(core::parse_json(text, source), source);
 }
 
 std::string format_episodes(const EpisodeSet& set) {

@@ -4,7 +4,7 @@
 //   for (const eval::Episode& e : set.episodes) ...
 //   eval::write_episodes(set, "ood.json");                      // atomic
 //
-// File layout (README, "Episode files"):
+// File layout (docs/evaluation.md, "Episode files"):
 //   {"version": 1, "episodes": [{
 //      "episode_id": "indoor-07/0003", "scene_id": "indoor-07",
 //      "start_position": [x, y, z], "start_rotation": [w, x, y, z], "start_yaw": rad,
@@ -77,6 +77,11 @@ EpisodeSet parse_episodes_lenient(const std::string& text, const std::string& so
                                   std::vector<std::string>* errors);
 
 std::string format_episodes(const EpisodeSet& set);
+
+/// One episode as the object an episode file lists (compact JSON), and back: a recorded flight,
+/// a job for a worker. `source` names it in errors.
+std::string format_episode(const Episode& e);
+Episode parse_episode(const std::string& text, const std::string& source);
 EpisodeSet read_episodes(const std::string& path);
 /// Written through a temporary file and a rename.
 void write_episodes(const EpisodeSet& set, const std::string& path);

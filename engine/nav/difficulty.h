@@ -14,7 +14,7 @@
 // - min_clearance: the smallest clearance along the reference path, m (in the spirit of
 //   FlightBench's traversability obstruction: how tight the tightest passage is).
 //
-// Levels, each a condition on the measures (README, "Episode files"):
+// Levels, each a condition on the measures (docs/evaluation.md, "Episode files"):
 // - easy: the straight line is free;
 // - medium: the straight line is blocked;
 // - hard: blocked, and a detour of ratio >= 1.3 or a winding path of AOL >= 0.3 rad/m;

@@ -52,6 +52,23 @@ TEST(Episode, RoundTripKeepsEveryField) {
   EXPECT_TRUE(back.episodes[1].subgoals.empty());
 }
 
+TEST(Episode, OneEpisodeIsTheObjectAFileLists) {
+  const Episode a = sample_episode();
+  const std::string one = format_episode(a);
+  const nlohmann::json listed =
+      nlohmann::json::parse(format_episodes({{a}, std::nullopt}))["episodes"][0];
+  EXPECT_EQ(nlohmann::json::parse(one), listed);
+  const Episode b = parse_episode(one, "row 7");
+  EXPECT_EQ(format_episode(b), one);
+  EXPECT_EQ(b.reference_path, a.reference_path);
+  try {
+    parse_episode("[1, 2]", "row 7");
+    FAIL() << "an array is not an episode";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("row 7"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Episode, HabitatStyleStartRotationIsWxyz) {
   const nlohmann::json j =
       nlohmann::json::parse(format_episodes({{sample_episode()}, std::nullopt}));
