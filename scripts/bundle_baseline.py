@@ -49,6 +49,23 @@ def losses(run: Path):
     return val, float(rows[-1]["seconds"]), int(rows[-1]["step"])
 
 
+def check_commit(rev: str):
+    known = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--verify", "-q",
+                            rev + "^{commit}"], stdout=subprocess.DEVNULL)
+    if known.returncode != 0:
+        fail(f"--commit {rev}: not a commit of this repository")
+
+
+def deployed_mb(deployed: Path) -> float:
+    """The size of a finished run's deployed checkpoint, refused over the assets/ limit."""
+    if not deployed.is_file():
+        fail(f"{deployed}: not found (the run has not finished)")
+    size_mb = deployed.stat().st_size / 2**20
+    if size_mb > LIMIT_MB:
+        fail(f"{deployed}: {size_mb:.1f} MB, over the {LIMIT_MB} MB limit for assets/")
+    return size_mb
+
+
 def flights(data: Path) -> int:
     return sum(1 for _ in data.glob("*/*/flight.json"))
 
@@ -64,20 +81,13 @@ def main():
     p.add_argument("--note", default="", help="a note on the run or its evaluation, kept in the sidecar")
     a = p.parse_args()
 
-    known = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--verify", "-q",
-                            a.commit + "^{commit}"], stdout=subprocess.DEVNULL)
-    if known.returncode != 0:
-        fail(f"--commit {a.commit}: not a commit of this repository")
+    check_commit(a.commit)
     run = ROOT / "runs" / "baselines" / a.name
     evaluation = ROOT / "runs" / "baselines" / f"eval_{a.name}_s{a.steps}"
     config = read_json(run / "config.json")
     table = read_json(evaluation / "table.json")
     deployed = run / "deployed.pt"
-    if not deployed.is_file():
-        fail(f"{deployed}: not found (the run has not finished)")
-    size_mb = deployed.stat().st_size / 2**20
-    if size_mb > LIMIT_MB:
-        fail(f"{deployed}: {size_mb:.1f} MB, over the {LIMIT_MB} MB limit for assets/")
+    size_mb = deployed_mb(deployed)
     val, seconds, last_step = losses(run)
     if last_step != a.steps:
         fail(f"{run}/loss.csv ends at step {last_step}, not {a.steps}")

@@ -15,10 +15,9 @@ import collections
 import json
 import re
 import shutil
-import subprocess
 from pathlib import Path
 
-from bundle_baseline import LIMIT_MB, ROOT, fail, losses, read_json
+from bundle_baseline import ROOT, check_commit, deployed_mb, fail, losses, read_json
 
 
 def data_summary(data: Path):
@@ -67,21 +66,14 @@ def main():
     p.add_argument("--note", default="", help="a note on the run or its evaluation")
     a = p.parse_args()
 
-    known = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--verify", "-q",
-                            a.commit + "^{commit}"], stdout=subprocess.DEVNULL)
-    if known.returncode != 0:
-        fail(f"--commit {a.commit}: not a commit of this repository")
+    check_commit(a.commit)
     run = a.runs / f"round{a.round}"
     evaluation = a.eval or a.runs / "eval_ood"
     config = read_json(run / "config.json")
     if config.get("method", "skytopia") != "skytopia":
         fail(f"{run}: a '{config['method']}' run, not Skytopia (scripts/bundle_baseline.py)")
     deployed = run / "deployed.pt"
-    if not deployed.is_file():
-        fail(f"{deployed}: not found (the run has not finished)")
-    size_mb = deployed.stat().st_size / 2**20
-    if size_mb > LIMIT_MB:
-        fail(f"{deployed}: {size_mb:.1f} MB, over the {LIMIT_MB} MB limit for assets/")
+    size_mb = deployed_mb(deployed)
     val, seconds, last_step = losses(run)
     table = read_json(evaluation / "table.json")
     rows = [r for r in table.get("rows", []) if r.get("agent") == config["name"]]
