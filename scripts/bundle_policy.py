@@ -1,13 +1,16 @@
 #!/usr/bin/env python3
-"""Bundles the last round of scripts/recipe.sh as the default Skytopia agent.
+"""Bundles the last round of scripts/recipe.sh as a Skytopia agent (by default the default one).
 
-Usage: scripts/bundle_policy.py --commit REV [--runs runs/vision] [--data data/vision]
-                                [--round K] [--eval DIR] [--probe FILE] [--note TEXT]
+Usage: scripts/bundle_policy.py --commit REV [--name skytopia] [--runs runs/vision]
+                                [--data data/vision] [--round K] [--eval DIR] [--probe FILE]
+                                [--note TEXT]
 
 Reads RUNS/roundK (config.json, loss.csv, deployed.pt), the evaluation DIR/table.json (default
 RUNS/eval_ood) and, when given, the goal-input probe's output, then writes
-assets/policy/skytopia.pt and its sidecar assets/policy/skytopia.json: the commands, the data (from
-DATA/manifest.json), the commit and the metrics. REV is the commit of the binary that trained it.
+assets/policy/NAME.pt and its sidecar assets/policy/NAME.json: the commands, the data (from
+DATA/manifest.json), the commit and the metrics. NAME is the agent's name in eval and serve; it
+must be the run's config name, which the agent reports, unless it is "skytopia" (the default
+agent, whose rows take its config's name). REV is the commit of the binary that trained it.
 A checkpoint over 20 MB is refused.
 """
 import argparse
@@ -42,20 +45,21 @@ def data_summary(data: Path):
 
 
 def probe_scores(path: Path):
-    """The goal-input rows of `skytopia probe --goals` output: 'name  score' per line."""
+    """The goal-input table of `skytopia probe --goals` output: '| input | score |' rows."""
     scores = {}
-    for line in path.read_text().splitlines():
-        m = re.match(r"\s*goal input (.+?)\s+(-?\d+\.\d+)\s*$", line)
+    for line in path.read_text().replace("\r", "\n").splitlines():
+        m = re.match(r"\| (.+?) \| (-?\d+\.\d+) \|$", line.strip())
         if m:
             scores[m.group(1)] = float(m.group(2))
     if not scores:
-        fail(f"{path}: no 'goal input' lines (the output of skytopia probe --goals)")
+        fail(f"{path}: no goal-input rows (the output of skytopia probe --goals)")
     return scores
 
 
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--commit", required=True, help="the commit of the binary that trained it")
+    p.add_argument("--name", default="skytopia", help="the agent's name: assets/policy/NAME.pt")
     p.add_argument("--runs", type=Path, default=Path("runs/vision"))
     p.add_argument("--data", type=Path, default=Path("data/vision"))
     p.add_argument("--round", type=int, default=0)
@@ -72,6 +76,8 @@ def main():
     config = read_json(run / "config.json")
     if config.get("method", "skytopia") != "skytopia":
         fail(f"{run}: a '{config['method']}' run, not Skytopia (scripts/bundle_baseline.py)")
+    if a.name != "skytopia" and a.name != config["name"]:
+        fail(f"--name {a.name}: the run's agent calls itself '{config['name']}'")
     deployed = run / "deployed.pt"
     size_mb = deployed_mb(deployed)
     val, seconds, last_step = losses(run)
@@ -80,14 +86,14 @@ def main():
     if not rows:
         fail(f"{evaluation}/table.json: no rows of '{config['name']}'")
     sidecar = {
-        "name": "skytopia",
+        "name": a.name,
         "description": config.get("description", ""),
-        "file": "assets/policy/skytopia.pt",
+        "file": f"assets/policy/{a.name}.pt",
         "kind": f"deployed checkpoint: backbone control pathway and action head ({size_mb:.1f} MB)",
         "config": config,
         "commands": a.command or [f"bash scripts/recipe.sh data encoder train"
                                   f"{' dagger' if a.round else ''} eval",
-                                  f"cp {deployed} assets/policy/skytopia.pt"],
+                                  f"cp {deployed} assets/policy/{a.name}.pt"],
         "data": data_summary(a.data),
         "commit": a.commit,
         "catalogue_version": 2,
@@ -108,9 +114,9 @@ def main():
     if a.note:
         sidecar["note"] = a.note
     assets = ROOT / "assets" / "policy"
-    shutil.copyfile(deployed, assets / "skytopia.pt")
-    (assets / "skytopia.json").write_text(json.dumps(sidecar, indent=2, ensure_ascii=False) + "\n")
-    print(f"assets/policy/skytopia.pt ({size_mb:.1f} MB) and skytopia.json written")
+    shutil.copyfile(deployed, assets / f"{a.name}.pt")
+    (assets / f"{a.name}.json").write_text(json.dumps(sidecar, indent=2, ensure_ascii=False) + "\n")
+    print(f"assets/policy/{a.name}.pt ({size_mb:.1f} MB) and {a.name}.json written")
 
 
 if __name__ == "__main__":
