@@ -25,6 +25,7 @@ add_library(skytopia_server STATIC
   frame_message.cpp
   scene_assets.cpp
   ground_station.cpp
+  ground_station_http.cpp
   serve_command.cpp
   dds_bridge.cpp
 )
