@@ -48,7 +48,6 @@ find_package(Torch REQUIRED)  # policy/ only; its imported targets must be visib
 add_subdirectory(engine)
 add_subdirectory(policy)
 add_subdirectory(policy/baselines)
-add_subdirectory(server/dds)
 add_subdirectory(server)
 
 if(SKYTOPIA_BUILD_TESTS)

@@ -1,5 +1,5 @@
-// The one `skytopia` binary. Each verb registers itself here; errors follow engine/core/error.h:
-// bad input exits 2 with one line naming the input, internal errors exit 1.
+// The one `skytopia` binary. Every verb is registered here (server/cli/commands.h); errors follow
+// engine/core/error.h: bad input exits 2 with one line naming the input, internal errors exit 1.
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
@@ -7,13 +7,7 @@
 #include <iostream>
 
 #include "engine/core/error.h"
-#include "server/bench_command.h"
-#include "server/dds_commands.h"
-#include "server/eval_commands.h"
-#include "server/probe_command.h"
-#include "server/scene_commands.h"
-#include "server/serve_command.h"
-#include "server/train_command.h"
+#include "server/cli/commands.h"
 
 int main(int argc, char** argv) {
   using namespace skytopia;
@@ -21,13 +15,17 @@ int main(int argc, char** argv) {
       "Skytopia Ground Station: monocular drone navigation in 3D Gaussian Splatting scenes"};
   app.set_version_flag("--version", std::string("skytopia ") + SKYTOPIA_VERSION);
   app.require_subcommand(1);
-  server::add_scene_commands(app);
-  server::add_eval_commands(app);
-  server::add_serve_command(app);
-  server::add_train_command(app);
-  server::add_bench_command(app);
-  server::add_probe_command(app);
-  server::add_dds_commands(app);
+  server::cli::add_scene_command(app);
+  server::cli::add_episodes_command(app);
+  server::cli::add_eval_command(app);
+  server::cli::add_collect_command(app);
+  server::cli::add_serve_command(app);
+  server::cli::add_train_command(app);
+  server::cli::add_pretrain_encoder_command(app);
+  server::cli::add_bench_command(app);
+  server::cli::add_probe_command(app);
+  server::cli::add_sim_node_command(app);
+  server::cli::add_worker_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

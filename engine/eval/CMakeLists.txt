@@ -14,6 +14,7 @@ add_library(skytopia_eval
   mapped_file.cpp
   demonstrations.cpp
   recorder.cpp
+  evaluation.cpp
 )
 target_link_libraries(skytopia_eval
   PUBLIC skytopia_core skytopia_scene skytopia_physics skytopia_render Eigen3::Eigen

@@ -1,5 +1,6 @@
 #include "engine/scene/scene_generator.h"
 
+#include <cstdio>
 #include <filesystem>
 
 #include "engine/core/error.h"
@@ -72,6 +73,18 @@ std::string ensure_scene(const CatalogueEntry& entry, const std::string& cache_d
   refuse_newer_cache(entry, cache_dir);
   save_scene(generate_scene(entry), dir.string());
   return dir.string();
+}
+
+std::string scene_dir(const std::string& target) {
+  if (std::filesystem::is_directory(target)) return target;
+  const CatalogueEntry* e = find_scene(target);
+  if (!e) throw core::InputError(target, "not a scene folder or a catalogue scene id");
+  // Missing, damaged or of an older catalogue version: generated.
+  if (!is_cached(*e, default_cache_dir())) {
+    refuse_newer_cache(*e, default_cache_dir());
+    std::fprintf(stderr, "generating %s first\n", e->id.c_str());
+  }
+  return ensure_scene(*e, default_cache_dir());
 }
 
 }  // namespace skytopia::scene

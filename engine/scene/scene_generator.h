@@ -3,6 +3,7 @@
 //   const scene::CatalogueEntry* e = scene::find_scene("indoor-01");
 //   std::string dir = scene::ensure_scene(*e, scene::default_cache_dir());  // generates if needed
 //   scene::Scene s = scene::load_scene(dir);
+//   scene::Scene t = scene::load_scene(scene::scene_dir("urban-03"));   // an id or a folder
 #pragma once
 
 #include <string>
@@ -32,5 +33,10 @@ void refuse_newer_cache(const CatalogueEntry& entry, const std::string& cache_di
 /// cache) throws core::InputError naming the folder, and nothing is overwritten.
 std::string ensure_scene(const CatalogueEntry& entry, const std::string& cache_dir,
                          bool force = false);
+
+/// A scene folder as given, or the cache folder of a catalogue id (ensure_scene in
+/// default_cache_dir(), saying so on stderr when it generates). Throws core::InputError naming
+/// `target` when it is neither.
+std::string scene_dir(const std::string& target);
 
 }  // namespace skytopia::scene

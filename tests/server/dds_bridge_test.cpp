@@ -1,6 +1,6 @@
 // The ground station on DDS: its streams as ROS 2 topics, goals taken from the domain, and a
 // flight of a vehicle that a sim-node simulates in another process.
-#include "server/dds_bridge.h"
+#include "server/station/dds_bridge.h"
 
 #include <gtest/gtest.h>
 
@@ -10,15 +10,16 @@
 
 #include "engine/core/error.h"
 #include "engine/scene/scene_folder.h"
+#include "engine/scene/scene_generator.h"
+#include "server/agents/agents.h"
 #include "server/dds/dds.h"
 #include "server/dds/messages.h"
 #include "server/dds/remote_vehicle.h"
-#include "server/ground_station.h"
-#include "server/scene_args.h"
+#include "server/station/ground_station.h"
 #include "tests/server/background_process.h"
 #include "tests/server/sample_episode.h"
 
-namespace skytopia::server {
+namespace skytopia::server::station {
 namespace {
 
 namespace fs = std::filesystem;
@@ -73,6 +74,7 @@ eval::Episode* Bridge::episode_ = nullptr;
 
 TEST_F(Bridge, AFlightIsOnRos2Topics) {
   StationOptions so;
+  so.agents = agents::roster();
   so.renderer = "cpu";
   so.render_threads = 1;
   so.frame_every = 10;
@@ -121,6 +123,7 @@ TEST_F(Bridge, AFlightIsOnRos2Topics) {
 
 TEST_F(Bridge, GoalsFromTheDomainStartFlightsAndBadOnesAreAnswered) {
   StationOptions so;
+  so.agents = agents::roster();
   so.renderer = "cpu";
   so.render_threads = 1;
   so.default_agent = "expert";
@@ -155,6 +158,7 @@ TEST_F(Bridge, TheStationFliesASimNodesVehicle) {
   ASSERT_TRUE(node.wait_for("scene indoor-01", seconds(120))) << node.err();
 
   StationOptions so;
+  so.agents = agents::roster();
   so.renderer = "cpu";
   so.render_threads = 1;
   so.frame_every = 5;
@@ -191,7 +195,8 @@ TEST_F(Bridge, ASimNodeAnswersBadResetsAndCarriesOn) {
                            {"sim-node", "--name", "remote2", "--domain", "51", "--threads", "1",
                             "--renderer", "cpu", "--camera-every", "5"});
   ASSERT_TRUE(node.wait_for("scene indoor-01", seconds(120))) << node.err();
-  const scene::Scene s = scene::load_scene(scene_dir("indoor-01"), scene::kSpecOnly | scene::kSdf);
+  const scene::Scene s =
+      scene::load_scene(scene::scene_dir("indoor-01"), scene::kSpecOnly | scene::kSdf);
   dds::Participant p({.domain = 51});
   dds::RemoteVehicle drone(p, s, {.name = "remote2", .timeout = milliseconds(20000)});
 
@@ -224,4 +229,4 @@ TEST_F(Bridge, ASimNodeAnswersBadResetsAndCarriesOn) {
 }
 
 }  // namespace
-}  // namespace skytopia::server
+}  // namespace skytopia::server::station

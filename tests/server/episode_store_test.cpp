@@ -1,4 +1,4 @@
-#include "server/episode_store.h"
+#include "server/station/episode_store.h"
 
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -18,7 +18,7 @@
 
 #include "engine/core/error.h"
 
-namespace skytopia::server {
+namespace skytopia::server::station {
 namespace {
 
 namespace fs = std::filesystem;
@@ -498,4 +498,4 @@ TEST_F(EpisodeStoreTest, ReadsWhileTheRecorderWrites) {
 }
 
 }  // namespace
-}  // namespace skytopia::server
+}  // namespace skytopia::server::station

@@ -1,7 +1,7 @@
 // The ground station through its real HTTP/WebSocket edge: roles, a flight streamed to its end and
 // recorded, stopping a flight, comparisons, the scene views the browser draws, the ops that
 // protocol.json lists, and bad messages that get errors while the station carries on.
-#include "server/ground_station.h"
+#include "server/station/ground_station.h"
 
 #include <gtest/gtest.h>
 
@@ -11,14 +11,13 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/scene/scene_folder.h"
-#include "server/agents.h"
-#include "server/frame_message.h"
-#include "server/protocol_constants.h"
-#include "server/scene_args.h"
+#include "server/agents/agents.h"
+#include "server/station/frame_message.h"
+#include "server/station/protocol_constants.h"
 #include "tests/server/sample_episode.h"
 #include "tests/server/ws_test_client.h"
 
-namespace skytopia::server {
+namespace skytopia::server::station {
 namespace {
 
 namespace fs = std::filesystem;
@@ -42,6 +41,7 @@ class Station : public ::testing::Test {
     fs::remove(db_);
     store_ = std::make_unique<EpisodeStore>(db_.string());
     StationOptions so;
+    so.agents = agents::roster();
     so.token = kToken;
     so.renderer = "cpu";
     so.render_threads = 2;
@@ -244,10 +244,10 @@ TEST_F(Station, ServesTheViewsTheBrowserDraws) {
   EXPECT_EQ(testing::http_get(port, "/api/scenes/indoor-01/points?max=0").result_int(), 400);
   const json agents = json::parse(testing::http_get(port, "/api/agents").body());
   ASSERT_GE(agents.size(), 2u);
-  // server::agents(), in its order: the bundled policy first when it is installed.
-  ASSERT_EQ(agents.size(), server::agents().size());
+  // agents::list(), in its order: the bundled policy first when it is installed.
+  ASSERT_EQ(agents.size(), agents::list().size());
   for (size_t i = 0; i < agents.size(); ++i) {
-    EXPECT_EQ(agents[i]["name"], server::agents()[i].name);
+    EXPECT_EQ(agents[i]["name"], agents::list()[i].name);
     EXPECT_EQ(agents[i]["privileged"].get<bool>(), agents[i]["name"] == "expert");
   }
 }
@@ -394,4 +394,4 @@ TEST_F(Station, BadMessagesGetAnErrorAndTheStationCarriesOn) {
 }
 
 }  // namespace
-}  // namespace skytopia::server
+}  // namespace skytopia::server::station

@@ -8,11 +8,12 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "server/ground_station.h"
+#include "server/agents/agents.h"
+#include "server/station/ground_station.h"
 #include "tests/server/sample_episode.h"
 #include "tests/server/ws_test_client.h"
 
-namespace skytopia::server {
+namespace skytopia::server::station {
 namespace {
 
 namespace fs = std::filesystem;
@@ -40,6 +41,7 @@ class Hostile : public ::testing::Test {
     store_ = std::make_unique<EpisodeStore>(db_.string());
     // Goal views refill so slowly that the test's own pace cannot matter.
     StationOptions so;
+    so.agents = agents::roster();
     so.token = kToken;
     so.renderer = "cpu";
     so.render_threads = 1;
@@ -135,4 +137,4 @@ TEST_F(Hostile, ViewersCannotGenerateScenesAndGoalViewsAreLimited) {
 }
 
 }  // namespace
-}  // namespace skytopia::server
+}  // namespace skytopia::server::station

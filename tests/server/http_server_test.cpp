@@ -1,6 +1,6 @@
 // The HTTP and WebSocket edge with a scripted handler: files, the API route, origin checks, the
 // message cap and a slow client's dropped frames. Clients are Beast's own synchronous ones.
-#include "server/http_server.h"
+#include "server/station/http_server.h"
 
 #include <gtest/gtest.h>
 
@@ -13,7 +13,7 @@
 
 #include "tests/server/ws_test_client.h"
 
-namespace skytopia::server {
+namespace skytopia::server::station {
 namespace {
 
 namespace fs = std::filesystem;
@@ -153,4 +153,4 @@ TEST_F(HttpServerTest, ASlowClientLosesDroppableFramesOnly) {
 }
 
 }  // namespace
-}  // namespace skytopia::server
+}  // namespace skytopia::server::station

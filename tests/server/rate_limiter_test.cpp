@@ -1,9 +1,9 @@
 // The token bucket on a clock the test moves: burst, refill, keys apart, and forgetting.
-#include "server/rate_limiter.h"
+#include "server/station/rate_limiter.h"
 
 #include <gtest/gtest.h>
 
-namespace skytopia::server {
+namespace skytopia::server::station {
 namespace {
 
 using std::chrono::milliseconds;
@@ -45,4 +45,4 @@ TEST(RateLimiter, ForgetsFullBucketsSoMemoryStaysBounded) {
 }
 
 }  // namespace
-}  // namespace skytopia::server
+}  // namespace skytopia::server::station

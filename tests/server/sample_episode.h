@@ -8,14 +8,14 @@
 #include "engine/eval/episode.h"
 #include "engine/nav/episode_sampler.h"
 #include "engine/scene/scene_folder.h"
-#include "server/scene_args.h"
+#include "engine/scene/scene_generator.h"
 
 namespace skytopia::testing {
 
 inline eval::Episode sample_episode(const std::string& scene_id, uint64_t seed,
                                     scene::Aabb* bounds = nullptr) {
   const scene::Scene s =
-      scene::load_scene(server::scene_dir(scene_id), scene::kSpecOnly | scene::kSdf);
+      scene::load_scene(scene::scene_dir(scene_id), scene::kSpecOnly | scene::kSdf);
   nav::SamplerOptions o;
   o.count = 1;
   o.seed = seed;

@@ -1,13 +1,13 @@
 // Which file a request target names: decoding, refused paths, symlinks out of the root, and the
 // plain good files, against a real folder tree.
-#include "server/static_files.h"
+#include "server/station/static_files.h"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 
-namespace skytopia::server {
+namespace skytopia::server::station {
 namespace {
 
 namespace fs = std::filesystem;
@@ -75,4 +75,4 @@ TEST(PercentDecode, DecodesEachEscapeOnceAndRefusesMalformedOnes) {
 }
 
 }  // namespace
-}  // namespace skytopia::server
+}  // namespace skytopia::server::station

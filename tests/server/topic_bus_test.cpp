@@ -1,6 +1,6 @@
 // TopicBus: topic filtering, bounded queues that drop their oldest message, and the lifetimes of
 // subscriptions and the bus across threads.
-#include "server/topic_bus.h"
+#include "server/station/topic_bus.h"
 
 #include <gtest/gtest.h>
 
@@ -13,7 +13,7 @@
 #include <utility>
 #include <vector>
 
-namespace skytopia::server {
+namespace skytopia::server::station {
 namespace {
 
 using std::chrono::milliseconds;
@@ -337,4 +337,4 @@ TEST(TopicBusTest, SubscriptionMayOutliveItsBus) {
 }
 
 }  // namespace
-}  // namespace skytopia::server
+}  // namespace skytopia::server::station

@@ -1,0 +1,128 @@
+#include "server/agents/agents.h"
+
+#include <algorithm>
+#include <filesystem>
+
+#include "engine/core/error.h"
+#include "engine/core/json_reader.h"
+#include "engine/eval/goal_follower.h"
+#include "engine/nav/expert_agent.h"
+#include "policy/baselines/baselines.h"
+#include "policy/config.h"
+
+namespace skytopia::server::agents {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr const char* kPolicyAgent = "skytopia";
+
+// Whether `name` is a learned method's (Skytopia or a baseline), which can fly any checkpoint of
+// it.
+bool is_method(const std::string& name) {
+  for (const char* m : policy::kMethods)
+    if (name == m) return true;
+  return false;
+}
+
+// assets/policy/NAME.pt, each described by the "description" of its sidecar NAME.json.
+std::vector<AgentInfo> installed_policies() {
+  std::vector<AgentInfo> out;
+  const fs::path dir = fs::path(SKYTOPIA_ASSETS_DIR) / "policy";
+  std::error_code ec;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
+    if (e.path().extension() != ".pt") continue;
+    AgentInfo a{.name = e.path().stem().string(), .checkpoint = e.path().string()};
+    a.description = "learned policy " + a.name;
+    fs::path sidecar = e.path();
+    sidecar.replace_extension(".json");
+    try {
+      const nlohmann::json j = core::parse_json(core::read_text_file(sidecar.string()), sidecar);
+      if (j.is_object() && j.contains("description") && j["description"].is_string())
+        a.description = j["description"].get<std::string>();
+    } catch (const core::InputError&) {
+      // A missing or broken sidecar only loses the description.
+    }
+    out.push_back(a);
+  }
+  std::sort(out.begin(), out.end(), [](const AgentInfo& a, const AgentInfo& b) {
+    return (a.name != kPolicyAgent) < (b.name != kPolicyAgent) ||
+           ((a.name != kPolicyAgent) == (b.name != kPolicyAgent) && a.name < b.name);
+  });
+  return out;
+}
+
+}  // namespace
+
+const std::vector<AgentInfo>& list() {
+  static const std::vector<AgentInfo> all = [] {
+    std::vector<AgentInfo> a = installed_policies();
+    const bool bundled = !a.empty() && a.front().name == kPolicyAgent;
+    std::vector<AgentInfo> builtin = {
+        {"expert", "the privileged A* expert: true state and map, the demonstrations' pilot", true},
+        {"goal-follower", "turns to the goal vector and flies straight at it (no map, no images)",
+         false},
+    };
+    // The bundled policy first, as the default; other learned policies after the built-ins.
+    a.insert(a.begin() + (bundled ? 1 : 0), builtin.begin(), builtin.end());
+    return a;
+  }();
+  return all;
+}
+
+std::vector<std::string> names() {
+  std::vector<std::string> names;
+  for (const AgentInfo& a : list()) names.push_back(a.name);
+  return names;
+}
+
+std::string default_agent() { return list().front().name; }
+
+void check_agent_name(const std::string& name, const std::string& input) {
+  for (const std::string& n : names())
+    if (n == name) return;
+  const bool flag = input.rfind("--", 0) == 0;
+  if (is_method(name))
+    throw core::InputError(input, "'" + name + "' has no checkpoint: " + SKYTOPIA_ASSETS_DIR +
+                                      "/policy/" + name + ".pt is missing" +
+                                      (flag ? "; pass --checkpoint RUN/deployed.pt" : ""));
+  std::string known;
+  for (const std::string& n : names()) known += (known.empty() ? "" : ", ") + n;
+  throw core::InputError(input, "unknown agent '" + name + "' (known: " + known + ")");
+}
+
+void check_agent(const std::string& name, const AgentOverrides& overrides, const std::string& input,
+                 const std::string& checkpoint_input) {
+  if (overrides.checkpoint.empty()) return check_agent_name(name, input);
+  if (!is_method(name)) {
+    std::string methods;
+    for (const char* m : policy::kMethods) methods += std::string(methods.empty() ? "" : ", ") + m;
+    throw core::InputError(checkpoint_input, "only learned policies (" + input + " " + methods +
+                                                 ") take a checkpoint, not '" + name + "'");
+  }
+}
+
+std::unique_ptr<eval::Agent> make_agent(const std::string& name, const scene::Scene& scene,
+                                        const AgentOverrides& overrides) {
+  check_agent(name, overrides);
+  if (!overrides.checkpoint.empty()) {
+    return policy::baselines::make_learned_agent(
+        {.checkpoint = overrides.checkpoint, .rtc_frozen = overrides.rtc_frozen, .method = name});
+  }
+  if (name == "expert") return std::make_unique<nav::ExpertAgent>(&scene.sdf);
+  if (name == "goal-follower") return std::make_unique<eval::GoalFollowerAgent>();
+  for (const AgentInfo& a : list())
+    if (a.name == name)
+      return policy::baselines::make_learned_agent(
+          {.checkpoint = a.checkpoint, .rtc_frozen = overrides.rtc_frozen});
+  throw core::InternalError("agent '" + name + "' is listed but cannot be made");
+}
+
+eval::AgentRoster roster() {
+  return {.agents = list(),
+          .check = [](const std::string& name,
+                      const std::string& input) { check_agent_name(name, input); },
+          .make = [](const std::string& name,
+                     const scene::Scene& scene) { return make_agent(name, scene); }};
+}
+
+}  // namespace skytopia::server::agents

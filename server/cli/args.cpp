@@ -1,0 +1,38 @@
+#include "server/cli/args.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "engine/core/error.h"
+
+namespace skytopia::server::cli {
+
+std::vector<float> parse_numbers(const std::string& text, const std::string& input) {
+  std::vector<float> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    size_t used = 0;
+    float v = 0.f;
+    try {
+      v = std::stof(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size() || !std::isfinite(v)) {
+      throw core::InputError(input, "'" + item + "' is not a number");
+    }
+    out.push_back(v);
+  }
+  return out;
+}
+
+std::vector<std::string> split_list(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream ss(text);
+  for (std::string item; std::getline(ss, item, ',');)
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+}  // namespace skytopia::server::cli

@@ -1,0 +1,579 @@
+#include "server/station/ground_station.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "engine/core/error.h"
+#include "engine/core/json_reader.h"
+#include "engine/core/rng.h"
+#include "engine/eval/episode_runner.h"
+#include "engine/eval/results_table.h"
+#include "engine/nav/difficulty.h"
+#include "engine/nav/episode_plan.h"
+#include "engine/nav/occupancy_grid.h"
+#include "engine/nav/planner.h"
+#include "engine/render/image_io.h"
+#include "engine/render/renderer.h"
+#include "engine/render/top_down_map.h"
+#include "engine/scene/catalogue.h"
+#include "engine/scene/scene_generator.h"
+#include "server/dds/dds.h"
+#include "server/dds/remote_vehicle.h"
+#include "server/station/frame_message.h"
+#include "server/station/ground_station_parts.h"
+#include "server/station/protocol_constants.h"
+#include "server/station/scene_assets.h"
+
+namespace skytopia::server::station {
+
+namespace {
+
+using nlohmann::json;
+using station::error_message;
+using station::in_heading_frame;
+using Clock = std::chrono::steady_clock;
+
+json vec(const Eigen::Vector3f& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+// A request's 3-vector; InputError naming the field unless it is three finite numbers.
+Eigen::Vector3f read_point(const json& j, const std::string& field) {
+  if (!j.contains(field)) throw core::InputError(field, "missing");
+  return core::JsonReader(j, field).to_vec<3>(j[field], field);
+}
+
+// InputError naming "speed" unless it is 0 (as fast as possible) or within the protocol's range.
+void check_speed(double speed) {
+  if (!(speed == 0.0 || (speed >= protocol::kMinSpeed && speed <= protocol::kMaxSpeed)))
+    throw core::InputError("speed", "must be 0 (as fast as possible) or 0.25..64");
+}
+
+// The checks every flight request gets, planned or flown again from a record.
+void check_mode_and_speed(const FlightRequest& r) {
+  if (!eval::parse_goal_mode(r.mode))
+    throw core::InputError("mode", "'" + r.mode + "' is not point, image or free");
+  check_speed(r.speed);
+}
+
+uint64_t now_us() {
+  return static_cast<uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
+                                   std::chrono::system_clock::now().time_since_epoch())
+                                   .count());
+}
+
+}  // namespace
+
+GroundStation::GroundStation(StationOptions options, EpisodeStore* store)
+    : options_(std::move(options)),
+      store_(store),
+      view_limit_({.burst = options_.view_burst, .per_second = options_.views_per_second}),
+      viewer_views_(view_limit_.options()) {
+  SKY_DEMAND(options_.agents.check && options_.agents.make);
+  if (!options_.vehicle.empty()) {
+    dds::check_name(options_.vehicle, "--vehicle");
+    participant_ =
+        std::make_unique<dds::Participant>(dds::ParticipantOptions{.domain = options_.dds_domain});
+  }
+  recorder_sub_ = bus_.subscribe(
+      {Topic::kFrame, Topic::kTelemetry, Topic::kPlannedPath, Topic::kFlightEvent}, 1 << 14);
+  fanout_sub_ = bus_.subscribe(
+      {Topic::kFrame, Topic::kTelemetry, Topic::kPlannedPath, Topic::kFlightEvent}, 1 << 10);
+  // Comparison ids must stay unique across restarts: they group rows in the store.
+  if (store_)
+    if (const std::vector<ComparisonRow> last = store_->comparisons(1); !last.empty())
+      next_comparison_ = std::atoi(last[0].comparison.c_str() + 1) + 1;
+  recorder_ = std::thread([this] { record(); });
+  fanout_ = std::thread([this] { fan_out(); });
+}
+
+GroundStation::~GroundStation() {
+  std::vector<std::shared_ptr<Flight>> flights;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (auto& [id, f] : flights_) flights.push_back(f);
+  }
+  for (auto& f : flights) f->stop = true;
+  for (auto& f : flights)
+    if (f->thread.joinable()) f->thread.join();
+  wait_idle();
+  closing_ = true;
+  recorder_.join();
+  fanout_.join();
+}
+
+bool GroundStation::is_operator(const std::string& token) const {
+  return !options_.token.empty() && token == options_.token;
+}
+
+bool GroundStation::view_allowed(const HttpRequest& r) {
+  if (!view_limit_.allow(r.connection)) return false;
+  return is_operator(r.token) || viewer_views_.allow(0);
+}
+
+bool GroundStation::ready(const scene::CatalogueEntry& entry) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (scenes_.count(entry.id)) return true;
+  }
+  return scene::is_cached(entry, scene::default_cache_dir());
+}
+
+std::shared_ptr<GroundStation::LoadedScene> GroundStation::scene(const std::string& id) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (auto it = scenes_.find(id); it != scenes_.end()) return it->second;
+  }
+  if (!scene::find_scene(id)) throw core::InputError("scene", "unknown scene '" + id + "'");
+  auto loaded = std::make_shared<LoadedScene>();
+  loaded->scene = scene::load_scene(scene::scene_dir(id));
+  const scene::SceneSpec& spec = loaded->scene.spec;
+  loaded->grid = nav::OccupancyGrid::from_sdf(loaded->scene.sdf, spec.bounds, spec.flight_z_min,
+                                              spec.flight_z_max, nav::kDefaultInflation);
+  loaded->renderer =
+      render::make_renderer(render::parse_backend(options_.renderer), options_.render_threads);
+  loaded->renderer->set_cloud(loaded->scene.gaussians, spec.transform);
+  std::lock_guard<std::mutex> lock(mutex_);
+  return scenes_.emplace(id, std::move(loaded)).first->second;
+}
+
+eval::Episode GroundStation::plan(const FlightRequest& r, const LoadedScene& s) const {
+  check_mode_and_speed(r);
+  const scene::SceneSpec& spec = s.scene.spec;
+  const auto check = [&](const Eigen::Vector3f& p, const std::string& what) {
+    if (!p.allFinite()) throw core::InputError(what, "must be finite");
+    if (p.x() < spec.bounds.min.x() || p.x() > spec.bounds.max.x() || p.y() < spec.bounds.min.y() ||
+        p.y() > spec.bounds.max.y())
+      throw core::InputError(what, "is outside the scene bounds");
+    if (!s.grid.free_at(p.head<2>()))
+      throw core::InputError(what, "is inside an obstacle or too close to one");
+  };
+  check(r.goal, "goal");
+  if (r.goal_yaw && !std::isfinite(*r.goal_yaw)) throw core::InputError("goal_yaw", "not finite");
+  if (r.start) check(*r.start, "start");
+  const std::optional<Eigen::Vector2f> start =
+      r.start ? std::optional(r.start->head<2>().eval())
+              : nav::random_start(s.grid, r.goal.head<2>(), r.seed);
+  if (!start) throw core::InputError("start", "no free start reaches the goal");
+  std::optional<eval::Episode> planned = nav::plan_episode(
+      spec, s.grid, *start, r.goal.head<2>(), std::isfinite(r.start_yaw) ? r.start_yaw : 0.f);
+  if (!planned) throw core::InputError("goal", "is not reachable from the start");
+  eval::Episode& e = *planned;
+  e.geodesic_distance = std::max(e.geodesic_distance, 1e-3f);
+  // The operator's goal heading is the final goal view's.
+  if (r.goal_yaw) e.subgoals.back().yaw = e.goal_yaw = *r.goal_yaw;
+  e.seed = r.seed;
+  return e;
+}
+
+std::vector<std::shared_ptr<GroundStation::Flight>> GroundStation::launch(
+    std::shared_ptr<LoadedScene> scene, const eval::Episode& episode, const FlightRequest& r,
+    const std::vector<std::string>& agents, const std::string& comparison) {
+  std::vector<std::shared_ptr<Flight>> flights;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const std::string& agent : agents) {
+      auto f = std::make_shared<Flight>();
+      f->request = r;
+      f->request.agent = agent;
+      f->comparison = comparison;
+      f->scene = scene;
+      f->speed = r.speed;
+      f->episode = episode;
+      f->number = static_cast<uint32_t>(next_flight_++);
+      f->id = "f" + std::to_string(f->number);
+      f->episode.episode_id = "live/" + (comparison.empty() ? f->id : comparison + "/" + f->id);
+      flights_[f->id] = f;
+      flights.push_back(std::move(f));
+    }
+    // Under the lock, so that wait_idle cannot find the first run done before it holds its thread.
+    flights.front()->thread = std::thread([this, flights] {
+      for (const std::shared_ptr<Flight>& f : flights) run_flight(f);
+    });
+  }
+  return flights;
+}
+
+std::string GroundStation::fly(const FlightRequest& r) {
+  options_.agents.check(r.agent, "agent");
+  std::shared_ptr<LoadedScene> s = scene(r.scene);
+  const eval::Episode e = plan(r, *s);
+  return launch(s, e, r, {r.agent}, "").front()->id;
+}
+
+Comparison GroundStation::compare(const CompareRequest& c) {
+  if (c.agents.size() < 2 || c.agents.size() > protocol::kMaxCompareAgents)
+    throw core::InputError("agents", "give 2 to " + std::to_string(protocol::kMaxCompareAgents) +
+                                         " agents, not " + std::to_string(c.agents.size()));
+  for (const std::string& a : c.agents) options_.agents.check(a, "agents");
+  FlightRequest r = c.flight;
+  eval::Episode episode;
+  std::shared_ptr<LoadedScene> s;
+  if (c.from) {
+    const std::optional<EpisodeRow> row = store_ ? store_->episode(*c.from) : std::nullopt;
+    if (!row) throw core::InputError("from", "no recorded episode " + std::to_string(*c.from));
+    episode = eval::parse_episode(row->info.episode_json, "episode " + std::to_string(*c.from));
+    r.scene = row->info.scene_id;
+    r.seed = row->info.seed;
+    if (r.mode.empty()) r.mode = row->info.mode;
+    check_mode_and_speed(r);
+    s = scene(r.scene);
+  } else {
+    s = scene(r.scene);
+    episode = plan(r, *s);
+  }
+  Comparison out;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    out.id = "c" + std::to_string(next_comparison_++);
+  }
+  for (const std::shared_ptr<Flight>& f : launch(s, episode, r, c.agents, out.id))
+    out.flights.emplace_back(f->request.agent, f->id);
+  return out;
+}
+
+void GroundStation::run_flight(std::shared_ptr<Flight> f) {
+  const eval::GoalMode mode = *eval::parse_goal_mode(f->request.mode);
+  std::lock_guard<std::mutex> busy(f->scene->busy);
+  const scene::Scene& s = f->scene->scene;
+  const json episode_json = json::parse(eval::format_episode(f->episode));
+  // The row is made here, not by the recorder, so that the events can name it.
+  int64_t record = -1;
+  if (store_) {
+    try {
+      record = store_->begin({episode_json.dump(), f->episode.episode_id, s.spec.id,
+                              f->request.agent, f->request.mode, f->request.seed, f->comparison});
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "skytopia serve: recorder: %s\n", e.what());
+    }
+  }
+  json started = {{"episode", episode_json}, {"agent", f->request.agent},
+                  {"mode", f->request.mode}, {"seed", f->request.seed},
+                  {"scene", s.spec.id},      {"comparison", f->comparison}};
+  if (record >= 0) started["record"] = record;
+  publish(FlightEvent{f->id, "started", started.dump()});
+  publish(PlannedPath{f->id, f->episode.reference_path});
+  try {
+    std::unique_ptr<eval::Agent> agent = options_.agents.make(f->request.agent, s);
+    eval::RunnerOptions ro;
+    ro.render_every = options_.frame_every;
+    eval::EpisodeRunner runner(s, f->scene->renderer.get(), ro);
+    std::unique_lock<std::mutex> vehicle_lock;
+    std::unique_ptr<dds::RemoteVehicle> remote;
+    if (participant_) {
+      vehicle_lock = std::unique_lock<std::mutex>(vehicle_busy_);
+      remote = std::make_unique<dds::RemoteVehicle>(
+          *participant_, s, dds::RemoteVehicleOptions{.name = options_.vehicle});
+    }
+    // Pacing restarts from the current step whenever the speed changes.
+    Clock::time_point anchor = Clock::now();
+    int anchor_step = 0;
+    double pace = f->speed;
+    const eval::EpisodeResult result = runner.run(
+        f->episode, *agent, mode, f->request.seed,
+        [&](const eval::StepRecord& rec) {
+          Telemetry t;
+          t.flight = f->id;
+          t.step = rec.step;
+          t.time = rec.step * physics::kControlDt;
+          t.position = rec.state.position;
+          t.orientation = rec.state.orientation;
+          t.velocity = rec.state.velocity;
+          const Eigen::Vector2f vh =
+              in_heading_frame(rec.state.heading(), t.velocity.x(), t.velocity.y());
+          t.v_forward = vh.x(), t.v_left = vh.y();
+          t.command_vx = rec.command.vx;
+          t.command_vy = rec.command.vy;
+          t.command_yaw_rate = rec.command.yaw_rate;
+          t.clearance = rec.clearance;
+          t.goal_distance = rec.goal_distance;
+          if (rec.frame) {
+            Frame fr;
+            fr.flight = f->id;
+            fr.step = rec.step - 1;
+            fr.width = rec.frame->width;
+            fr.height = rec.frame->height;
+            fr.render_time_us = now_us();
+            fr.jpeg = std::make_shared<const std::vector<uint8_t>>(
+                render::encode_jpeg(*rec.frame, options_.jpeg_quality));
+            publish(std::move(fr));
+          }
+          publish(t);
+          const double speed = f->speed;
+          if (speed != pace) anchor = Clock::now(), anchor_step = rec.step, pace = speed;
+          if (pace > 0.0)
+            std::this_thread::sleep_until(
+                anchor + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
+                             (rec.step - anchor_step) * physics::kControlDt / pace)));
+          return !f->stop.load();
+        },
+        remote.get());
+    json ended = json::parse(eval::format_episode_result(result));
+    if (record >= 0) ended["record"] = record;
+    publish(FlightEvent{f->id, "ended", ended.dump()});
+  } catch (const std::exception& e) {
+    json error = error_message(e.what());
+    if (record >= 0) error["record"] = record;
+    publish(FlightEvent{f->id, "error", error.dump()});
+  }
+  f->done = true;
+}
+
+void GroundStation::publish(Message m) {
+  ++published_;
+  bus_.publish(m);
+}
+
+bool GroundStation::stop(const std::string& flight) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = flights_.find(flight);
+  if (it == flights_.end() || it->second->done) return false;
+  it->second->stop = true;
+  return true;
+}
+
+bool GroundStation::set_speed(const std::string& flight, double speed) {
+  check_speed(speed);
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = flights_.find(flight);
+  if (it == flights_.end() || it->second->done) return false;
+  it->second->speed = speed;
+  return true;
+}
+
+void GroundStation::wait_idle() {
+  for (;;) {
+    std::vector<std::shared_ptr<Flight>> finished;
+    bool running = false;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      for (auto it = flights_.begin(); it != flights_.end();) {
+        if (it->second->done) {
+          finished.push_back(it->second);
+          it = flights_.erase(it);
+        } else {
+          running = true;
+          ++it;
+        }
+      }
+    }
+    for (auto& f : finished)
+      if (f->thread.joinable()) f->thread.join();
+    if (!running && recorded_ + recorder_sub_.dropped() >= published_) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
+void GroundStation::record() {
+  struct Open {
+    int64_t id;
+    std::vector<StepRow> steps;
+  };
+  std::map<std::string, Open> open;
+  const auto flush = [&](Open& o) {
+    if (store_ && !o.steps.empty()) store_->add_steps(o.id, o.steps);
+    o.steps.clear();
+  };
+  Message m;
+  while (!closing_ || recorder_sub_.size() > 0) {
+    if (!recorder_sub_.pop(&m, std::chrono::milliseconds(50))) continue;
+    try {
+      if (const auto* e = std::get_if<FlightEvent>(&m)) {
+        if (e->kind == "started") {
+          const json j = json::parse(e->json);
+          if (j.contains("record")) open[e->flight] = {j["record"].get<int64_t>(), {}};
+        } else if (!e->recorded) {
+          if (auto it = open.find(e->flight); it != open.end()) {
+            try {
+              flush(it->second);
+              const std::string termination =
+                  e->kind == "ended" ? json::parse(e->json).value("termination", "") : "error";
+              store_->finish(it->second.id, termination, e->json);
+            } catch (const std::exception& error) {
+              std::fprintf(stderr, "skytopia serve: recorder: %s\n", error.what());
+            }
+            open.erase(it);
+          }
+          FlightEvent done = *e;
+          done.recorded = true;
+          publish(std::move(done));  // now the browsers hear of it
+        }
+      } else if (const auto* t = std::get_if<Telemetry>(&m)) {
+        if (auto it = open.find(t->flight); it != open.end()) {
+          StepRow r;
+          r.step = t->step;
+          r.time = t->time;
+          for (int k = 0; k < 3; ++k) {
+            r.position[k] = t->position[k];
+            r.velocity[k] = t->velocity[k];
+          }
+          const Eigen::Quaternionf& q = t->orientation;
+          r.orientation[0] = q.w(), r.orientation[1] = q.x(), r.orientation[2] = q.y(),
+          r.orientation[3] = q.z();
+          r.command[0] = t->command_vx, r.command[1] = t->command_vy,
+          r.command[2] = t->command_yaw_rate;
+          r.clearance = t->clearance;
+          r.goal_distance = t->goal_distance;
+          it->second.steps.push_back(r);
+          if (it->second.steps.size() >= 50) flush(it->second);
+        }
+      } else if (const auto* fr = std::get_if<Frame>(&m)) {
+        if (auto it = open.find(fr->flight); it != open.end())
+          store_->add_frame(it->second.id, fr->step, *fr->jpeg);
+      }
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "skytopia serve: recorder: %s\n", e.what());
+    }
+    ++recorded_;
+  }
+}
+
+void GroundStation::fan_out() {
+  Message m;
+  while (!closing_) {
+    if (!fanout_sub_.pop(&m, std::chrono::milliseconds(50))) continue;
+    std::vector<std::shared_ptr<WsConnection>> targets;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      for (auto& [id, c] : clients_)
+        if (auto p = c.connection.lock()) targets.push_back(std::move(p));
+    }
+    if (targets.empty()) continue;
+    if (const auto* fr = std::get_if<Frame>(&m)) {
+      // Flight ids are "f<number>"; the number goes into the frame header.
+      const FrameHeader h{static_cast<uint32_t>(std::strtoul(fr->flight.c_str() + 1, nullptr, 10)),
+                          static_cast<uint32_t>(fr->step), fr->render_time_us};
+      std::shared_ptr<const std::vector<uint8_t>> shared =
+          std::make_shared<const std::vector<uint8_t>>(encode_frame_message(h, *fr->jpeg));
+      for (auto& c : targets) c->send_binary(shared, true);
+      continue;
+    }
+    json j;
+    bool droppable = false;
+    if (const auto* t = std::get_if<Telemetry>(&m)) {
+      const Eigen::Quaternionf& q = t->orientation;
+      j = {{"op", "telemetry"},
+           {"flight", t->flight},
+           {"step", t->step},
+           {"t", t->time},
+           {"p", vec(t->position)},
+           {"q", {q.w(), q.x(), q.y(), q.z()}},
+           {"v", vec(t->velocity)},
+           {"vb", {t->v_forward, t->v_left}},
+           {"cmd", {t->command_vx, t->command_vy, t->command_yaw_rate}},
+           {"clearance", t->clearance},
+           {"goal_distance", t->goal_distance}};
+      droppable = true;
+    } else if (const auto* p = std::get_if<PlannedPath>(&m)) {
+      json points = json::array();
+      for (const Eigen::Vector3f& v : p->points) points.push_back(vec(v));
+      j = {{"op", "path"}, {"flight", p->flight}, {"points", points}};
+    } else if (const auto* e = std::get_if<FlightEvent>(&m)) {
+      // An end reaches the browsers once the recorder has stored it (its recorded copy).
+      if (e->kind != "started" && !e->recorded) continue;
+      j = {{"op", "event"}, {"flight", e->flight}, {"kind", e->kind}};
+      json detail = json::parse(e->json, nullptr, false);
+      if (!detail.is_discarded()) j["detail"] = detail;
+    }
+    const std::string text = j.dump();
+    for (auto& c : targets) c->send_text(text, droppable);
+  }
+}
+
+void GroundStation::ws_open(const std::shared_ptr<WsConnection>& c) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  clients_[c->id()] = {c, false};
+}
+
+void GroundStation::ws_close(const std::shared_ptr<WsConnection>& c) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  clients_.erase(c->id());
+}
+
+void GroundStation::ws_binary(const std::shared_ptr<WsConnection>& c, size_t bytes) {
+  c->send_text(error_message("binary message of " + std::to_string(bytes) +
+                             " bytes: the protocol is JSON text")
+                   .dump());
+}
+
+void GroundStation::ws_text(const std::shared_ptr<WsConnection>& c, std::string_view text) {
+  c->send_text(handle(c, text));
+}
+
+std::string GroundStation::handle(const std::shared_ptr<WsConnection>& c, std::string_view text) {
+  const json j = json::parse(text, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) return error_message("not a JSON object").dump();
+  if (!j.contains("op") || !j["op"].is_string())
+    return error_message("missing string field 'op'").dump();
+  const std::string op = j["op"];
+  try {
+    if (op == "ping") return json({{"op", "pong"}}).dump();
+    if (op == "hello") {
+      const bool is_operator =
+          j.contains("token") && j["token"].is_string() && this->is_operator(j["token"]);
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        clients_[c->id()].operator_role = is_operator;
+      }
+      return json({{"op", "welcome"},
+                   {"role", is_operator ? "operator" : "viewer"},
+                   {"connection", c->id()}})
+          .dump();
+    }
+    const auto listed = [&](const auto& ops) {
+      return std::find(ops.begin(), ops.end(), op) != ops.end();
+    };
+    if (listed(protocol::kOperatorOps)) {
+      bool is_operator = false;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        is_operator = clients_[c->id()].operator_role;
+      }
+      if (!is_operator)
+        return error_message("'" + op + "' needs the operator token (send hello with it)", op)
+            .dump();
+      const core::JsonReader r(j, op);
+      if (op == "fly" || op == "compare") {
+        FlightRequest req;
+        if (j.contains("scene")) req.scene = r.str("scene");
+        if (j.contains("agent")) req.agent = r.str("agent");
+        if (j.contains("mode")) req.mode = r.str("mode");
+        const bool from = op == "compare" && j.contains("from");
+        if (from && !j.contains("mode")) req.mode = "";  // the recorded episode's
+        if (!from) req.goal = read_point(j, "goal");
+        if (j.contains("goal_yaw") && !j["goal_yaw"].is_null())
+          req.goal_yaw = static_cast<float>(r.num("goal_yaw"));
+        if (j.contains("start") && !j["start"].is_null()) req.start = read_point(j, "start");
+        if (j.contains("start_yaw")) req.start_yaw = static_cast<float>(r.num("start_yaw"));
+        if (j.contains("seed")) req.seed = r.count("seed");
+        if (j.contains("speed")) req.speed = r.num("speed");
+        if (op == "fly") return json({{"op", "flight"}, {"flight", fly(req)}}).dump();
+        CompareRequest c;
+        c.flight = req;
+        if (from) c.from = static_cast<int64_t>(r.count("from"));
+        if (!j.contains("agents") || !j["agents"].is_array())
+          throw core::InputError("agents", "missing: a list of agent names");
+        for (const json& a : j["agents"]) {
+          if (!a.is_string()) throw core::InputError("agents", "must be agent names");
+          c.agents.push_back(a.get<std::string>());
+        }
+        const Comparison cmp = compare(c);
+        json flights = json::array();
+        for (const auto& [agent, flight] : cmp.flights)
+          flights.push_back({{"agent", agent}, {"flight", flight}});
+        return json({{"op", "comparison"}, {"comparison", cmp.id}, {"flights", flights}}).dump();
+      }
+      const std::string flight = r.str("flight");
+      const bool ok = op == "stop" ? stop(flight) : set_speed(flight, r.num("speed"));
+      if (!ok) return error_message("no running flight '" + flight + "'", op).dump();
+      return json({{"op", op == "stop" ? "stopping" : "speed_set"}, {"flight", flight}}).dump();
+    }
+    return error_message("unknown op '" + op + "'", op).dump();
+  } catch (const core::InputError& e) {
+    return error_message(e.what(), op).dump();
+  }
+}
+
+}  // namespace skytopia::server::station

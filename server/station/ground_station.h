@@ -1,0 +1,171 @@
+// The ground station: flights on demand, streamed to every browser and recorded.
+//
+//   station::EpisodeStore store(db_path);
+//   station::GroundStation station({.token = token}, &store);
+//   station::HttpServer http({.port = 8080, .static_dir = "web/dist"}, &station);
+//   http.start();
+//   std::string id = station.fly(request);   // or a browser's {"op":"fly", ...}
+//   http.stop();  // then destroy the station, then the server: connections live on its I/O
+//
+// Each flight runs an eval::EpisodeRunner on its own thread, paced to `speed` times real time
+// (0: as fast as possible), and publishes telemetry (every 50 Hz step), JPEG frames (every
+// frame_every steps), the planned path and start/end events on the TopicBus. Two consumers take
+// them from there: the recorder (into the EpisodeStore) and the fan-out to WebSocket clients,
+// where telemetry and frames are droppable, so a slow browser loses them and nothing else.
+//
+// A comparison flies one episode with several agents, one after another, and records them as a
+// group that /api/comparisons lists.
+//
+// The WebSocket protocol (JSON text; server/PROTOCOL.md has every field):
+//   client: hello{token?} fly{scene, agent, mode, goal, goal_yaw?, start?, start_yaw?, seed?,
+//           speed?} compare{...fly, agents | from, agents} stop{flight} speed{flight, speed} ping
+//   server: welcome{role, connection} flight{flight} comparison{comparison, flights} telemetry
+//           path event{kind} error{message} pong, and binary frames (server/frame_message.h).
+// Any number of viewers watch; control (fly, stop, speed) needs the operator token, and so does
+// generating a scene that is not in the cache (an HTTP request proves it with "Authorization:
+// Bearer <token>"). Goal-view renders are rate-limited per connection, and for all viewers
+// together. Every bad message gets an error to its sender only, and the station carries on.
+#pragma once
+
+#include <Eigen/Core>
+#include <atomic>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "engine/eval/agent_roster.h"
+#include "engine/eval/episode.h"
+#include "engine/scene/catalogue.h"
+#include "server/station/episode_store.h"
+#include "server/station/http_server.h"
+#include "server/station/rate_limiter.h"
+#include "server/station/topic_bus.h"
+
+namespace skytopia::server::dds {
+class Participant;
+}
+
+namespace skytopia::server::station {
+
+struct StationOptions {
+  std::string token;                        ///< the operator token; empty: nobody may control
+  std::string version;                      ///< the build's, for /api/config
+  std::string default_scene = "indoor-01";  ///< what the browser offers first (/api/config)
+  eval::AgentRoster agents;                 ///< what flights may fly (serve: server/agents' roster)
+  std::string default_agent = "expert";
+  std::string renderer = "auto";
+  int render_threads = 0;
+  int frame_every = 2;  ///< control steps per streamed frame: 25 fps at 1x
+  int jpeg_quality = 80;
+  /// Fly this DDS vehicle (a sim-node's --name) instead of simulating one: one flight at a time.
+  std::string vehicle;
+  int dds_domain = 0;
+  /// Goal-view renders one HTTP connection may ask for at once, and then per second. Viewers (no
+  /// operator token) share one such allowance besides, so new connections do not add to it.
+  double view_burst = 8;
+  double views_per_second = 2;
+};
+
+struct FlightRequest {
+  std::string scene = "indoor-01";
+  std::string agent = "expert";
+  std::string mode = "point";
+  Eigen::Vector3f goal = Eigen::Vector3f::Zero();  ///< z is ignored: flights use the band's middle
+  std::optional<float> goal_yaw;                   ///< heading of the goal view; none: the path's
+  std::optional<Eigen::Vector3f> start;            ///< none: a random free start
+  float start_yaw = 0.f;
+  uint64_t seed = 0;
+  double speed = 1.0;  ///< times real time; 0 runs as fast as possible
+};
+
+struct CompareRequest {
+  FlightRequest flight;             ///< its `agent` is ignored
+  std::vector<std::string> agents;  ///< 2..protocol::kMaxCompareAgents, flown in this order
+  std::optional<int64_t> from;      ///< a recorded episode to fly again instead of planning one
+};
+
+struct Comparison {
+  std::string id;  ///< "c<N>", unique in the episode store
+  std::vector<std::pair<std::string, std::string>> flights;  ///< (agent, flight id)
+};
+
+class GroundStation : public ServerHandler {
+ public:
+  /// `store` may be null (nothing is recorded).
+  GroundStation(StationOptions options, EpisodeStore* store);
+  /// Stops every flight and joins the threads.
+  ~GroundStation() override;
+
+  TopicBus& bus() { return bus_; }
+  const StationOptions& options() const { return options_; }
+  /// Checks the request (scene, agent, mode, goal inside the bounds, in free space and reachable)
+  /// and starts the flight. Throws core::InputError naming the field that is wrong.
+  std::string fly(const FlightRequest& request);
+  /// Checks the request as fly() does (or finds the recorded episode `from`) and queues one
+  /// flight per agent on the same episode, with the same seed.
+  Comparison compare(const CompareRequest& request);
+  /// Asks a flight to stop; false if there is no such flight running.
+  bool stop(const std::string& flight);
+  bool set_speed(const std::string& flight, double speed);
+  /// Blocks until no flight is running and the recorder has written everything published.
+  void wait_idle();
+
+  HttpResponse http(const HttpRequest& request) override;
+  void ws_open(const std::shared_ptr<WsConnection>& c) override;
+  void ws_text(const std::shared_ptr<WsConnection>& c, std::string_view text) override;
+  void ws_binary(const std::shared_ptr<WsConnection>& c, size_t bytes) override;
+  void ws_close(const std::shared_ptr<WsConnection>& c) override;
+
+ private:
+  struct LoadedScene;
+  struct Flight;
+  struct Client {
+    std::weak_ptr<WsConnection> connection;
+    bool operator_role = false;
+  };
+
+  std::shared_ptr<LoadedScene> scene(const std::string& id);
+  eval::Episode plan(const FlightRequest& request, const LoadedScene& scene) const;
+  /// Registers one flight per agent and starts one thread that flies them in order.
+  std::vector<std::shared_ptr<Flight>> launch(std::shared_ptr<LoadedScene> scene,
+                                              const eval::Episode& episode,
+                                              const FlightRequest& request,
+                                              const std::vector<std::string>& agents,
+                                              const std::string& comparison);
+  void run_flight(std::shared_ptr<Flight> flight);
+  HttpResponse scene_route(const std::string& id, const std::string& part,
+                           const HttpRequest& request);
+  bool is_operator(const std::string& token) const;
+  /// Takes a goal view from the connection's bucket and, for a viewer, from all viewers' one.
+  bool view_allowed(const HttpRequest& request);
+  /// True when the scene is loaded or in the cache: when using it generates nothing.
+  bool ready(const scene::CatalogueEntry& entry);
+  void publish(Message m);  // counted, so wait_idle knows when the recorder has caught up
+  void record();
+  void fan_out();
+  std::string handle(const std::shared_ptr<WsConnection>& c, std::string_view text);
+
+  StationOptions options_;
+  EpisodeStore* store_;
+  std::unique_ptr<dds::Participant> participant_;  // with a remote vehicle
+  std::mutex vehicle_busy_;                        // its one flight at a time
+  TopicBus bus_;
+  std::mutex mutex_;  // scenes_, flights_, clients_
+  std::map<std::string, std::shared_ptr<LoadedScene>> scenes_;
+  std::map<std::string, std::shared_ptr<Flight>> flights_;
+  std::map<uint64_t, Client> clients_;
+  RateLimiter view_limit_;    // per connection
+  RateLimiter viewer_views_;  // all viewers together
+  int next_flight_ = 1;
+  int next_comparison_ = 1;
+  std::atomic<bool> closing_{false};
+  std::atomic<uint64_t> published_{0}, recorded_{0};  // for wait_idle
+  Subscription recorder_sub_, fanout_sub_;
+  std::thread recorder_, fanout_;
+};
+
+}  // namespace skytopia::server::station

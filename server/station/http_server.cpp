@@ -1,0 +1,384 @@
+#include "server/station/http_server.h"
+
+#include <atomic>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/strand.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/beast/websocket.hpp>
+#include <deque>
+#include <fstream>
+#include <mutex>
+#include <optional>
+#include <sstream>
+#include <thread>
+
+#include "engine/core/error.h"
+#include "server/station/static_files.h"
+
+namespace skytopia::server::station {
+
+namespace {
+
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace websocket = beast::websocket;
+namespace net = boost::asio;
+using tcp = net::ip::tcp;
+
+// Over this multiple of max_message a message is not even buffered: the connection closes.
+constexpr size_t kHardLimitFactor = 4;
+constexpr size_t kMaxRequestBody = 1 << 20;
+
+std::string error_json(std::string_view message) {
+  std::string escaped;
+  for (char c : message) {
+    if (c == '"' || c == '\\') escaped += '\\';
+    if (static_cast<unsigned char>(c) >= 0x20) escaped += c;
+  }
+  return R"({"op":"error","message":")" + escaped + "\"}";
+}
+
+std::string_view authorization(const http::request<http::string_body>& req) {
+  const auto value = req[http::field::authorization];
+  return {value.data(), value.size()};
+}
+
+// The operator token of an "Authorization: Bearer <token>" header; empty without one.
+std::string bearer_token(std::string_view authorization) {
+  constexpr std::string_view kScheme = "Bearer ";
+  if (authorization.substr(0, kScheme.size()) != kScheme) return "";
+  return std::string(authorization.substr(kScheme.size()));
+}
+
+class WsSession : public WsConnection, public std::enable_shared_from_this<WsSession> {
+ public:
+  WsSession(tcp::socket socket, const ServerOptions& options, ServerHandler* handler, uint64_t id)
+      : ws_(std::move(socket)), options_(options), handler_(handler), id_(id) {}
+
+  void accept(http::request<http::string_body> request) {
+    ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
+    ws_.read_message_max(options_.max_message * kHardLimitFactor);
+    // The request must outlive the asynchronous accept, so the session keeps it.
+    request_ = std::move(request);
+    ws_.async_accept(request_, [self = shared_from_this()](beast::error_code ec) {
+      if (ec) return;
+      self->open_ = true;
+      self->handler_->ws_open(self);
+      self->read();
+    });
+  }
+
+  uint64_t id() const override { return id_; }
+  uint64_t dropped() const override { return dropped_.load(); }
+  uint64_t dropped_text() const override { return dropped_text_.load(); }
+
+  void send_text(std::string text, bool droppable) override {
+    net::post(
+        ws_.get_executor(), [self = shared_from_this(), t = std::move(text), droppable]() mutable {
+          if (self->finished_) return;
+          self->queue_.push_back({std::make_shared<std::string>(std::move(t)), nullptr, droppable});
+          self->drop_excess();
+          self->write();
+        });
+  }
+
+  void send_binary(std::shared_ptr<const std::vector<uint8_t>> bytes, bool droppable) override {
+    net::post(ws_.get_executor(), [self = shared_from_this(), b = std::move(bytes), droppable] {
+      if (self->finished_) return;
+      self->queue_.push_back({nullptr, b, droppable});
+      self->drop_excess();
+      self->write();
+    });
+  }
+
+  void close(std::string reason) override {
+    net::post(ws_.get_executor(), [self = shared_from_this(), r = std::move(reason)] {
+      self->close_reason_ = r;
+      self->closing_ = true;
+      self->write();
+    });
+  }
+
+ private:
+  struct Outgoing {
+    std::shared_ptr<std::string> text;
+    std::shared_ptr<const std::vector<uint8_t>> binary;
+    bool droppable;
+  };
+
+  void read() {
+    ws_.async_read(buffer_, [self = shared_from_this()](beast::error_code ec, size_t bytes) {
+      if (ec) return self->finish();
+      const bool text = self->ws_.got_text();
+      if (bytes > self->options_.max_message) {
+        self->send_text(error_json("message of " + std::to_string(bytes) + " bytes is over the " +
+                                   std::to_string(self->options_.max_message) + "-byte limit"),
+                        false);
+      } else if (text) {
+        const std::string s = beast::buffers_to_string(self->buffer_.data());
+        self->handler_->ws_text(self, s);
+      } else {
+        self->handler_->ws_binary(self, bytes);
+      }
+      self->buffer_.consume(self->buffer_.size());
+      self->read();
+    });
+  }
+
+  // Keeps at most max_queued_binary droppable frames and max_queued_text droppable texts waiting,
+  // dropping the oldest (never the message being written, which has left the queue).
+  void drop_excess() {
+    size_t binary = 0, text = 0;
+    for (const Outgoing& o : queue_)
+      if (o.droppable) ++(o.binary ? binary : text);
+    for (auto it = queue_.begin(); it != queue_.end();) {
+      const bool over =
+          it->binary ? binary > options_.max_queued_binary : text > options_.max_queued_text;
+      if (it->droppable && over) {
+        --(it->binary ? binary : text);
+        ++(it->binary ? dropped_ : dropped_text_);
+        it = queue_.erase(it);
+      } else {
+        ++it;
+      }
+    }
+  }
+
+  void write() {
+    if (writing_ || !open_) return;
+    if (queue_.empty()) {
+      if (closing_ && !closed_) {
+        closed_ = true;
+        ws_.async_close(websocket::close_reason(websocket::close_code::normal, close_reason_),
+                        [self = shared_from_this()](beast::error_code) {});
+      }
+      return;
+    }
+    writing_ = true;
+    current_ = std::move(queue_.front());
+    queue_.pop_front();
+    const auto done = [self = shared_from_this()](beast::error_code ec, size_t) {
+      self->writing_ = false;
+      if (ec) return self->finish();
+      self->write();
+    };
+    if (current_.text) {
+      ws_.text(true);
+      ws_.async_write(net::buffer(*current_.text), done);
+    } else {
+      ws_.binary(true);
+      ws_.async_write(net::buffer(*current_.binary), done);
+    }
+  }
+
+  void finish() {
+    if (finished_) return;
+    finished_ = true;
+    queue_.clear();
+    if (open_) handler_->ws_close(shared_from_this());
+    open_ = false;
+  }
+
+  websocket::stream<beast::tcp_stream> ws_;
+  http::request<http::string_body> request_;
+  const ServerOptions& options_;
+  ServerHandler* handler_;
+  uint64_t id_;
+  beast::flat_buffer buffer_;
+  std::deque<Outgoing> queue_;
+  Outgoing current_;
+  std::atomic<uint64_t> dropped_{0}, dropped_text_{0};
+  bool open_ = false, writing_ = false, closing_ = false, closed_ = false, finished_ = false;
+  std::string close_reason_;
+};
+
+class HttpSession : public std::enable_shared_from_this<HttpSession> {
+ public:
+  HttpSession(tcp::socket socket, const ServerOptions& options, ServerHandler* handler,
+              std::atomic<uint64_t>* ids, int port)
+      : stream_(std::move(socket)),
+        options_(options),
+        handler_(handler),
+        ids_(ids),
+        port_(port),
+        id_(++*ids) {}
+
+  void read() {
+    parser_.emplace();
+    parser_->body_limit(kMaxRequestBody);
+    stream_.expires_after(std::chrono::seconds(30));
+    http::async_read(stream_, buffer_, *parser_,
+                     [self = shared_from_this()](beast::error_code ec, size_t) {
+                       if (ec) return self->shut();
+                       self->handle(self->parser_->release());
+                     });
+  }
+
+ private:
+  void handle(http::request<http::string_body> req) {
+    if (websocket::is_upgrade(req)) {
+      const std::string origin(req[http::field::origin]);
+      if (req.target() != "/ws") return reply(req, 404, "text/plain", "no WebSocket here");
+      if (!origin.empty() &&
+          !origin_allowed(origin, options_.host, port_, options_.allowed_origins))
+        return reply(req, 403, "text/plain", "origin " + origin + " may not connect");
+      stream_.expires_never();
+      std::make_shared<WsSession>(stream_.release_socket(), options_, handler_, ++*ids_)
+          ->accept(std::move(req));
+      return;
+    }
+    const std::string target(req.target());
+    if (target.rfind("/api/", 0) == 0) {
+      HttpRequest r{std::string(req.method_string()), target, req.body(), id_,
+                    bearer_token(authorization(req))};
+      HttpResponse out;
+      try {
+        out = handler_->http(r);
+      } catch (const std::exception& e) {
+        out = {500, "application/json", error_json(e.what()), nullptr};
+      }
+      if (out.bytes) return reply_bytes(req, out.status, out.content_type, out.bytes);
+      return reply(req, out.status, out.content_type, std::move(out.body));
+    }
+    if (req.method() != http::verb::get && req.method() != http::verb::head)
+      return reply(req, 405, "text/plain", "only GET for files");
+    const std::optional<std::string> path = static_file(options_.static_dir, target);
+    if (!path) return reply(req, 404, "text/plain", "not found");
+    std::ifstream in(*path, std::ios::binary);
+    std::stringstream body;
+    body << in.rdbuf();
+    reply(req, 200, std::string(mime_type(*path)), body.str());
+  }
+
+  void reply(const http::request<http::string_body>& req, int status, const std::string& type,
+             std::string body) {
+    auto res = std::make_shared<http::response<http::string_body>>(
+        static_cast<http::status>(status), req.version());
+    res->set(http::field::content_type, type);
+    res->set(http::field::cache_control, "no-store");
+    res->keep_alive(req.keep_alive());
+    res->body() = std::move(body);
+    res->prepare_payload();
+    http::async_write(stream_, *res,
+                      [self = shared_from_this(), res](beast::error_code ec, size_t) {
+                        if (ec || !res->keep_alive()) return self->shut();
+                        self->read();
+                      });
+  }
+
+  void reply_bytes(const http::request<http::string_body>& req, int status, const std::string& type,
+                   const std::shared_ptr<const std::vector<uint8_t>>& b) {
+    std::string body(b->begin(), b->end());
+    reply(req, status, type, std::move(body));
+  }
+
+  void shut() {
+    beast::error_code ec;
+    stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
+  }
+
+  beast::tcp_stream stream_;
+  beast::flat_buffer buffer_;
+  std::optional<http::request_parser<http::string_body>> parser_;
+  const ServerOptions& options_;
+  ServerHandler* handler_;
+  std::atomic<uint64_t>* ids_;
+  int port_;
+  uint64_t id_;  // this connection's, as HttpRequest::connection
+};
+
+}  // namespace
+
+std::string_view mime_type(std::string_view path) {
+  const auto ends = [&](std::string_view ext) {
+    return path.size() >= ext.size() && path.substr(path.size() - ext.size()) == ext;
+  };
+  if (ends(".html")) return "text/html; charset=utf-8";
+  if (ends(".js") || ends(".mjs")) return "text/javascript";
+  if (ends(".css")) return "text/css";
+  if (ends(".json")) return "application/json";
+  if (ends(".png")) return "image/png";
+  if (ends(".jpg") || ends(".jpeg")) return "image/jpeg";
+  if (ends(".svg")) return "image/svg+xml";
+  if (ends(".wasm")) return "application/wasm";
+  return "application/octet-stream";
+}
+
+bool origin_allowed(std::string_view origin, const std::string& host, int port,
+                    const std::vector<std::string>& extra) {
+  const std::string p = ":" + std::to_string(port);
+  for (const std::string& h : {host, std::string("127.0.0.1"), std::string("localhost")})
+    if (origin == "http://" + h + p) return true;
+  for (const std::string& o : extra)
+    if (origin == o) return true;
+  return false;
+}
+
+struct HttpServer::Impl {
+  ServerOptions options;
+  ServerHandler* handler;
+  net::io_context ioc;
+  tcp::acceptor acceptor{ioc};
+  std::vector<std::thread> threads;
+  std::atomic<uint64_t> ids{0};
+  int port = 0;
+  bool running = false;
+
+  void accept() {
+    acceptor.async_accept(net::make_strand(ioc), [this](beast::error_code ec, tcp::socket s) {
+      if (ec) return;  // the acceptor was closed
+      // Frames and telemetry are small writes that must leave at once: without this, Nagle's
+      // algorithm holds one back until the previous one is acknowledged.
+      beast::error_code ignored;
+      s.set_option(tcp::no_delay(true), ignored);
+      std::make_shared<HttpSession>(std::move(s), options, handler, &ids, port)->read();
+      accept();
+    });
+  }
+};
+
+HttpServer::HttpServer(ServerOptions options, ServerHandler* handler)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->options = std::move(options);
+  impl_->handler = handler;
+  beast::error_code ec;
+  const net::ip::address address = net::ip::make_address(impl_->options.host, ec);
+  if (ec) throw core::InputError("--host", "'" + impl_->options.host + "' is not an IP address");
+  const tcp::endpoint endpoint(address, static_cast<unsigned short>(impl_->options.port));
+  tcp::acceptor& a = impl_->acceptor;
+  a.open(endpoint.protocol(), ec);
+  if (!ec) a.set_option(net::socket_base::reuse_address(true), ec);
+  if (!ec) a.bind(endpoint, ec);
+  if (!ec) a.listen(net::socket_base::max_listen_connections, ec);
+  if (ec)
+    throw core::InputError("--port", "cannot listen on " + impl_->options.host + ":" +
+                                         std::to_string(impl_->options.port) + ": " + ec.message());
+  impl_->port = a.local_endpoint().port();
+}
+
+HttpServer::~HttpServer() { stop(); }
+
+int HttpServer::port() const { return impl_->port; }
+
+void HttpServer::start() {
+  if (impl_->running) return;
+  impl_->running = true;
+  impl_->accept();
+  for (int i = 0; i < std::max(1, impl_->options.threads); ++i)
+    impl_->threads.emplace_back([this] { impl_->ioc.run(); });
+}
+
+void HttpServer::stop() {
+  if (!impl_->running) return;
+  impl_->running = false;
+  net::post(impl_->ioc, [this] {
+    beast::error_code ec;
+    impl_->acceptor.close(ec);
+  });
+  impl_->ioc.stop();
+  for (std::thread& t : impl_->threads) t.join();
+  impl_->threads.clear();
+}
+
+}  // namespace skytopia::server::station
