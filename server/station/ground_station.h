@@ -137,8 +137,16 @@ class GroundStation : public ServerHandler {
                                               const std::vector<std::string>& agents,
                                               const std::string& comparison);
   void run_flight(std::shared_ptr<Flight> flight);
-  HttpResponse scene_route(const std::string& id, const std::string& part,
-                           const HttpRequest& request);
+  // The REST routes of http() (ground_station_http.cpp); `rest` is the path after a route that
+  // ends in '/', empty for the others.
+  HttpResponse config_route(const std::string& rest, const HttpRequest& request);
+  HttpResponse agents_route(const std::string& rest, const HttpRequest& request);
+  HttpResponse scenes_route(const std::string& rest, const HttpRequest& request);
+  HttpResponse scene_route(const std::string& rest, const HttpRequest& request);
+  HttpResponse comparisons_route(const std::string& rest, const HttpRequest& request);
+  HttpResponse comparison_route(const std::string& rest, const HttpRequest& request);
+  HttpResponse episodes_route(const std::string& rest, const HttpRequest& request);
+  HttpResponse episode_route(const std::string& rest, const HttpRequest& request);
   bool is_operator(const std::string& token) const;
   /// Takes a goal view from the connection's bucket and, for a viewer, from all viewers' one.
   bool view_allowed(const HttpRequest& request);

@@ -39,161 +39,44 @@ HttpResponse json_response(int status, const json& body) {
   return {status, "application/json", body.dump(), nullptr};
 }
 
-// A finite number from a query parameter; InputError naming it otherwise.
-double query_number(const std::map<std::string, std::string>& q, const std::string& key) {
-  const auto it = q.find(key);
-  if (it == q.end()) throw core::InputError(key, "missing");
-  char* end = nullptr;
-  const double v = std::strtod(it->second.c_str(), &end);
-  if (it->second.empty() || *end || !std::isfinite(v))
-    throw core::InputError(key, "'" + it->second + "' is not a finite number");
-  return v;
-}
-
-// "?a=1&b=x" as a map (no percent-decoding: the values are ids).
-std::map<std::string, std::string> query(const std::string& target) {
-  std::map<std::string, std::string> out;
-  const size_t q = target.find('?');
-  if (q == std::string::npos) return out;
-  std::stringstream ss(target.substr(q + 1));
-  for (std::string kv; std::getline(ss, kv, '&');) {
-    const size_t eq = kv.find('=');
-    if (eq != std::string::npos) out[kv.substr(0, eq)] = kv.substr(eq + 1);
+// Recorded steps as the positional arrays of PROTOCOL.md: step, x, y, z, vx, vy, the command
+// (vx, vy, yaw rate), yaw, and the velocity in the heading frame (forward, left).
+json steps_json(const std::vector<StepRow>& rows) {
+  json steps = json::array();
+  for (const StepRow& s : rows) {
+    physics::State state;
+    state.orientation =
+        Eigen::Quaternionf(s.orientation[0], s.orientation[1], s.orientation[2], s.orientation[3]);
+    const Eigen::Vector2f vh = in_heading_frame(state.heading(), s.velocity[0], s.velocity[1]);
+    steps.push_back({s.step, s.position[0], s.position[1], s.position[2], s.velocity[0],
+                     s.velocity[1], s.command[0], s.command[1], s.command[2], state.yaw(), vh.x(),
+                     vh.y()});
   }
-  return out;
+  return steps;
 }
 
 }  // namespace
 
 HttpResponse GroundStation::http(const HttpRequest& r) {
   if (r.method != "GET") return json_response(405, error_message("only GET"));
-  const std::string path = r.target.substr(0, r.target.find('?'));
+  // Exact paths, and prefixes ending in '/' whose handler gets the rest of the path.
+  using Handler = HttpResponse (GroundStation::*)(const std::string& rest, const HttpRequest&);
+  static const std::pair<std::string_view, Handler> kRoutes[] = {
+      {"/api/config", &GroundStation::config_route},
+      {"/api/agents", &GroundStation::agents_route},
+      {"/api/scenes", &GroundStation::scenes_route},
+      {"/api/scenes/", &GroundStation::scene_route},
+      {"/api/comparisons", &GroundStation::comparisons_route},
+      {"/api/comparisons/", &GroundStation::comparison_route},
+      {"/api/episodes", &GroundStation::episodes_route},
+      {"/api/episodes/", &GroundStation::episode_route},
+  };
+  const std::string path = r.path();
   try {
-    if (path == "/api/scenes") {
-      json out = json::array();
-      for (const scene::CatalogueEntry& e : scene::catalogue())
-        out.push_back({{"id", e.id},
-                       {"family", scene::family_name(e.family)},
-                       {"split", scene::split_name(e.split)}});
-      return json_response(200, out);
-    }
-    if (path.rfind("/api/scenes/", 0) == 0) {
-      std::stringstream rest(path.substr(std::strlen("/api/scenes/")));
-      std::string id, part;
-      std::getline(rest, id, '/');
-      std::getline(rest, part, '/');
-      return scene_route(id, part, r);
-    }
-    if (path == "/api/agents") {
-      json out = json::array();
-      for (const eval::AgentInfo& a : options_.agents.agents)
-        out.push_back(
-            {{"name", a.name}, {"description", a.description}, {"privileged", a.privileged}});
-      return json_response(200, out);
-    }
-    if (path == "/api/config")
-      return json_response(200, {{"version", options_.version},
-                                 {"default_scene", options_.default_scene},
-                                 {"default_agent", options_.default_agent},
-                                 {"modes", {"point", "image", "free"}},
-                                 {"control_rate_hz", protocol::kControlRateHz},
-                                 {"frame_every", options_.frame_every},
-                                 {"vehicle", options_.vehicle.empty()
-                                                 ? std::string()
-                                                 : "dds:" + options_.vehicle + " (domain " +
-                                                       std::to_string(options_.dds_domain) + ")"}});
-    if (path == "/api/comparisons") {
-      json out = json::array();
-      if (store_)
-        for (const ComparisonRow& c : store_->comparisons())
-          out.push_back({{"comparison", c.comparison},
-                         {"scene", c.scene_id},
-                         {"mode", c.mode},
-                         {"agents", c.agents},
-                         {"started_at", c.started_at}});
-      return json_response(200, out);
-    }
-    if (path.rfind("/api/comparisons/", 0) == 0) {
-      const std::string cid = path.substr(std::strlen("/api/comparisons/"));
-      std::vector<EpisodeRow> rows;
-      if (store_ && !cid.empty()) rows = store_->list({.comparison = cid});
-      if (rows.empty()) return json_response(404, error_message("no comparison '" + cid + "'"));
-      std::reverse(rows.begin(), rows.end());  // the order the agents were asked for
-      json runs = json::array();
-      for (const EpisodeRow& e : rows)
-        runs.push_back({{"id", e.id},
-                        {"agent", e.info.agent},
-                        {"state", e.state},
-                        {"termination", e.termination},
-                        {"result", stored_json(e.result_json)}});
-      return json_response(200, {{"comparison", cid},
-                                 {"scene", rows[0].info.scene_id},
-                                 {"mode", rows[0].info.mode},
-                                 {"episode", stored_json(rows[0].info.episode_json)},
-                                 {"runs", runs}});
-    }
-    if (path == "/api/episodes") {
-      if (!store_) return json_response(200, json::array());
-      const auto q = query(r.target);
-      EpisodeFilter filter;
-      const auto get = [&](const char* k) { return q.count(k) ? q.at(k) : std::string(); };
-      filter.scene = get("scene"), filter.agent = get("agent"), filter.mode = get("mode");
-      filter.termination = get("termination"), filter.comparison = get("comparison");
-      json out = json::array();
-      for (const EpisodeRow& e : store_->list(filter))
-        out.push_back({{"id", e.id},
-                       {"episode_id", e.info.episode_id},
-                       {"scene", e.info.scene_id},
-                       {"agent", e.info.agent},
-                       {"mode", e.info.mode},
-                       {"state", e.state},
-                       {"termination", e.termination},
-                       {"steps", e.steps},
-                       {"frames", e.frames},
-                       {"started_at", e.started_at},
-                       {"comparison", e.info.comparison}});
-      return json_response(200, out);
-    }
-    if (path.rfind("/api/episodes/", 0) == 0 && store_) {
-      std::stringstream rest(path.substr(std::strlen("/api/episodes/")));
-      std::string id_text, part, step_text;
-      std::getline(rest, id_text, '/');
-      std::getline(rest, part, '/');
-      std::getline(rest, step_text, '/');
-      char* end = nullptr;
-      const long long id = std::strtoll(id_text.c_str(), &end, 10);
-      if (id_text.empty() || *end) return json_response(400, error_message("bad episode id"));
-      const std::optional<EpisodeRow> row = store_->episode(id);
-      if (!row) return json_response(404, error_message("no episode " + id_text));
-      if (part == "frames") {
-        const long step = std::strtol(step_text.c_str(), &end, 10);
-        if (step_text.empty() || *end) return json_response(400, error_message("bad step"));
-        std::optional<std::vector<uint8_t>> jpeg = store_->frame(id, static_cast<int>(step));
-        if (!jpeg) return json_response(404, error_message("no frame at step " + step_text));
-        return {200, "image/jpeg", "",
-                std::make_shared<const std::vector<uint8_t>>(std::move(*jpeg))};
-      }
-      json steps = json::array();
-      for (const StepRow& s : store_->steps(id)) {
-        physics::State state;
-        state.orientation = Eigen::Quaternionf(s.orientation[0], s.orientation[1], s.orientation[2],
-                                               s.orientation[3]);
-        const Eigen::Vector2f vh = in_heading_frame(state.heading(), s.velocity[0], s.velocity[1]);
-        steps.push_back({s.step, s.position[0], s.position[1], s.position[2], s.velocity[0],
-                         s.velocity[1], s.command[0], s.command[1], s.command[2], state.yaw(),
-                         vh.x(), vh.y()});
-      }
-      json out = {{"id", row->id},
-                  {"episode", stored_json(row->info.episode_json)},
-                  {"agent", row->info.agent},
-                  {"mode", row->info.mode},
-                  {"state", row->state},
-                  {"termination", row->termination},
-                  {"result", stored_json(row->result_json)},
-                  {"comparison", row->info.comparison},
-                  {"steps", steps},
-                  {"frame_steps", store_->frame_steps(id)}};
-      return json_response(200, out);
+    for (const auto& [route, handle] : kRoutes) {
+      const bool prefix = route.back() == '/';
+      if (prefix ? path.rfind(route, 0) == 0 : path == route)
+        return (this->*handle)(prefix ? path.substr(route.size()) : "", r);
     }
   } catch (const core::InputError& e) {
     return json_response(400, error_message(e.what()));
@@ -201,8 +84,129 @@ HttpResponse GroundStation::http(const HttpRequest& r) {
   return json_response(404, error_message("no route " + path));
 }
 
-HttpResponse GroundStation::scene_route(const std::string& id, const std::string& part,
-                                        const HttpRequest& r) {
+HttpResponse GroundStation::config_route(const std::string&, const HttpRequest&) {
+  return json_response(
+      200, {{"version", options_.version},
+            {"default_scene", options_.default_scene},
+            {"default_agent", options_.default_agent},
+            {"modes", {"point", "image", "free"}},
+            {"control_rate_hz", protocol::kControlRateHz},
+            {"frame_every", options_.frame_every},
+            {"vehicle", options_.vehicle.empty() ? std::string()
+                                                 : "dds:" + options_.vehicle + " (domain " +
+                                                       std::to_string(options_.dds_domain) + ")"}});
+}
+
+HttpResponse GroundStation::agents_route(const std::string&, const HttpRequest&) {
+  json out = json::array();
+  for (const eval::AgentInfo& a : options_.agents.agents)
+    out.push_back({{"name", a.name}, {"description", a.description}, {"privileged", a.privileged}});
+  return json_response(200, out);
+}
+
+HttpResponse GroundStation::scenes_route(const std::string&, const HttpRequest&) {
+  json out = json::array();
+  for (const scene::CatalogueEntry& e : scene::catalogue())
+    out.push_back({{"id", e.id},
+                   {"family", scene::family_name(e.family)},
+                   {"split", scene::split_name(e.split)}});
+  return json_response(200, out);
+}
+
+HttpResponse GroundStation::comparisons_route(const std::string&, const HttpRequest&) {
+  json out = json::array();
+  if (store_)
+    for (const ComparisonRow& c : store_->comparisons())
+      out.push_back({{"comparison", c.comparison},
+                     {"scene", c.scene_id},
+                     {"mode", c.mode},
+                     {"agents", c.agents},
+                     {"started_at", c.started_at}});
+  return json_response(200, out);
+}
+
+// /api/comparisons/ID: the comparison's runs, in the order the agents were asked for.
+HttpResponse GroundStation::comparison_route(const std::string& cid, const HttpRequest&) {
+  std::vector<EpisodeRow> rows;
+  if (store_ && !cid.empty()) rows = store_->list({.comparison = cid});
+  if (rows.empty()) return json_response(404, error_message("no comparison '" + cid + "'"));
+  std::reverse(rows.begin(), rows.end());
+  json runs = json::array();
+  for (const EpisodeRow& e : rows)
+    runs.push_back({{"id", e.id},
+                    {"agent", e.info.agent},
+                    {"state", e.state},
+                    {"termination", e.termination},
+                    {"result", stored_json(e.result_json)}});
+  return json_response(200, {{"comparison", cid},
+                             {"scene", rows[0].info.scene_id},
+                             {"mode", rows[0].info.mode},
+                             {"episode", stored_json(rows[0].info.episode_json)},
+                             {"runs", runs}});
+}
+
+// /api/episodes?scene=&agent=&mode=&termination=&comparison=: the recorded episodes, newest first.
+HttpResponse GroundStation::episodes_route(const std::string&, const HttpRequest& r) {
+  if (!store_) return json_response(200, json::array());
+  const std::map<std::string, std::string> q = r.query();
+  const auto get = [&](const char* k) { return q.count(k) ? q.at(k) : std::string(); };
+  EpisodeFilter filter;
+  filter.scene = get("scene"), filter.agent = get("agent"), filter.mode = get("mode");
+  filter.termination = get("termination"), filter.comparison = get("comparison");
+  json out = json::array();
+  for (const EpisodeRow& e : store_->list(filter))
+    out.push_back({{"id", e.id},
+                   {"episode_id", e.info.episode_id},
+                   {"scene", e.info.scene_id},
+                   {"agent", e.info.agent},
+                   {"mode", e.info.mode},
+                   {"state", e.state},
+                   {"termination", e.termination},
+                   {"steps", e.steps},
+                   {"frames", e.frames},
+                   {"started_at", e.started_at},
+                   {"comparison", e.info.comparison}});
+  return json_response(200, out);
+}
+
+// /api/episodes/ID (the episode with its steps) and /api/episodes/ID/frames/STEP (a JPEG).
+HttpResponse GroundStation::episode_route(const std::string& rest, const HttpRequest&) {
+  if (!store_) return json_response(404, error_message("no route /api/episodes/" + rest));
+  std::stringstream parts(rest);
+  std::string id_text, part, step_text;
+  std::getline(parts, id_text, '/');
+  std::getline(parts, part, '/');
+  std::getline(parts, step_text, '/');
+  char* end = nullptr;
+  const long long id = std::strtoll(id_text.c_str(), &end, 10);
+  if (id_text.empty() || *end) return json_response(400, error_message("bad episode id"));
+  const std::optional<EpisodeRow> row = store_->episode(id);
+  if (!row) return json_response(404, error_message("no episode " + id_text));
+  if (part == "frames") {
+    const long step = std::strtol(step_text.c_str(), &end, 10);
+    if (step_text.empty() || *end) return json_response(400, error_message("bad step"));
+    std::optional<std::vector<uint8_t>> jpeg = store_->frame(id, static_cast<int>(step));
+    if (!jpeg) return json_response(404, error_message("no frame at step " + step_text));
+    return {200, "image/jpeg", "", std::make_shared<const std::vector<uint8_t>>(std::move(*jpeg))};
+  }
+  return json_response(200, {{"id", row->id},
+                             {"episode", stored_json(row->info.episode_json)},
+                             {"agent", row->info.agent},
+                             {"mode", row->info.mode},
+                             {"state", row->state},
+                             {"termination", row->termination},
+                             {"result", stored_json(row->result_json)},
+                             {"comparison", row->info.comparison},
+                             {"steps", steps_json(store_->steps(id))},
+                             {"frame_steps", store_->frame_steps(id)}});
+}
+
+// /api/scenes/ID/map, map.jpg, points, view and line.
+HttpResponse GroundStation::scene_route(const std::string& rest, const HttpRequest& r) {
+  std::stringstream parts(rest);
+  std::string id, part;
+  std::getline(parts, id, '/');
+  std::getline(parts, part, '/');
   const scene::CatalogueEntry* entry = scene::find_scene(id);
   if (!entry) return json_response(404, error_message("no scene '" + id + "'"));
   if (part != "map" && part != "map.jpg" && part != "points" && part != "view" && part != "line")
@@ -217,7 +221,7 @@ HttpResponse GroundStation::scene_route(const std::string& id, const std::string
     return json_response(429, error_message("too many goal views at once: try again shortly"));
   std::shared_ptr<LoadedScene> s = scene(id);
   const scene::SceneSpec& spec = s->scene.spec;
-  const auto q = query(r.target);
+  const std::map<std::string, std::string> q = r.query();
   if (part == "points") {
     size_t max = 30000;
     if (q.count("max")) {

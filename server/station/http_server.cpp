@@ -6,6 +6,8 @@
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
+#include <cmath>
+#include <cstdlib>
 #include <deque>
 #include <fstream>
 #include <mutex>
@@ -289,6 +291,30 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 };
 
 }  // namespace
+
+std::string HttpRequest::path() const { return target.substr(0, target.find('?')); }
+
+std::map<std::string, std::string> HttpRequest::query() const {
+  std::map<std::string, std::string> out;
+  const size_t q = target.find('?');
+  if (q == std::string::npos) return out;
+  std::stringstream ss(target.substr(q + 1));
+  for (std::string kv; std::getline(ss, kv, '&');) {
+    const size_t eq = kv.find('=');
+    if (eq != std::string::npos) out[kv.substr(0, eq)] = kv.substr(eq + 1);
+  }
+  return out;
+}
+
+double query_number(const std::map<std::string, std::string>& query, const std::string& key) {
+  const auto it = query.find(key);
+  if (it == query.end()) throw core::InputError(key, "missing");
+  char* end = nullptr;
+  const double v = std::strtod(it->second.c_str(), &end);
+  if (it->second.empty() || *end || !std::isfinite(v))
+    throw core::InputError(key, "'" + it->second + "' is not a finite number");
+  return v;
+}
 
 std::string_view mime_type(std::string_view path) {
   const auto ends = [&](std::string_view ext) {

@@ -8,7 +8,7 @@
 //
 // Requests to /api/... go to ServerHandler::http; /ws upgrades to a WebSocket whose messages go to
 // ws_text / ws_binary; everything else is a file under static_dir (index.html for "/"), found by
-// server/static_files.h, which never leaves static_dir. The Origin
+// static_files.h, which never leaves static_dir. The Origin
 // of a WebSocket upgrade must be the server's own (or one of allowed_origins): browsers on other
 // sites cannot drive a local drone. Messages over max_message bytes are refused with an error to
 // that client, which stays connected; much larger ones (over 4x) close it. Each connection has its
@@ -18,6 +18,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -31,7 +32,16 @@ struct HttpRequest {
   std::string body;
   uint64_t connection = 0;  ///< the TCP connection's id, unique among HTTP and WebSocket ones
   std::string token;        ///< from "Authorization: Bearer <token>"; empty without one
+
+  /// The target without its query: "/api/episodes".
+  std::string path() const;
+  /// The query as a map, "?a=1&b=x" → {a: 1, b: x}; no percent-decoding (the values are ids and
+  /// numbers), a key without "=" is dropped.
+  std::map<std::string, std::string> query() const;
 };
+
+/// A finite number from a query; core::InputError naming `key` when it is missing or not one.
+double query_number(const std::map<std::string, std::string>& query, const std::string& key);
 
 struct HttpResponse {
   int status = 200;
