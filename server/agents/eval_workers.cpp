@@ -55,81 +55,127 @@ void write_job(dds::Writer<dds::EpisodeJob>& w, const RunSpec& run, uint32_t att
   w.write(j);
 }
 
-}  // namespace
+// Flies one job with RunCache::fly, exactly as a local eval does (one cache per run settings).
+// Returns the result's JSON, or empty with `error` set.
+std::string fly_job(const dds::EpisodeJob& j,
+                    std::map<std::string, std::unique_ptr<RunCache>>* caches, std::string* error) {
+  const std::string source = "job " + dds::text(j.job_id);
+  try {
+    const std::string settings_text = dds::text(j.options_json);
+    const RunSettings settings = parse_settings(settings_text, source);
+    auto& cache = (*caches)[settings_text];
+    if (!cache) cache = std::make_unique<RunCache>(settings);
+    RunSpec run;
+    run.episode = eval::parse_episode(dds::text(j.episode.json), source);
+    run.agent = dds::text(j.agent);
+    run.overrides = {.checkpoint = dds::text(j.checkpoint), .rtc_frozen = j.rtc};
+    const auto mode = eval::parse_goal_mode(dds::text(j.mode));
+    if (!mode) throw core::InputError(source, "mode '" + dds::text(j.mode) + "' is unknown");
+    run.mode = *mode;
+    run.seed = j.seed;
+    check_agent(run.agent, run.overrides);
+    return eval::format_episode_result(cache->fly(run, *cache->agent(run)));
+  } catch (const core::InputError& e) {
+    *error = e.what();
+  } catch (const std::exception& e) {
+    *error = std::string("internal error: ") + e.what();
+  }
+  return "";
+}
 
-std::vector<RunOutcome> distribute(const std::vector<RunSpec>& runs,
-                                   const CoordinatorOptions& options,
-                                   const std::function<void(size_t, const RunOutcome&)>& on_result,
-                                   CoordinatorReport* report) {
-  dds::Participant participant({.domain = options.domain});
-  const dds::EvalTopics topics;
-  dds::Writer<dds::EpisodeJob> jobs(participant, topics.jobs, dds::Qos::kReliable);
-  dds::Reader<dds::WorkerStatus> workers(participant, topics.workers, dds::Qos::kReliable);
-  dds::Reader<dds::EpisodeResult> results(participant, topics.results, dds::Qos::kReliable);
+void answer(dds::Writer<dds::EpisodeResult>& results, const dds::EpisodeJob& j,
+            const std::string& worker, const std::string& json, const std::string& error) {
+  const std::string id = dds::text(j.job_id), evaluation = dds::text(j.evaluation);
+  dds::EpisodeResult r{};
+  r.job_id = dds::str(id);
+  r.evaluation = dds::str(evaluation);
+  r.worker = dds::str(worker);
+  r.attempt = j.attempt;
+  r.error = dds::str(error);
+  r.json = dds::str(json);
+  results.write(r);
+}
 
-  const std::string evaluation = unique_id("eval-");
-  const std::string settings = format_settings(options.settings);
-  std::vector<std::string> episode_json(runs.size());
-  for (size_t i = 0; i < runs.size(); ++i) episode_json[i] = eval::format_episode(runs[i].episode);
+// One distribute() call: the runs, who has which job, and the loop's stages.
+class Coordinator {
+ public:
+  Coordinator(const std::vector<RunSpec>& runs, const CoordinatorOptions& options,
+              const std::function<void(size_t, const RunOutcome&)>& on_result)
+      : runs_(runs),
+        options_(options),
+        on_result_(on_result),
+        participant_({.domain = options.domain}),
+        jobs_(participant_, topics_.jobs, dds::Qos::kReliable),
+        workers_(participant_, topics_.workers, dds::Qos::kReliable),
+        results_(participant_, topics_.results, dds::Qos::kReliable),
+        evaluation_(unique_id("eval-")),
+        settings_(format_settings(options.settings)),
+        attempts_(runs.size(), 0),
+        outcomes_(runs.size()),
+        done_(runs.size(), false) {
+    for (const RunSpec& r : runs) episode_json_.push_back(eval::format_episode(r.episode));
+    for (size_t i = 0; i < runs.size(); ++i) pending_.push_back(i);
+  }
 
+  std::vector<RunOutcome> run(CoordinatorReport* report) {
+    while (finished_ < runs_.size()) {
+      const Clock::time_point now = Clock::now();
+      std::set<std::string> idle = take_heartbeats(now);
+      take_results(&idle);
+      drop_lost_workers(now, &idle);
+      hand_out(idle, now);
+      check_workers_seen(now);
+      // Until a result comes, or 20 ms for the heartbeats (they come twice a second).
+      if (finished_ < runs_.size()) results_.wait(milliseconds(20));
+    }
+    report_.workers = contributors_.size();
+    if (report) *report = report_;
+    return outcomes_;
+  }
+
+ private:
   struct Out {
     size_t run;
     Clock::time_point sent;
   };
-  std::deque<size_t> pending;
-  for (size_t i = 0; i < runs.size(); ++i) pending.push_back(i);
-  std::vector<uint32_t> attempts(runs.size(), 0);
-  std::vector<RunOutcome> outcomes(runs.size());
-  std::vector<bool> done(runs.size(), false);
-  size_t finished = 0;
-  std::map<std::string, Out> out;                      // worker → the job it has
-  std::map<std::string, Clock::time_point> last_seen;  // worker → its last heartbeat
-  std::set<std::string> contributors;
-  CoordinatorReport rep;
-  Clock::time_point last_any = Clock::now();
-  bool told_waiting = false;
 
-  const auto send = [&](const std::string& worker, size_t run) {
-    write_job(jobs, runs[run], attempts[run], evaluation + "/" + std::to_string(run), evaluation,
-              worker, episode_json[run], settings);
-  };
-
-  dds::Sample<dds::WorkerStatus> status;
-  dds::Sample<dds::EpisodeResult> result;
-  while (finished < runs.size()) {
-    const Clock::time_point now = Clock::now();
-    // Heartbeats: who is alive, and who is idle.
+  // Heartbeats: who is alive, and who is idle.
+  std::set<std::string> take_heartbeats(Clock::time_point now) {
     std::set<std::string> idle;
-    while (workers.take(&status, milliseconds(0))) {
+    dds::Sample<dds::WorkerStatus> status;
+    while (workers_.take(&status, milliseconds(0))) {
       const std::string w = dds::text(status.value.worker);
-      last_seen[w] = now;
-      last_any = now;
+      last_seen_[w] = now;
+      last_any_ = now;
       if (dds::text(status.value.job_id).empty())
         idle.insert(w);
       else
         idle.erase(w);
     }
-    // Results: the first one of each run counts.
-    while (results.take(&result, milliseconds(0))) {
-      if (dds::text(result.value.evaluation) != evaluation) continue;
+    return idle;
+  }
+
+  // Results: the first one of each run counts. A worker that answered its job is free for the
+  // next one now, without waiting for its next heartbeat (one job at a time).
+  void take_results(std::set<std::string>* idle) {
+    dds::Sample<dds::EpisodeResult> result;
+    while (results_.take(&result, milliseconds(0))) {
+      if (dds::text(result.value.evaluation) != evaluation_) continue;
       const std::string job = dds::text(result.value.job_id);
       const std::string w = dds::text(result.value.worker);
       const size_t slash = job.rfind('/');
-      size_t run = runs.size();
+      size_t run = runs_.size();
       if (slash != std::string::npos) run = std::strtoull(job.c_str() + slash + 1, nullptr, 10);
-      if (run >= runs.size()) continue;
-      // One job at a time: a worker that answered its job is free for the next one now, without
-      // waiting for its next heartbeat.
-      auto it = out.find(w);
-      if (it != out.end() && it->second.run == run) {
-        out.erase(it);
-        if (last_seen.count(w)) idle.insert(w);
+      if (run >= runs_.size()) continue;
+      if (auto it = out_.find(w); it != out_.end() && it->second.run == run) {
+        out_.erase(it);
+        if (last_seen_.count(w)) idle->insert(w);
       }
-      if (done[run]) {
-        ++rep.duplicates;
+      if (done_[run]) {
+        ++report_.duplicates;
         continue;
       }
-      RunOutcome& o = outcomes[run];
+      RunOutcome& o = outcomes_[run];
       o.worker = w;
       o.error = dds::text(result.value.error);
       o.json = dds::text(result.value.json);
@@ -140,67 +186,108 @@ std::vector<RunOutcome> distribute(const std::vector<RunSpec>& runs,
           o.error = e.what();
         }
       }
-      done[run] = true;
-      ++finished;
-      contributors.insert(w);
-      if (on_result) on_result(run, o);
+      done_[run] = true;
+      ++finished_;
+      contributors_.insert(w);
+      if (on_result_) on_result_(run, o);
     }
-    // Lost workers: their jobs go back to the front of the queue.
-    for (auto it = last_seen.begin(); it != last_seen.end();) {
-      if (now - it->second <= options.worker_timeout) {
+  }
+
+  // Lost workers: their jobs go back to the front of the queue.
+  void drop_lost_workers(Clock::time_point now, std::set<std::string>* idle) {
+    for (auto it = last_seen_.begin(); it != last_seen_.end();) {
+      if (now - it->second <= options_.worker_timeout) {
         ++it;
         continue;
       }
-      auto job = out.find(it->first);
-      if (job != out.end()) {
-        if (!done[job->second.run]) {
-          std::fprintf(
-              stderr, "skytopia: worker %s is silent; its run %zu (%s) goes to another worker\n",
-              it->first.c_str(), job->second.run, runs[job->second.run].episode.episode_id.c_str());
-          ++attempts[job->second.run];
-          pending.push_front(job->second.run);
-          ++rep.reassigned;
+      if (auto job = out_.find(it->first); job != out_.end()) {
+        const size_t run = job->second.run;
+        if (!done_[run]) {
+          std::fprintf(stderr,
+                       "skytopia: worker %s is silent; its run %zu (%s) goes to another worker\n",
+                       it->first.c_str(), run, runs_[run].episode.episode_id.c_str());
+          ++attempts_[run];
+          pending_.push_front(run);
+          ++report_.reassigned;
         }
-        out.erase(job);
+        out_.erase(job);
       }
-      idle.erase(it->first);
-      it = last_seen.erase(it);
+      idle->erase(it->first);
+      it = last_seen_.erase(it);
     }
-    // Idle workers get work; a job the worker never saw is sent again.
+  }
+
+  // Idle workers get work; a job the worker never saw is sent again.
+  void hand_out(const std::set<std::string>& idle, Clock::time_point now) {
     for (const std::string& w : idle) {
-      auto job = out.find(w);
-      if (job != out.end()) {
-        if (now - job->second.sent > kResendAfter && !done[job->second.run]) {
+      if (auto job = out_.find(w); job != out_.end()) {
+        if (now - job->second.sent > kResendAfter && !done_[job->second.run]) {
           send(w, job->second.run);
           job->second.sent = now;
         }
         continue;
       }
-      while (!pending.empty() && done[pending.front()]) pending.pop_front();
-      if (pending.empty()) break;
-      const size_t run = pending.front();
-      pending.pop_front();
+      while (!pending_.empty() && done_[pending_.front()]) pending_.pop_front();
+      if (pending_.empty()) break;
+      const size_t run = pending_.front();
+      pending_.pop_front();
       send(w, run);
-      out[w] = {run, now};
+      out_[w] = {run, now};
     }
-    if (last_seen.empty()) {
-      if (now - last_any > options.worker_wait)
-        throw core::InputError(
-            "--workers", "no worker on DDS domain " + std::to_string(options.domain) + " for " +
-                             std::to_string(options.worker_wait.count() / 1000) +
-                             " s; start `skytopia worker --domain " +
-                             std::to_string(options.domain) + "` on this or another machine");
-      if (!told_waiting && now - last_any > std::chrono::seconds(3)) {
-        std::fprintf(stderr, "skytopia: waiting for workers on DDS domain %d\n", options.domain);
-        told_waiting = true;
-      }
-    }
-    // Until a result comes, or 20 ms for the heartbeats (they come twice a second).
-    if (finished < runs.size()) results.wait(milliseconds(20));
   }
-  rep.workers = contributors.size();
-  if (report) *report = rep;
-  return outcomes;
+
+  // With no worker alive: say so after 3 s, and give up after worker_wait.
+  void check_workers_seen(Clock::time_point now) {
+    if (!last_seen_.empty()) return;
+    const int domain = options_.domain;
+    if (now - last_any_ > options_.worker_wait)
+      throw core::InputError("--workers",
+                             "no worker on DDS domain " + std::to_string(domain) + " for " +
+                                 std::to_string(options_.worker_wait.count() / 1000) +
+                                 " s; start `skytopia worker --domain " + std::to_string(domain) +
+                                 "` on this or another machine");
+    if (!told_waiting_ && now - last_any_ > std::chrono::seconds(3)) {
+      std::fprintf(stderr, "skytopia: waiting for workers on DDS domain %d\n", domain);
+      told_waiting_ = true;
+    }
+  }
+
+  void send(const std::string& worker, size_t run) {
+    write_job(jobs_, runs_[run], attempts_[run], evaluation_ + "/" + std::to_string(run),
+              evaluation_, worker, episode_json_[run], settings_);
+  }
+
+  const std::vector<RunSpec>& runs_;
+  const CoordinatorOptions& options_;
+  const std::function<void(size_t, const RunOutcome&)>& on_result_;
+  dds::Participant participant_;
+  const dds::EvalTopics topics_;
+  dds::Writer<dds::EpisodeJob> jobs_;
+  dds::Reader<dds::WorkerStatus> workers_;
+  dds::Reader<dds::EpisodeResult> results_;
+  const std::string evaluation_;
+  const std::string settings_;
+  std::vector<std::string> episode_json_;
+  std::deque<size_t> pending_;
+  std::vector<uint32_t> attempts_;
+  std::vector<RunOutcome> outcomes_;
+  std::vector<bool> done_;
+  size_t finished_ = 0;
+  std::map<std::string, Out> out_;                      // worker → the job it has
+  std::map<std::string, Clock::time_point> last_seen_;  // worker → its last heartbeat
+  std::set<std::string> contributors_;
+  CoordinatorReport report_;
+  Clock::time_point last_any_ = Clock::now();
+  bool told_waiting_ = false;
+};
+
+}  // namespace
+
+std::vector<RunOutcome> distribute(const std::vector<RunSpec>& runs,
+                                   const CoordinatorOptions& options,
+                                   const std::function<void(size_t, const RunOutcome&)>& on_result,
+                                   CoordinatorReport* report) {
+  return Coordinator(runs, options, on_result).run(report);
 }
 
 void run_worker(const WorkerOptions& options, const std::atomic<bool>& stop) {
@@ -265,37 +352,9 @@ void run_worker(const WorkerOptions& options, const std::atomic<bool>& stop) {
       while (!stop) std::this_thread::sleep_for(milliseconds(100));
       return;
     }
-    std::string json, error;
-    const std::string source = "job " + id;
-    try {
-      const std::string settings_text = dds::text(j.options_json);
-      const RunSettings settings = parse_settings(settings_text, source);
-      auto& cache = caches[settings_text];
-      if (!cache) cache = std::make_unique<RunCache>(settings);
-      RunSpec run;
-      run.episode = eval::parse_episode(dds::text(j.episode.json), source);
-      run.agent = dds::text(j.agent);
-      run.overrides = {.checkpoint = dds::text(j.checkpoint), .rtc_frozen = j.rtc};
-      const auto mode = eval::parse_goal_mode(dds::text(j.mode));
-      if (!mode) throw core::InputError(source, "mode '" + dds::text(j.mode) + "' is unknown");
-      run.mode = *mode;
-      run.seed = j.seed;
-      check_agent(run.agent, run.overrides);
-      json = eval::format_episode_result(cache->fly(run, *cache->agent(run)));
-    } catch (const core::InputError& e) {
-      error = e.what();
-    } catch (const std::exception& e) {
-      error = std::string("internal error: ") + e.what();
-    }
-    dds::EpisodeResult r{};
-    const std::string evaluation = dds::text(j.evaluation);
-    r.job_id = dds::str(id);
-    r.evaluation = dds::str(evaluation);
-    r.worker = dds::str(options.name);
-    r.attempt = j.attempt;
-    r.error = dds::str(error);
-    r.json = dds::str(json);
-    results.write(r);
+    std::string error;
+    const std::string json = fly_job(j, &caches, &error);
+    answer(results, j, options.name, json, error);
     {
       std::lock_guard lock(mutex);
       current.clear();
