@@ -1,6 +1,7 @@
 // The ground station through its real HTTP/WebSocket edge: roles, a flight streamed to its end and
 // recorded, stopping a flight, comparisons, the scene views the browser draws, the ops that
-// protocol.json lists, and bad messages that get errors while the station carries on.
+// protocol.json lists, that every JSON object sent has exactly the keys protocol.json's "fields"
+// give it, and bad messages that get errors while the station carries on.
 #include "server/station/ground_station.h"
 
 #include <gtest/gtest.h>
@@ -9,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "engine/scene/scene_folder.h"
 #include "server/agents/agents.h"
@@ -25,6 +27,52 @@ using nlohmann::json;
 using testing::WsClient;
 
 constexpr const char* kToken = "secret-token";
+
+const json& protocol_json() {
+  static const json j = [] {
+    std::ifstream in(SKYTOPIA_PROTOCOL_JSON);
+    return json::parse(in);
+  }();
+  return j;
+}
+
+// `j` has exactly the keys protocol.json's fields[kind] lists (those ending in '?' may be absent).
+void expect_fields(const json& j, const std::string& kind) {
+  const json& fields = protocol_json()["fields"];
+  ASSERT_TRUE(fields.contains(kind)) << "protocol.json has no fields for '" << kind << "'";
+  ASSERT_TRUE(j.is_object()) << kind << ": " << j.dump();
+  std::set<std::string> allowed;
+  for (std::string key : fields[kind]) {
+    const bool optional = key.back() == '?';
+    if (optional) key.pop_back();
+    if (!optional) EXPECT_TRUE(j.contains(key)) << kind << " lacks '" << key << "'";
+    allowed.insert(key);
+  }
+  for (const auto& [key, value] : j.items())
+    EXPECT_TRUE(allowed.count(key)) << kind << " sends '" << key << "', which protocol.json lacks";
+}
+
+// A result (eval's, with the station's record id), with its metrics.
+void expect_result_fields(const json& j) {
+  expect_fields(j, "result");
+  expect_fields(j["metrics"], "metrics");
+}
+
+// A WebSocket text message by its op, with what it carries: an event's detail by its kind (an
+// ended flight's is its result), and a comparison's flights.
+void expect_message_fields(const json& j) {
+  const std::string op = j.value("op", "");
+  expect_fields(j, op);
+  if (op == "event") {
+    const std::string kind = j.value("kind", "");
+    if (kind == "ended")
+      expect_result_fields(j["detail"]);
+    else
+      expect_fields(j["detail"], kind + "_detail");
+  }
+  if (op == "comparison")
+    for (const json& f : j["flights"]) expect_fields(f, "comparison_flight");
+}
 
 class Station : public ::testing::Test {
  protected:
@@ -62,6 +110,7 @@ class Station : public ::testing::Test {
     c->send(operator_role ? json({{"op", "hello"}, {"token", kToken}}).dump()
                           : json({{"op", "hello"}}).dump());
     const json welcome = json::parse(c->read());
+    expect_message_fields(welcome);
     EXPECT_EQ(welcome["op"], "welcome");
     EXPECT_EQ(welcome["role"], operator_role ? "operator" : "viewer");
     return c;
@@ -135,6 +184,7 @@ TEST_F(Station, AFlightStreamsToItsEndAndIsRecorded) {
       continue;
     }
     const json j = json::parse(m);
+    expect_message_fields(j);
     if (j["op"] == "telemetry") {
       ++telemetry;
       EXPECT_EQ(j["vb"].size(), 2u);
@@ -156,9 +206,11 @@ TEST_F(Station, AFlightStreamsToItsEndAndIsRecorded) {
       testing::http_get(http_->port(),
                         "/api/episodes/" + std::to_string(ended["detail"]["record"].get<int>()))
           .body());
+  expect_fields(stored_now, "episode_detail");
+  expect_result_fields(stored_now["result"]);
   EXPECT_EQ(stored_now["state"], "complete");
   EXPECT_EQ(stored_now["steps"].size(), static_cast<size_t>(steps));
-  EXPECT_EQ(stored_now["steps"][0].size(), 12u);  // step, x..cmd, yaw, v_forward, v_left
+  EXPECT_EQ(stored_now["steps"][0].size(), protocol_json()["step_row"].size());
 
   station_->wait_idle();
   const std::vector<EpisodeRow> rows = store_->list();
@@ -175,13 +227,17 @@ TEST_F(Station, AFlightStreamsToItsEndAndIsRecorded) {
   // The REST API serves the recording.
   const json list = json::parse(testing::http_get(http_->port(), "/api/episodes").body());
   ASSERT_EQ(list.size(), 1u);
+  expect_fields(list[0], "episode_summary");
   EXPECT_EQ(list[0]["agent"], "expert");
   const auto frame =
       testing::http_get(http_->port(), "/api/episodes/" + std::to_string(rows[0].id) + "/frames/0");
   EXPECT_EQ(frame.result_int(), 200);
   EXPECT_EQ(frame.content_type, "image/jpeg");
   EXPECT_EQ(testing::http_get(http_->port(), "/api/episodes/999").result_int(), 404);
-  EXPECT_EQ(json::parse(testing::http_get(http_->port(), "/api/scenes").body()).size(), 94u);
+  const json scenes = json::parse(testing::http_get(http_->port(), "/api/scenes").body());
+  EXPECT_EQ(scenes.size(), 94u);
+  for (const json& e : scenes) expect_fields(e, "scene_entry");
+  expect_fields(json::parse(testing::http_get(http_->port(), "/api/config").body()), "config");
 }
 
 TEST_F(Station, ServesTheViewsTheBrowserDraws) {
@@ -227,6 +283,7 @@ TEST_F(Station, ServesTheViewsTheBrowserDraws) {
                            "&y0=" + std::to_string(start.y()) + "&x1=" + std::to_string(goal.x()) +
                            "&y1=" + std::to_string(goal.y());
   const json check = json::parse(testing::http_get(port, line).body());
+  expect_fields(check, "line_check");
   ASSERT_TRUE(episode_->difficulty);
   EXPECT_EQ(check["blocked"].get<bool>(), episode_->difficulty->line_blocked);
   EXPECT_NEAR(check["length"].get<double>(), episode_->euclidean_distance, 0.01);
@@ -247,6 +304,7 @@ TEST_F(Station, ServesTheViewsTheBrowserDraws) {
   // agents::list(), in its order: the bundled policy first when it is installed.
   ASSERT_EQ(agents.size(), agents::list().size());
   for (size_t i = 0; i < agents.size(); ++i) {
+    expect_fields(agents[i], "agent");
     EXPECT_EQ(agents[i]["name"], agents::list()[i].name);
     EXPECT_EQ(agents[i]["privileged"].get<bool>(), agents[i]["name"] == "expert");
   }
@@ -261,6 +319,7 @@ TEST_F(Station, AComparisonFliesEveryAgentOnOneEpisode) {
   request["seed"] = 3;
   op->send(request.dump());
   const json cmp = until(*op, "comparison");
+  expect_message_fields(cmp);
   ASSERT_EQ(cmp["flights"].size(), 2u);
   EXPECT_EQ(cmp["flights"][1]["agent"], "goal-follower");
   for (int k = 0; k < 2; ++k) {
@@ -270,11 +329,17 @@ TEST_F(Station, AComparisonFliesEveryAgentOnOneEpisode) {
   const std::string id = cmp["comparison"];
   const json listed = json::parse(testing::http_get(http_->port(), "/api/comparisons").body());
   ASSERT_EQ(listed.size(), 1u);
+  expect_fields(listed[0], "comparison_summary");
   EXPECT_EQ(listed[0]["comparison"], id);
   EXPECT_EQ(listed[0]["agents"], json({"expert", "goal-follower"}));
   const json detail =
       json::parse(testing::http_get(http_->port(), "/api/comparisons/" + id).body());
+  expect_fields(detail, "comparison_detail");
   ASSERT_EQ(detail["runs"].size(), 2u);
+  for (const json& run : detail["runs"]) {
+    expect_fields(run, "comparison_run");
+    expect_result_fields(run["result"]);
+  }
   EXPECT_EQ(detail["runs"][0]["agent"], "expert");
   EXPECT_EQ(detail["runs"][0]["termination"], "success");
   EXPECT_EQ(detail["runs"][1]["state"], "complete");
@@ -302,14 +367,14 @@ TEST_F(Station, AComparisonFliesEveryAgentOnOneEpisode) {
 }
 
 TEST_F(Station, AnswersEveryOpThatProtocolJsonLists) {
-  std::ifstream in(SKYTOPIA_PROTOCOL_JSON);
-  const json protocol = json::parse(in);
+  const json& protocol = protocol_json();
   const std::vector<std::string> client_ops = protocol["client_ops"];
   ASSERT_EQ(client_ops.size(), protocol::kClientOps.size());  // the header is up to date
   auto viewer = client(false);
   for (const std::string& op : client_ops) {
     viewer->send(json({{"op", op}}).dump());
     const json reply = json::parse(viewer->read());
+    expect_message_fields(reply);
     const std::string message = reply.value("message", "");
     EXPECT_EQ(message.find("unknown op"), std::string::npos) << op;
     const bool operator_op =

@@ -2,7 +2,7 @@
  * The ground-station protocol as types: every HTTP answer and WebSocket message of
  * server/PROTOCOL.md, and the binary frame header. The constants both sides share (frame magic,
  * header size, op names, modes, terminations, speed limits) come from server/protocol.json, which
- * is imported, never copied.
+ * is imported, never copied; protocol.test.ts holds these types' keys equal to its "fields".
  */
 import constants from '../../server/protocol.json';
 
@@ -99,6 +99,10 @@ export interface Metrics {
   spl: number;
   path_length: number;
   geodesic_distance: number;
+  /** Metres flown before the first contact (the whole path when there was none). */
+  contact_free_distance: number;
+  /** Seconds to the first contact; null when there was none. */
+  time_to_contact: number | null;
 }
 
 /** eval's per-episode result. */
@@ -110,8 +114,12 @@ export interface EpisodeResult {
   seed: number;
   termination: Termination;
   steps: number;
+  /** Policy queries made. */
+  queries: number;
   metrics: Metrics;
   trajectory: Vec3[];
+  /** The station's row in its episode store, in the results the station sends and serves. */
+  record?: number;
 }
 
 /** [step, x, y, z, vx, vy, cmd_vx, cmd_vy, cmd_yaw_rate, yaw, v_forward, v_left]. */
@@ -209,9 +217,11 @@ export interface StartedDetail {
   seed: number;
   scene: string;
   comparison: string;
+  /** The flight's row in the episode store; absent when nothing records. */
+  record?: number;
 }
 
-export type EndedDetail = EpisodeResult & { record?: number };
+export type EndedDetail = EpisodeResult;
 
 export type FlightEvent =
   | { op: 'event'; flight: string; kind: 'started'; detail: StartedDetail }
