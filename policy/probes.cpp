@@ -64,34 +64,19 @@ torch::Tensor cell_pixels(const torch::Tensor& view, int p) {
   return view.view({b, 3, g, p, g, p}).permute({0, 2, 4, 1, 3, 5}).reshape({b * g * g, 3 * p * p});
 }
 
-}  // namespace
-
-ProbeReport run_probes(const std::string& checkpoint, const DemoDataset& data,
-                       const ProbeOptions& o) {
-  const CheckpointMeta meta = read_meta(checkpoint);
-  if (meta.deployed)
-    throw core::InputError(checkpoint, "is a deployed checkpoint; probes need the full one");
-  if (data.image_size() != meta.config.model.image_size)
-    throw core::InputError(checkpoint,
-                           "expects " + std::to_string(meta.config.model.image_size) + "² views");
-  if (data.flights() < 10) throw core::InputError("--data", "probes need at least 10 flights");
-  torch::manual_seed(o.seed);
-  SkytopiaModel model(meta.config.model);
-  load_checkpoint(checkpoint, model);
-  if (!o.encoder.empty()) load_encoder(o.encoder, model->encoder);
-  model->eval();
-
-  if (o.splits < 1 || o.splits > 10)
-    throw core::InputError("--splits", "must be in [1, 10], not " + std::to_string(o.splits));
-
-  // Windows spread evenly over the examples that have the 0.5 s displacement ahead; the folds
-  // are chosen after the features, so that they are computed once.
+// The windows the probes fit on: examples spread evenly over the data that have the 0.5 s
+// displacement ahead, with their targets.
+struct Windows {
   Batch batch;
-  std::vector<int> window_flight;
+  std::vector<int> flight;    // each window's flight, which picks its fold
   std::vector<float> disp;    // [windows][3] forward, left, yaw over the next 0.5 s
   std::vector<float> motion;  // [windows·K][2·6] true velocities, for `ceiling`
   std::vector<float> depth;   // [windows·grid²] log depth, for the depth probe
-  const int grid = meta.config.model.image_size / meta.config.model.patch;
+};
+
+Windows sample_windows(const DemoDataset& data, const Normalizer& norm, int grid,
+                       const ProbeOptions& o) {
+  Windows w;
   const size_t n = data.examples();
   for (int i = 0; i < o.windows; ++i) {
     const size_t e = static_cast<size_t>(i) * n / o.windows;
@@ -102,124 +87,122 @@ ProbeReport run_probes(const std::string& checkpoint, const DemoDataset& data,
     const float dx = s.at(step + kDisplacementSteps, kX) - s.at(step, kX);
     const float dy = s.at(step + kDisplacementSteps, kY) - s.at(step, kY);
     const float turn = std::remainder(s.at(step + kDisplacementSteps, kYaw) - yaw, 2 * M_PI);
-    disp.insert(disp.end(), {std::cos(yaw) * dx + std::sin(yaw) * dy,
-                             -std::sin(yaw) * dx + std::cos(yaw) * dy, turn});
-    data.fill(e, false, false, 0, meta.normalizer, &batch);
-    window_flight.push_back(flight);
+    w.disp.insert(w.disp.end(), {std::cos(yaw) * dx + std::sin(yaw) * dy,
+                                 -std::sin(yaw) * dx + std::cos(yaw) * dy, turn});
+    data.fill(e, false, false, 0, norm, &w.batch);
+    w.flight.push_back(flight);
     for (int k = 0; k < kK; ++k)
       for (int t : {step + 2 * k, step + 2 * k + 2})
-        for (int c = 0; c < kVelocities; ++c) motion.push_back(s.at(t, kVelocityColumn + c));
+        for (int c = 0; c < kVelocities; ++c) w.motion.push_back(s.at(t, kVelocityColumn + c));
     if (o.depth) {
       const std::vector<float> d = o.depth(flight, step, grid);
       if (d.size() != static_cast<size_t>(grid * grid))
         throw core::InputError("depth probe", "the depth source gave " + std::to_string(d.size()) +
                                                   " cells, not " + std::to_string(grid * grid));
-      depth.insert(depth.end(), d.begin(), d.end());
+      w.depth.insert(w.depth.end(), d.begin(), d.end());
     }
   }
+  if (w.batch.size == 0) throw core::InputError("--data", "too few windows for the probes");
+  return w;
+}
 
-  struct Features {
-    torch::Tensor h_now, h_next, commands, control, flow, tokens, pixels;
-  };
-  auto features = [&](const Batch& b) {
-    torch::NoGradGuard no_grad;
-    BatchTensors t = to_tensors(b);
-    Features f;
-    std::vector<torch::Tensor> now, next, control, flow, tokens;
-    for (int64_t i = 0; i < t.view.size(0); i += 64) {  // in slices, to bound memory
-      const int64_t j = std::min<int64_t>(i + 64, t.view.size(0));
-      const torch::Tensor h = model->encoder(t.clip.slice(0, i, j)).mean(2);  // [b, 4, Dh]
-      now.push_back(h.slice(1, 0, kK));
-      next.push_back(h.slice(1, 1, kK + 1));
-      const TransitionFrames frames = transition_frames(t.clip.slice(0, i, j));
-      flow.push_back(global_flow(frames.from, frames.to));  // [b·K, kFlowFeatures]
-      const torch::Tensor zero_state = torch::zeros_like(t.state.slice(0, i, j));
-      const BackboneOutput z = model->backbone(t.view.slice(0, i, j), torch::Tensor(), zero_state,
-                                               torch::zeros_like(t.modes.slice(0, i, j)));
-      control.push_back(z.control.mean(1));
-      if (o.depth) tokens.push_back(z.view.reshape({-1, z.view.size(2)}));  // [b·grid², D]
-    }
-    const int64_t dh = now[0].size(2);
-    f.h_now = torch::cat(now).reshape({-1, dh});  // [b·K, Dh], transition-major per window
-    f.h_next = torch::cat(next).reshape({-1, dh});
-    f.commands = t.actions.slice(1, 0, 2 * kK).reshape({-1, 2 * ModelConfig::kActionDims});
-    f.control = torch::cat(control);
-    f.flow = torch::cat(flow);
-    if (o.depth) {  // only for the depth probe: they are large
-      f.tokens = torch::cat(tokens);
-      f.pixels = cell_pixels(t.view, meta.config.model.patch);
-    }
-    return f;
-  };
-  if (batch.size == 0) throw core::InputError("--data", "too few windows for the probes");
-  const Features all = features(batch);
-  auto rows = [](std::vector<float>& v, int64_t width) {
-    return torch::from_blob(v.data(), {int64_t(v.size()) / width, width}).clone();
-  };
-  const torch::Tensor all_disp = rows(disp, 3), all_motion = rows(motion, 2 * kVelocities);
-  const torch::Tensor all_depth = o.depth ? rows(depth, 1) : torch::Tensor();
+// The frozen features of every window, and their targets as tensors.
+struct Features {
+  torch::Tensor h_now, h_next, commands, control, flow, tokens, pixels;
+  torch::Tensor disp, motion, depth;
+};
 
-  ProbeReport r;
-  r.windows = batch.size;
-  r.splits = o.splits;
-  r.has_depth = static_cast<bool>(o.depth);
-  std::vector<ProbeScores> folds;
-  for (int fold = 0; fold < o.splits; ++fold) {
-    std::vector<uint8_t> held_out(window_flight.size());
-    for (size_t w = 0; w < held_out.size(); ++w)
-      held_out[w] = o.splits == 1 ? window_flight[w] % 5 == 0 : window_flight[w] % o.splits == fold;
-    const torch::Tensor test =
-        torch::from_blob(held_out.data(), {batch.size}, torch::kUInt8).to(torch::kBool);
-    const torch::Tensor train = test.logical_not();
-    const int test_windows = test.sum().item<int>();
-    if (test_windows == 0 || test_windows == batch.size)
-      throw core::InputError("--data",
-                             "too few flights for " + std::to_string(o.splits) + " probe splits");
-    if (fold == 0) {
-      r.train_windows = batch.size - test_windows;
-      r.test_windows = test_windows;
-    }
-    // The rows of the windows in `mask`, for a tensor with `per` rows a window.
-    auto pick = [](const torch::Tensor& t, const torch::Tensor& mask, int64_t per) {
-      return t.index({per == 1 ? mask : mask.repeat_interleave(per)});
-    };
-    auto tr = [&](const torch::Tensor& t, int64_t per) { return pick(t, train, per); };
-    auto te = [&](const torch::Tensor& t, int64_t per) { return pick(t, test, per); };
-    ProbeScores f;
-    const torch::Tensor commands = tr(all.commands, kK), commands_test = te(all.commands, kK);
-    const torch::Tensor now = tr(all.h_now, kK), now_test = te(all.h_now, kK);
-    const torch::Tensor next = tr(all.h_next, kK), next_test = te(all.h_next, kK);
-    auto shortcut = [&](const torch::Tensor& x, const torch::Tensor& x_test) {
-      return fit_mlp(x, commands, x_test, commands_test, o.mlp_steps);
-    };
-    auto unrelated = [](const torch::Tensor& t) {
-      return t.index({torch::randperm(t.size(0), torch::kLong)});
-    };
-    f.aligned = shortcut(torch::cat({now, next}, 1), torch::cat({now_test, next_test}, 1));
-    f.alone = shortcut(torch::cat({now, torch::zeros_like(next)}, 1),
-                       torch::cat({now_test, torch::zeros_like(next_test)}, 1));
-    f.unrelated = shortcut(torch::cat({now, unrelated(next)}, 1),
-                           torch::cat({now_test, unrelated(next_test)}, 1));
-    f.ceiling = shortcut(tr(all_motion, kK), te(all_motion, kK));
-    f.flow = shortcut(tr(all.flow, kK), te(all.flow, kK));
+torch::Tensor rows(std::vector<float>& v, int64_t width) {
+  return torch::from_blob(v.data(), {int64_t(v.size()) / width, width}).clone();
+}
 
-    const torch::Tensor y = tr(all_disp, 1), y_test = te(all_disp, 1);
-    const torch::Tensor predicted = ridge(tr(all.control, 1), y, te(all.control, 1), o.ridge);
-    for (int d = 0; d < 3; ++d)
-      f.displacement_axes[d] = score(predicted.select(1, d).unsqueeze(1),
-                                     y_test.select(1, d).unsqueeze(1), y.select(1, d).unsqueeze(1));
-    f.displacement = (f.displacement_axes[0] + f.displacement_axes[1] + f.displacement_axes[2]) / 3;
-    if (o.depth) {
-      const int64_t cells = grid * grid;
-      const torch::Tensor d = tr(all_depth, cells), d_test = te(all_depth, cells);
-      f.depth = score(ridge(tr(all.tokens, cells), d, te(all.tokens, cells), o.ridge), d_test, d);
-      f.depth_pixels =
-          score(ridge(tr(all.pixels, cells), d, te(all.pixels, cells), o.ridge), d_test, d);
-    }
-    folds.push_back(f);
+Features features(SkytopiaModel& model, Windows& w, int patch, bool depth) {
+  torch::NoGradGuard no_grad;
+  BatchTensors t = to_tensors(w.batch);
+  Features f;
+  std::vector<torch::Tensor> now, next, control, flow, tokens;
+  for (int64_t i = 0; i < t.view.size(0); i += 64) {  // in slices, to bound memory
+    const int64_t j = std::min<int64_t>(i + 64, t.view.size(0));
+    const torch::Tensor h = model->encoder(t.clip.slice(0, i, j)).mean(2);  // [b, 4, Dh]
+    now.push_back(h.slice(1, 0, kK));
+    next.push_back(h.slice(1, 1, kK + 1));
+    const TransitionFrames frames = transition_frames(t.clip.slice(0, i, j));
+    flow.push_back(global_flow(frames.from, frames.to));  // [b·K, kFlowFeatures]
+    const torch::Tensor zero_state = torch::zeros_like(t.state.slice(0, i, j));
+    const BackboneOutput z = model->backbone(t.view.slice(0, i, j), torch::Tensor(), zero_state,
+                                             torch::zeros_like(t.modes.slice(0, i, j)));
+    control.push_back(z.control.mean(1));
+    if (depth) tokens.push_back(z.view.reshape({-1, z.view.size(2)}));  // [b·grid², D]
   }
+  const int64_t dh = now[0].size(2);
+  f.h_now = torch::cat(now).reshape({-1, dh});  // [b·K, Dh], transition-major per window
+  f.h_next = torch::cat(next).reshape({-1, dh});
+  f.commands = t.actions.slice(1, 0, 2 * kK).reshape({-1, 2 * ModelConfig::kActionDims});
+  f.control = torch::cat(control);
+  f.flow = torch::cat(flow);
+  if (depth) {  // only for the depth probe: they are large
+    f.tokens = torch::cat(tokens);
+    f.pixels = cell_pixels(t.view, patch);
+    f.depth = rows(w.depth, 1);
+  }
+  f.disp = rows(w.disp, 3);
+  f.motion = rows(w.motion, 2 * kVelocities);
+  return f;
+}
 
-  // Mean and (population) standard deviation of every score over the folds.
+// Which windows fold `fold` holds out: every fifth flight with one split, else flight mod S.
+torch::Tensor held_out(const std::vector<int>& flights, int splits, int fold) {
+  std::vector<uint8_t> out(flights.size());
+  for (size_t w = 0; w < out.size(); ++w)
+    out[w] = splits == 1 ? flights[w] % 5 == 0 : flights[w] % splits == fold;
+  return torch::from_blob(out.data(), {int64_t(out.size())}, torch::kUInt8).to(torch::kBool);
+}
+
+// Every probe fitted on the windows of `train` and scored on those of `test`.
+ProbeScores score_fold(const Features& all, const torch::Tensor& train, const torch::Tensor& test,
+                       int grid, const ProbeOptions& o) {
+  // The rows of the windows in `mask`, for a tensor with `per` rows a window.
+  auto pick = [](const torch::Tensor& t, const torch::Tensor& mask, int64_t per) {
+    return t.index({per == 1 ? mask : mask.repeat_interleave(per)});
+  };
+  auto tr = [&](const torch::Tensor& t, int64_t per) { return pick(t, train, per); };
+  auto te = [&](const torch::Tensor& t, int64_t per) { return pick(t, test, per); };
+  ProbeScores f;
+  const torch::Tensor commands = tr(all.commands, kK), commands_test = te(all.commands, kK);
+  const torch::Tensor now = tr(all.h_now, kK), now_test = te(all.h_now, kK);
+  const torch::Tensor next = tr(all.h_next, kK), next_test = te(all.h_next, kK);
+  auto shortcut = [&](const torch::Tensor& x, const torch::Tensor& x_test) {
+    return fit_mlp(x, commands, x_test, commands_test, o.mlp_steps);
+  };
+  auto unrelated = [](const torch::Tensor& t) {
+    return t.index({torch::randperm(t.size(0), torch::kLong)});
+  };
+  f.aligned = shortcut(torch::cat({now, next}, 1), torch::cat({now_test, next_test}, 1));
+  f.alone = shortcut(torch::cat({now, torch::zeros_like(next)}, 1),
+                     torch::cat({now_test, torch::zeros_like(next_test)}, 1));
+  f.unrelated = shortcut(torch::cat({now, unrelated(next)}, 1),
+                         torch::cat({now_test, unrelated(next_test)}, 1));
+  f.ceiling = shortcut(tr(all.motion, kK), te(all.motion, kK));
+  f.flow = shortcut(tr(all.flow, kK), te(all.flow, kK));
+
+  const torch::Tensor y = tr(all.disp, 1), y_test = te(all.disp, 1);
+  const torch::Tensor predicted = ridge(tr(all.control, 1), y, te(all.control, 1), o.ridge);
+  for (int d = 0; d < 3; ++d)
+    f.displacement_axes[d] = score(predicted.select(1, d).unsqueeze(1),
+                                   y_test.select(1, d).unsqueeze(1), y.select(1, d).unsqueeze(1));
+  f.displacement = (f.displacement_axes[0] + f.displacement_axes[1] + f.displacement_axes[2]) / 3;
+  if (o.depth) {
+    const int64_t cells = grid * grid;
+    const torch::Tensor d = tr(all.depth, cells), d_test = te(all.depth, cells);
+    f.depth = score(ridge(tr(all.tokens, cells), d, te(all.tokens, cells), o.ridge), d_test, d);
+    f.depth_pixels =
+        score(ridge(tr(all.pixels, cells), d, te(all.pixels, cells), o.ridge), d_test, d);
+  }
+  return f;
+}
+
+// Mean and (population) standard deviation of every score over the folds.
+void summarize(std::vector<ProbeScores>& folds, ProbeReport* r) {
   auto fields = [](ProbeScores& s) {
     return std::array<double*, 11>{&s.aligned,
                                    &s.alone,
@@ -233,7 +216,7 @@ ProbeReport run_probes(const std::string& checkpoint, const DemoDataset& data,
                                    &s.depth,
                                    &s.depth_pixels};
   };
-  const auto mean = fields(r.mean), sd = fields(r.sd);
+  const auto mean = fields(r->mean), sd = fields(r->sd);
   for (size_t k = 0; k < mean.size(); ++k) {
     double sum = 0, sum2 = 0;
     for (ProbeScores& f : folds) sum += *fields(f)[k];
@@ -241,6 +224,49 @@ ProbeReport run_probes(const std::string& checkpoint, const DemoDataset& data,
     for (ProbeScores& f : folds) sum2 += std::pow(*fields(f)[k] - *mean[k], 2);
     *sd[k] = std::sqrt(sum2 / folds.size());
   }
+}
+
+}  // namespace
+
+ProbeReport run_probes(const std::string& checkpoint, const DemoDataset& data,
+                       const ProbeOptions& o) {
+  const CheckpointMeta meta = read_meta(checkpoint);
+  if (meta.deployed)
+    throw core::InputError(checkpoint, "is a deployed checkpoint; probes need the full one");
+  if (data.image_size() != meta.config.model.image_size)
+    throw core::InputError(checkpoint,
+                           "expects " + std::to_string(meta.config.model.image_size) + "² views");
+  if (data.flights() < 10) throw core::InputError("--data", "probes need at least 10 flights");
+  if (o.splits < 1 || o.splits > 10)
+    throw core::InputError("--splits", "must be in [1, 10], not " + std::to_string(o.splits));
+  torch::manual_seed(o.seed);
+  SkytopiaModel model(meta.config.model);
+  load_checkpoint(checkpoint, model);
+  if (!o.encoder.empty()) load_encoder(o.encoder, model->encoder);
+  model->eval();
+
+  // The folds are chosen after the features, so that they are computed once.
+  const int patch = meta.config.model.patch, grid = meta.config.model.image_size / patch;
+  Windows windows = sample_windows(data, meta.normalizer, grid, o);
+  const Features all = features(model, windows, patch, static_cast<bool>(o.depth));
+  ProbeReport r;
+  r.windows = windows.batch.size;
+  r.splits = o.splits;
+  r.has_depth = static_cast<bool>(o.depth);
+  std::vector<ProbeScores> folds;
+  for (int fold = 0; fold < o.splits; ++fold) {
+    const torch::Tensor test = held_out(windows.flight, o.splits, fold);
+    const int test_windows = test.sum().item<int>();
+    if (test_windows == 0 || test_windows == r.windows)
+      throw core::InputError("--data",
+                             "too few flights for " + std::to_string(o.splits) + " probe splits");
+    if (fold == 0) {
+      r.train_windows = r.windows - test_windows;
+      r.test_windows = test_windows;
+    }
+    folds.push_back(score_fold(all, test.logical_not(), test, grid, o));
+  }
+  summarize(folds, &r);
   return r;
 }
 
