@@ -1,6 +1,7 @@
 #include "server/cli/args.h"
 
 #include <cmath>
+#include <optional>
 #include <sstream>
 
 #include "engine/core/error.h"
@@ -33,6 +34,17 @@ std::vector<std::string> split_list(const std::string& text) {
   for (std::string item; std::getline(ss, item, ',');)
     if (!item.empty()) out.push_back(item);
   return out;
+}
+
+std::vector<eval::GoalMode> parse_modes(const std::string& text, const std::string& input) {
+  std::vector<eval::GoalMode> modes;
+  for (const std::string& m : split_list(text)) {
+    const std::optional<eval::GoalMode> mode = eval::parse_goal_mode(m);
+    if (!mode) throw core::InputError(input, "'" + m + "' is not point, image or free");
+    modes.push_back(*mode);
+  }
+  if (modes.empty()) throw core::InputError(input, "give at least one mode");
+  return modes;
 }
 
 }  // namespace skytopia::server::cli

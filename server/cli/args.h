@@ -2,10 +2,13 @@
 //
 //   std::vector<float> p = cli::parse_numbers("1,2.5,3", "--pose");
 //   std::vector<std::string> ids = cli::split_list("indoor-01,,urban-02");   // two ids
+//   std::vector<eval::GoalMode> m = cli::parse_modes("point,free", "--modes");
 #pragma once
 
 #include <string>
 #include <vector>
+
+#include "engine/eval/agent.h"
 
 namespace skytopia::server::cli {
 
@@ -14,5 +17,9 @@ std::vector<float> parse_numbers(const std::string& text, const std::string& inp
 
 /// Comma-separated words, empty items dropped.
 std::vector<std::string> split_list(const std::string& text);
+
+/// Comma-separated goal modes (point, image, free), at least one; throws core::InputError naming
+/// `input` otherwise.
+std::vector<eval::GoalMode> parse_modes(const std::string& text, const std::string& input);
 
 }  // namespace skytopia::server::cli

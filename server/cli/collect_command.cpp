@@ -64,17 +64,6 @@ std::vector<const scene::CatalogueEntry*> chosen_scenes(const CollectArgs& a) {
   return out;
 }
 
-std::vector<eval::GoalMode> learner_modes(const std::string& text) {
-  std::vector<eval::GoalMode> out;
-  for (const std::string& m : split_list(text)) {
-    const std::optional<eval::GoalMode> mode = eval::parse_goal_mode(m);
-    if (!mode) throw core::InputError("--modes", "'" + m + "' is not point, image or free");
-    out.push_back(*mode);
-  }
-  if (out.empty()) throw core::InputError("--modes", "names no goal mode");
-  return out;
-}
-
 void check_args(const CollectArgs& a) {
   if (a.hold_s.size() != 2 || !(a.hold_s[0] >= 0.f) || !(a.hold_s[1] >= a.hold_s[0]))
     throw core::InputError("--hold", "must be MIN,MAX seconds with 0 <= MIN <= MAX");
@@ -87,7 +76,7 @@ void check_args(const CollectArgs& a) {
                            "round 0 (the expert's) flies none");
   if (!a.dagger.empty())
     agents::check_agent(a.learner, {.checkpoint = a.dagger}, "--learner", "--dagger");
-  learner_modes(a.modes);
+  parse_modes(a.modes, "--modes");
 }
 
 // Everything collection needs of one scene.
@@ -137,7 +126,7 @@ void collect_scene(SceneWork& w, const CollectArgs& a, render::Renderer& rendere
   std::unique_ptr<eval::Agent> learner;
   if (!a.dagger.empty()) learner = agents::make_agent(a.learner, w.scene, {.checkpoint = a.dagger});
   nav::ExpertAgent expert(&w.scene.sdf, {}, &w.grid);
-  const std::vector<eval::GoalMode> modes = learner_modes(a.modes);
+  const std::vector<eval::GoalMode> modes = parse_modes(a.modes, "--modes");
   for (int i = 0; i < a.per_scene; ++i) {
     const std::string key = eval::flight_key(w.entry->id, a.round, i);
     if (writer.done(key)) {

@@ -67,17 +67,6 @@ void write_result(const std::string& out, const eval::EpisodeResult& r, const st
   core::write_text_atomic(path, json);
 }
 
-std::vector<eval::GoalMode> parse_modes(const std::string& text) {
-  std::vector<eval::GoalMode> modes;
-  for (const std::string& m : split_list(text)) {
-    const auto mode = eval::parse_goal_mode(m);
-    if (!mode) throw core::InputError("--modes", "'" + m + "' is not point, image or free");
-    modes.push_back(*mode);
-  }
-  if (modes.empty()) throw core::InputError("--modes", "give at least one mode");
-  return modes;
-}
-
 std::vector<uint64_t> parse_seeds(const std::string& text) {
   std::vector<uint64_t> seeds;
   for (float s : parse_numbers(text, "--seeds")) {
@@ -216,7 +205,7 @@ void fly_on_workers(const EvalArgs& a, const std::vector<agents::RunSpec>& runs,
 }
 
 void run_eval(const EvalArgs& a) {
-  const std::vector<eval::GoalMode> modes = parse_modes(a.modes);
+  const std::vector<eval::GoalMode> modes = parse_modes(a.modes, "--modes");
   const std::vector<uint64_t> seeds = parse_seeds(a.seeds);
   const eval::Shard shard = eval::parse_shard(a.shard, "--shard");
   const std::string vehicle = check_flags(a);
