@@ -43,19 +43,19 @@ render::Frame render_goal_view(render::Renderer& renderer, const RunnerOptions& 
   return renderer.render(render::Camera::from_body(options.camera, position, level, options.mount));
 }
 
-EpisodeResult EpisodeRunner::run(const Episode& episode, Agent& agent, GoalMode mode, uint64_t seed,
-                                 const std::function<bool(const StepRecord&)>& on_step,
-                                 Vehicle* remote) {
+namespace {
+
+// Throws core::InputError naming the episode when it is not of `scene`, or its start is not free.
+void check_episode(const scene::Scene& scene, const Episode& episode, float radius) {
   const std::string where = "episode " + episode.episode_id;
-  if (episode.scene_id != scene_.spec.id)
+  if (episode.scene_id != scene.spec.id)
     throw core::InputError(
-        where, "belongs to scene '" + episode.scene_id + "', not '" + scene_.spec.id + "'");
-  const float radius = options_.vehicle.radius;
-  switch (physics::check_contact(scene_.sdf, scene_.spec.bounds, episode.start_position, radius)) {
+        where, "belongs to scene '" + episode.scene_id + "', not '" + scene.spec.id + "'");
+  switch (physics::check_contact(scene.sdf, scene.spec.bounds, episode.start_position, radius)) {
     case physics::Contact::kCollision: {
       char clearance[64];
       std::snprintf(clearance, sizeof clearance, "%.2f m, under the body radius %.2f m",
-                    scene_.sdf.value(episode.start_position), radius);
+                    scene.sdf.value(episode.start_position), radius);
       throw core::InputError(
           where, std::string("start is inside an obstacle (clearance ") + clearance + ")");
     }
@@ -64,9 +64,27 @@ EpisodeResult EpisodeRunner::run(const Episode& episode, Agent& agent, GoalMode 
     case physics::Contact::kNone:
       break;
   }
+}
+
+// The outcome of a flown trajectory.
+void finish(EpisodeResult* r, Termination end, int steps, const Eigen::Vector3f& goal) {
+  r->outcome.termination = end;
+  r->outcome.steps = steps;
+  r->outcome.final_distance = (r->trajectory.back() - goal).norm();
+  r->outcome.min_distance = min_distance(r->trajectory, goal);
+  r->outcome.path_length = path_length(r->trajectory);
+}
+
+}  // namespace
+
+EpisodeResult EpisodeRunner::run(const Episode& episode, Agent& agent, GoalMode mode, uint64_t seed,
+                                 const std::function<bool(const StepRecord&)>& on_step,
+                                 Vehicle* remote) {
+  check_episode(scene_, episode, options_.vehicle.radius);
   const bool images = agent.uses_images() || options_.render_every > 0;
   if (images && renderer_ == nullptr && remote == nullptr)
-    throw core::InputError(where, "agent " + agent.name() + " needs a renderer");
+    throw core::InputError("episode " + episode.episode_id,
+                           "agent " + agent.name() + " needs a renderer");
 
   std::optional<SimVehicle> local;
   if (!remote) local.emplace(scene_, renderer_, options_);
@@ -131,17 +149,11 @@ EpisodeResult EpisodeRunner::run(const Episode& episode, Agent& agent, GoalMode 
       next = 0;
       ++result.queries;
     }
-    bool contact = false;
-    switch (drone.step(chunk[next++])) {
-      case physics::Contact::kCollision:
-        end = Termination::kCollision, contact = true;
-        break;
-      case physics::Contact::kOutOfBounds:
-        end = Termination::kOutOfBounds, contact = true;
-        break;
-      case physics::Contact::kNone:
-        break;
-    }
+    const physics::Contact hit = drone.step(chunk[next++]);
+    const bool contact = hit != physics::Contact::kNone;
+    if (contact)
+      end =
+          hit == physics::Contact::kCollision ? Termination::kCollision : Termination::kOutOfBounds;
     ++step;
     const physics::State after = drone.state();
     result.trajectory.push_back(after.position);
@@ -172,11 +184,7 @@ EpisodeResult EpisodeRunner::run(const Episode& episode, Agent& agent, GoalMode 
   }
   // The step limit may fall inside the hold after an arrival, which is still a success.
   if (end == Termination::kTimeout && arrived >= 0) end = Termination::kSuccess;
-  result.outcome.termination = end;
-  result.outcome.steps = step;
-  result.outcome.final_distance = (result.trajectory.back() - goal).norm();
-  result.outcome.min_distance = min_distance(result.trajectory, goal);
-  result.outcome.path_length = path_length(result.trajectory);
+  finish(&result, end, step, goal);
   return result;
 }
 
