@@ -78,7 +78,7 @@ std::vector<uint64_t> parse_seeds(const std::string& text) {
 
 // The flags that must be right before any scene is loaded. Returns the remote vehicle's name
 // (empty: one is simulated here).
-std::string check_flags(const EvalArgs& a) {
+std::string check_flags(const EvalArgs& a, const agents::AgentOverrides& overrides) {
   agents::runner_options(a.settings);  // checks --perturb, --limits and --max-steps
   if (!a.workers.empty() && a.workers != "dds")
     throw core::InputError("--workers", "'" + a.workers + "' is not dds");
@@ -90,7 +90,7 @@ std::string check_flags(const EvalArgs& a) {
       throw core::InputError("--vehicle",
                              "a remote vehicle flies one run at a time: not with --workers");
   }
-  agents::check_agent(a.agent, {.checkpoint = a.checkpoint, .rtc_frozen = a.rtc});
+  agents::check_agent(a.agent, overrides);
   return vehicle;
 }
 
@@ -208,16 +208,13 @@ void run_eval(const EvalArgs& a) {
   const std::vector<eval::GoalMode> modes = parse_modes(a.modes, "--modes");
   const std::vector<uint64_t> seeds = parse_seeds(a.seeds);
   const eval::Shard shard = eval::parse_shard(a.shard, "--shard");
-  const std::string vehicle = check_flags(a);
+  const agents::AgentOverrides overrides{.checkpoint = a.checkpoint, .rtc_frozen = a.rtc};
+  const std::string vehicle = check_flags(a, overrides);
   Flown flown;
   const std::vector<eval::Episode> episodes = read_episodes(a, &flown.errors);
   std::vector<agents::RunSpec> runs;
   for (const eval::PlannedRun& r : eval::plan_runs(episodes.size(), modes, seeds, shard))
-    runs.push_back({episodes[r.episode],
-                    a.agent,
-                    {.checkpoint = a.checkpoint, .rtc_frozen = a.rtc},
-                    r.mode,
-                    r.seed});
+    runs.push_back({episodes[r.episode], a.agent, overrides, r.mode, r.seed});
 
   fs::create_directories(a.out);
   Progress bar("eval " + a.agent, runs.size());
