@@ -109,6 +109,16 @@ dds_entity_t waitset_for(const Participant& p, dds_entity_t reader);
 bool wait(dds_entity_t waitset, std::chrono::milliseconds timeout);
 /// Deletes an entity, ignoring the error of one already gone with its participant.
 void release(dds_entity_t entity);
+/// Polls `done` every 10 ms until it holds (true) or `timeout` passes (false).
+template <class Done>
+bool wait_until(Done done, std::chrono::milliseconds timeout) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (!done()) {
+    if (std::chrono::steady_clock::now() > end) return false;
+    dds_sleepfor(DDS_MSECS(10));
+  }
+  return true;
+}
 }  // namespace detail
 
 template <class T>
@@ -126,12 +136,7 @@ class Writer {
   int matched() const { return detail::matched_readers(writer_); }
   /// Waits until at least `n` readers match; false on timeout.
   bool wait_matched(int n, std::chrono::milliseconds timeout) const {
-    const auto end = std::chrono::steady_clock::now() + timeout;
-    while (matched() < n) {
-      if (std::chrono::steady_clock::now() > end) return false;
-      dds_sleepfor(DDS_MSECS(10));
-    }
-    return true;
+    return detail::wait_until([&] { return matched() >= n; }, timeout);
   }
   const std::string& topic() const { return name_; }
 
@@ -164,6 +169,10 @@ class Reader {
   bool wait(std::chrono::milliseconds timeout) { return detail::wait(waitset_, timeout); }
   /// Writers matched now.
   int matched() const { return detail::matched_writers(reader_); }
+  /// Waits until at least `n` writers match; false on timeout.
+  bool wait_matched(int n, std::chrono::milliseconds timeout) const {
+    return detail::wait_until([&] { return matched() >= n; }, timeout);
+  }
   const std::string& topic() const { return name_; }
 
  private:

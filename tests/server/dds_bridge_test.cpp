@@ -58,16 +58,6 @@ class Bridge : public ::testing::Test {
       }
     return std::nullopt;
   }
-  template <class R>
-  static bool wait_matched(const R& reader) {
-    const auto end = std::chrono::steady_clock::now() + seconds(20);
-    while (reader.matched() < 1)
-      if (std::chrono::steady_clock::now() > end)
-        return false;
-      else
-        std::this_thread::sleep_for(milliseconds(10));
-    return true;
-  }
   static eval::Episode* episode_;
 };
 eval::Episode* Bridge::episode_ = nullptr;
@@ -89,8 +79,8 @@ TEST_F(Bridge, AFlightIsOnRos2Topics) {
   dds::Reader<dds::Path> plan(ros, t.plan, dds::Qos::kReliable);
   dds::Reader<dds::FlightEvent> events(ros, t.events, dds::Qos::kReliable);
   // Once our readers see the bridge's writers, the writers see them too and nothing is missed.
-  ASSERT_TRUE(wait_matched(events) && wait_matched(goal) && wait_matched(plan) &&
-              wait_matched(odom));
+  ASSERT_TRUE(events.wait_matched(1, seconds(20)) && goal.wait_matched(1, seconds(20)) &&
+              plan.wait_matched(1, seconds(20)) && odom.wait_matched(1, seconds(20)));
 
   station.fly(request());
   const auto started = until_event(events, "started");
@@ -134,7 +124,7 @@ TEST_F(Bridge, GoalsFromTheDomainStartFlightsAndBadOnesAreAnswered) {
   const dds::StationTopics t;
   dds::Writer<dds::PoseStamped> fly_to(ros, t.goal_request, dds::Qos::kReliable);
   dds::Reader<dds::FlightEvent> events(ros, t.events, dds::Qos::kReliable);
-  ASSERT_TRUE(fly_to.wait_matched(1, seconds(20)) && wait_matched(events));
+  ASSERT_TRUE(fly_to.wait_matched(1, seconds(20)) && events.wait_matched(1, seconds(20)));
 
   // Far outside the scene: refused with an error event, and the station carries on.
   fly_to.write(dds::pose_stamped({1e4f, 1e4f, 1.f}, 0.f, dds::wall_time()));

@@ -117,6 +117,8 @@ TEST(DdsPubSub, RoundTripAcrossTwoProcesses) {
       Participant p({.domain = kDomain});
       Reader<Twist> in(p, "rt/test/in", Qos::kReliable);
       Writer<Twist> out(p, "rt/test/out", Qos::kReliable);
+      // An echo written before the parent's reader matches would be lost: wait for it first.
+      if (!out.wait_matched(1, std::chrono::seconds(20))) _exit(5);
       Sample<Twist> s;
       int echoed = 0;
       const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
@@ -140,7 +142,7 @@ TEST(DdsPubSub, RoundTripAcrossTwoProcesses) {
     Writer<Twist> out(p, "rt/test/in", Qos::kReliable);
     Reader<Twist> in(p, "rt/test/out", Qos::kReliable);
     ASSERT_TRUE(out.wait_matched(1, std::chrono::seconds(20))) << "the child never matched";
-    ASSERT_TRUE(in.matched() >= 0);
+    ASSERT_TRUE(in.wait_matched(1, std::chrono::seconds(20))) << "the child's echo never matched";
     for (int i = 0; i < kCount; ++i) out.write(twist({0.1f * i, 0.f, 0.5f * i}));
     Sample<Twist> s;
     for (int i = 0; i < kCount; ++i) {
