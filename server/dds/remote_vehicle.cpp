@@ -31,7 +31,13 @@ RemoteVehicle::RemoteVehicle(const Participant& participant, const scene::Scene&
 }
 
 bool RemoteVehicle::wait_present(std::chrono::milliseconds timeout) {
-  return reset_.wait_matched(1, timeout) && cmd_.wait_matched(1, timeout);
+  // Both directions: odometry the node writes before our reader matches it would be lost.
+  return detail::wait_until(
+      [&] {
+        return reset_.matched() > 0 && cmd_.matched() > 0 && status_.matched() > 0 &&
+               odom_.matched() > 0;
+      },
+      timeout);
 }
 
 void RemoteVehicle::reset(const eval::Episode& episode) {

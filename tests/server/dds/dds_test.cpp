@@ -161,7 +161,8 @@ TEST(DdsPubSub, AFrameLargerThanADatagramArrivesWhole) {
   Participant a({.domain = 47}), b({.domain = 47});
   Writer<CompressedImage> w(a, "rt/test/camera/compressed", Qos::kReliable);
   Reader<CompressedImage> r(b, "rt/test/camera/compressed", Qos::kReliable);
-  ASSERT_TRUE(w.wait_matched(1, std::chrono::seconds(20)));
+  ASSERT_TRUE(w.wait_matched(1, std::chrono::seconds(20)) &&
+              r.wait_matched(1, std::chrono::seconds(20)));
   std::vector<uint8_t> bytes(150000);
   for (size_t i = 0; i < bytes.size(); ++i) bytes[i] = static_cast<uint8_t>(i * 7 + i / 251);
   CompressedImage m{};
