@@ -1,5 +1,6 @@
 # skytopia::nav: occupancy grid, A*, path smoothing, geodesic distance, episode sampler and the
-# privileged expert, and the waypoint tracker waypoint policies share with it.
+# privileged expert, the waypoint tracker waypoint policies share with it, and the scene cache
+# (a scene with its grid and renderer) that every flight loads its scene from.
 add_library(skytopia_nav
   occupancy_grid.cpp
   planner.cpp
@@ -7,7 +8,8 @@ add_library(skytopia_nav
   episode_plan.cpp
   episode_sampler.cpp
   expert_agent.cpp
+  scene_cache.cpp
   waypoint_tracker.cpp
 )
 target_link_libraries(skytopia_nav
-  PUBLIC skytopia_core skytopia_scene skytopia_eval Eigen3::Eigen)
+  PUBLIC skytopia_core skytopia_scene skytopia_render skytopia_eval Eigen3::Eigen)

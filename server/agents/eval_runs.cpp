@@ -6,8 +6,6 @@
 #include "engine/core/error.h"
 #include "engine/core/json_reader.h"
 #include "engine/eval/perturbation.h"
-#include "engine/scene/scene_folder.h"
-#include "engine/scene/scene_generator.h"
 #include "server/dds/dds.h"
 #include "server/dds/remote_vehicle.h"
 
@@ -60,50 +58,33 @@ RunSettings parse_settings(const std::string& text, const std::string& source) {
   return s;
 }
 
-struct RunCache::Loaded {
-  scene::Scene scene;
-};
-
 RunCache::RunCache(RunSettings settings)
-    : settings_(std::move(settings)), options_(runner_options(settings_)) {}
+    : settings_(std::move(settings)),
+      options_(runner_options(settings_)),
+      scenes_({.backend = render::parse_backend(settings_.renderer),
+               .threads = settings_.threads,
+               .capacity = 4}) {}
 
 RunCache::~RunCache() = default;
 
-void RunCache::load(const std::string& scene_id, const std::string& episode_id) {
-  auto& slot = scenes_[scene_id];
-  if (slot) return;
+std::shared_ptr<nav::CachedScene> RunCache::load(const eval::Episode& episode) {
   try {
-    auto l = std::make_unique<Loaded>();
-    l->scene = scene::load_scene(scene::scene_dir(scene_id));
-    slot = std::move(l);
+    return scenes_.get(episode.scene_id);
   } catch (const core::InputError& e) {
-    scenes_.erase(scene_id);
-    throw core::InputError("episode " + episode_id,
-                           std::string("unknown or unreadable scene: ") + e.what());
+    throw core::InputError("episode " + episode.episode_id, e.what());
   }
 }
 
 std::unique_ptr<eval::Agent> RunCache::agent(const RunSpec& run) {
-  load(run.episode.scene_id, run.episode.episode_id);
-  return make_agent(run.agent, scenes_.at(run.episode.scene_id)->scene, run.overrides);
+  return make_agent(run.agent, load(run.episode)->scene, run.overrides);
 }
 
 eval::EpisodeResult RunCache::fly(const RunSpec& run, eval::Agent& agent) {
-  load(run.episode.scene_id, run.episode.episode_id);
-  const scene::Scene& scene = scenes_.at(run.episode.scene_id)->scene;
-  if (agent.uses_images()) {
-    if (!renderer_)
-      renderer_ =
-          render::make_renderer(render::parse_backend(settings_.renderer), settings_.threads);
-    if (cloud_of_ != run.episode.scene_id) {
-      renderer_->set_cloud(scene.gaussians, scene.spec.transform);
-      cloud_of_ = run.episode.scene_id;
-    }
-  }
-  eval::EpisodeRunner runner(scene, renderer_.get(), options_);
+  const std::shared_ptr<nav::CachedScene> s = load(run.episode);
+  eval::EpisodeRunner runner(s->scene, agent.uses_images() ? &s->renderer() : nullptr, options_);
   if (!participant_) return runner.run(run.episode, agent, run.mode, run.seed);
   dds::RemoteVehicle vehicle(
-      *participant_, scene,
+      *participant_, s->scene,
       {.name = vehicle_, .params = options_.vehicle, .limits = options_.limits});
   return runner.run(run.episode, agent, run.mode, run.seed, {}, &vehicle);
 }

@@ -4,18 +4,17 @@
 //
 //   agents::RunSettings settings{.max_steps = 3000, .perturbation = "none"};
 //   agents::RunCache cache(settings);
-//   cache.load(episode.scene_id, episode.episode_id);   // throws for an unknown scene
+//   cache.load(episode);                    // throws for an unknown scene
 //   agents::RunSpec run{episode, "expert", {}, eval::GoalMode::kPoint, 0};
 //   eval::EpisodeResult r = cache.fly(run, *cache.agent(run));
 #pragma once
 
-#include <map>
 #include <memory>
 #include <string>
 
 #include "engine/eval/episode.h"
 #include "engine/eval/episode_runner.h"
-#include "engine/render/renderer.h"
+#include "engine/nav/scene_cache.h"
 #include "server/agents/agents.h"
 
 namespace skytopia::server::dds {
@@ -47,15 +46,15 @@ struct RunSpec {
   uint64_t seed = 0;
 };
 
-/// Scenes loaded once for every run that uses them, and one renderer that holds the cloud of the
-/// scene flown last.
+/// What the runs of an evaluation share: the scenes (a nav::SceneCache, each scene with its
+/// renderer) and, when set, the DDS vehicle they fly.
 class RunCache {
  public:
   explicit RunCache(RunSettings settings);
   ~RunCache();
   /// Loads a scene (generated first when it is a catalogue scene not yet in the cache). Throws
   /// core::InputError naming the episode when the scene is unknown or unreadable.
-  void load(const std::string& scene_id, const std::string& episode_id);
+  std::shared_ptr<nav::CachedScene> load(const eval::Episode& episode);
   /// A fresh agent for the run, in its (loaded) scene. Throws core::InputError naming --agent or
   /// the checkpoint when they are wrong: that stops an evaluation, unlike a bad episode.
   std::unique_ptr<eval::Agent> agent(const RunSpec& run);
@@ -66,14 +65,11 @@ class RunCache {
   void use_remote_vehicle(const std::string& name, int domain);
 
  private:
-  struct Loaded;
   std::unique_ptr<dds::Participant> participant_;
   std::string vehicle_;
   RunSettings settings_;
   eval::RunnerOptions options_;
-  std::unique_ptr<render::Renderer> renderer_;
-  std::map<std::string, std::unique_ptr<Loaded>> scenes_;
-  std::string cloud_of_;  // the scene whose cloud the renderer holds
+  nav::SceneCache scenes_;
 };
 
 /// Where eval writes a run's result: OUT/episodes/AGENT/MODE/seedK/EPISODE.json.

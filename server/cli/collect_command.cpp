@@ -10,9 +10,9 @@
 #include "engine/eval/recorder.h"
 #include "engine/nav/episode_sampler.h"
 #include "engine/nav/expert_agent.h"
+#include "engine/nav/scene_cache.h"
 #include "engine/render/renderer.h"
 #include "engine/scene/catalogue.h"
-#include "engine/scene/scene_generator.h"
 #include "server/agents/agents.h"
 #include "server/cli/args.h"
 #include "server/cli/commands.h"
@@ -82,8 +82,7 @@ void check_args(const CollectArgs& a) {
 // Everything collection needs of one scene.
 struct SceneWork {
   const scene::CatalogueEntry* entry;
-  scene::Scene scene;
-  nav::OccupancyGrid grid;
+  std::shared_ptr<nav::CachedScene> scene;
   eval::EpisodeSet episodes;
 };
 
@@ -95,7 +94,7 @@ eval::EpisodeSet scene_episodes(const SceneWork& w, const CollectArgs& a) {
   o.seed = core::Rng(a.seed).fork(w.entry->seed).next();
   if (a.round > 0) o.seed = core::Rng(o.seed).fork(static_cast<uint64_t>(a.round)).next();
   o.difficulty = *nav::parse_difficulty(a.difficulty);
-  return nav::sample_episodes(w.scene, w.grid, o);
+  return nav::sample_episodes(w.scene->scene, w.scene->grid(), o);
 }
 
 // The recording settings of flight `index`, drawn from its own stream.
@@ -121,11 +120,12 @@ eval::RecordOptions flight_options(const CollectArgs& a, const SceneWork& w, int
 }
 
 // Flies the scene's flights that are not on disk yet; returns how they ended.
-void collect_scene(SceneWork& w, const CollectArgs& a, render::Renderer& renderer,
-                   eval::DemoWriter& writer, Progress& bar, std::map<std::string, int>* ends) {
+void collect_scene(SceneWork& w, const CollectArgs& a, eval::DemoWriter& writer, Progress& bar,
+                   std::map<std::string, int>* ends) {
   std::unique_ptr<eval::Agent> learner;
-  if (!a.dagger.empty()) learner = agents::make_agent(a.learner, w.scene, {.checkpoint = a.dagger});
-  nav::ExpertAgent expert(&w.scene.sdf, {}, &w.grid);
+  if (!a.dagger.empty())
+    learner = agents::make_agent(a.learner, w.scene->scene, {.checkpoint = a.dagger});
+  nav::ExpertAgent expert(&w.scene->scene.sdf, {}, &w.scene->grid());
   const std::vector<eval::GoalMode> modes = parse_modes(a.modes, "--modes");
   for (int i = 0; i < a.per_scene; ++i) {
     const std::string key = eval::flight_key(w.entry->id, a.round, i);
@@ -133,9 +133,9 @@ void collect_scene(SceneWork& w, const CollectArgs& a, render::Renderer& rendere
       bar.step(key + " (on disk)");
       continue;
     }
-    const eval::Flight flight =
-        eval::record_flight(w.scene, renderer, w.episodes.episodes[static_cast<size_t>(i)], expert,
-                            learner.get(), flight_options(a, w, i, modes));
+    const eval::Flight flight = eval::record_flight(
+        w.scene->scene, w.scene->renderer(), w.episodes.episodes[static_cast<size_t>(i)], expert,
+        learner.get(), flight_options(a, w, i, modes));
     writer.write_flight(flight);
     ++(*ends)[std::string(eval::termination_name(flight.outcome.termination))];
     bar.step(key);
@@ -146,8 +146,9 @@ void run_collect(const CollectArgs& a) {
   check_args(a);
   const std::vector<const scene::CatalogueEntry*> scenes = chosen_scenes(a);
   eval::DemoWriter writer(a.out, a.image_size, a.shard_flights);
-  std::unique_ptr<render::Renderer> renderer =
-      render::make_renderer(render::parse_backend(a.renderer), a.threads);
+  nav::SceneCache cache({.backend = render::parse_backend(a.renderer),
+                         .threads = a.threads,
+                         .capacity = 1});  // one scene at a time
   Progress bar("collect", scenes.size() * static_cast<size_t>(a.per_scene), 10);
   std::map<std::string, int> ends;
   for (const scene::CatalogueEntry* entry : scenes) {
@@ -158,10 +159,7 @@ void run_collect(const CollectArgs& a) {
       for (int i = 0; i < have; ++i) bar.step(entry->id + " (on disk)");
       continue;
     }
-    SceneWork w{entry, scene::load_scene(scene::scene_dir(entry->id)), {}, {}};
-    w.grid =
-        nav::OccupancyGrid::from_sdf(w.scene.sdf, w.scene.spec.bounds, w.scene.spec.flight_z_min,
-                                     w.scene.spec.flight_z_max, nav::kDefaultInflation);
+    SceneWork w{entry, cache.get(entry->id), {}};
     try {
       w.episodes = scene_episodes(w, a);
     } catch (const core::InputError& e) {
@@ -170,8 +168,7 @@ void run_collect(const CollectArgs& a) {
       for (int i = 0; i < a.per_scene; ++i) bar.step(entry->id + " (no episodes)");
       continue;
     }
-    renderer->set_cloud(w.scene.gaussians, w.scene.spec.transform);
-    collect_scene(w, a, *renderer, writer, bar, &ends);
+    collect_scene(w, a, writer, bar, &ends);
   }
   bar.finish();
   writer.close();

@@ -134,7 +134,7 @@ void fly_here(const EvalArgs& a, const std::vector<agents::RunSpec>& runs,
       continue;
     }
     try {
-      cache.load(run.episode.scene_id, id);
+      cache.load(run.episode);
     } catch (const core::InputError& e) {
       std::fprintf(stderr, "skytopia: %s\n", e.what());
       ++out->errors;

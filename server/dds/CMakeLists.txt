@@ -24,4 +24,4 @@ add_library(skytopia_dds STATIC
 target_link_libraries(skytopia_dds PRIVATE skytopia_dds_types)
 target_include_directories(skytopia_dds PUBLIC ${CMAKE_CURRENT_BINARY_DIR}
                                                ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(skytopia_dds PUBLIC CycloneDDS::ddsc skytopia_eval skytopia_physics skytopia_render skytopia_scene)
+target_link_libraries(skytopia_dds PUBLIC CycloneDDS::ddsc skytopia_eval skytopia_nav skytopia_physics skytopia_render skytopia_scene)

@@ -5,7 +5,6 @@
 #include "engine/core/error.h"
 #include "engine/physics/contact.h"
 #include "engine/render/image_io.h"
-#include "engine/scene/scene_generator.h"
 
 namespace skytopia::server::dds {
 
@@ -18,7 +17,7 @@ SimNode::SimNode(const SimNodeOptions& a)
       status_(participant_, topics_.status, Qos::kLatched),
       odom_(participant_, topics_.odom, Qos::kReliable),
       camera_(participant_, topics_.camera, Qos::kSensor),
-      renderer_(render::make_renderer(render::parse_backend(a.renderer), a.threads)) {
+      scenes_({.backend = render::parse_backend(a.renderer), .threads = a.threads, .capacity = 1}) {
   load(a.scene);
 }
 
@@ -41,8 +40,7 @@ void SimNode::run(const std::atomic<bool>& stop) {
 }
 
 void SimNode::load(const std::string& id) {
-  scene_ = scene::load_scene(scene::scene_dir(id));
-  renderer_->set_cloud(scene_.gaussians, scene_.spec.transform);
+  scene_ = scenes_.get(id);
   scene_id_ = id;
 }
 
@@ -52,8 +50,8 @@ void SimNode::on_reset(const EpisodeSpec& s) {
   try {
     if (scene != scene_id_) load(scene);
     const Eigen::Vector3f start = Eigen::Vector3d(s.start.x, s.start.y, s.start.z).cast<float>();
-    if (physics::check_contact(scene_.sdf, scene_.spec.bounds, start, options_.vehicle.radius) !=
-        physics::Contact::kNone)
+    if (physics::check_contact(scene_->scene.sdf, scene_->scene.spec.bounds, start,
+                               options_.vehicle.radius) != physics::Contact::kNone)
       throw core::InputError("episode " + text(s.episode_id),
                              "start is in an obstacle or outside the bounds");
     eval::Episode e;
@@ -61,7 +59,7 @@ void SimNode::on_reset(const EpisodeSpec& s) {
     e.scene_id = scene;
     e.start_position = start;
     e.start_yaw = static_cast<float>(s.start_yaw);
-    vehicle_ = std::make_unique<eval::SimVehicle>(scene_, renderer_.get(), options_);
+    vehicle_ = std::make_unique<eval::SimVehicle>(scene_->scene, &scene_->renderer(), options_);
     vehicle_->reset(e);
     step_ = 0;
     stopped_ = false;

@@ -16,8 +16,8 @@
 
 #include "engine/eval/episode_runner.h"
 #include "engine/eval/vehicle.h"
+#include "engine/nav/scene_cache.h"
 #include "engine/render/renderer.h"
-#include "engine/scene/scene_folder.h"
 #include "server/dds/dds.h"
 #include "server/dds/messages.h"
 
@@ -56,9 +56,9 @@ class SimNode {
   Writer<VehicleStatus> status_;
   Writer<Odometry> odom_;
   Writer<CompressedImage> camera_;
-  std::unique_ptr<render::Renderer> renderer_;
   eval::RunnerOptions options_;
-  scene::Scene scene_;
+  nav::SceneCache scenes_;  // the scene flown now, and its renderer
+  std::shared_ptr<nav::CachedScene> scene_;
   std::string scene_id_;
   std::unique_ptr<eval::SimVehicle> vehicle_;
   int step_ = 0;

@@ -37,6 +37,9 @@ using station::error_message;
 using station::in_heading_frame;
 using Clock = std::chrono::steady_clock;
 
+// Scenes the station keeps loaded for its flights; a flight still holds one that was dropped.
+constexpr size_t kScenesHeld = 8;
+
 json vec(const Eigen::Vector3f& v) { return json::array({v.x(), v.y(), v.z()}); }
 
 // A request's 3-vector; InputError naming the field unless it is three finite numbers.
@@ -69,6 +72,9 @@ uint64_t now_us() {
 GroundStation::GroundStation(StationOptions options, EpisodeStore* store)
     : options_(std::move(options)),
       store_(store),
+      scenes_({.backend = render::parse_backend(options_.renderer),
+               .threads = options_.render_threads,
+               .capacity = kScenesHeld}),
       view_limit_({.burst = options_.view_burst, .per_second = options_.views_per_second}),
       viewer_views_(view_limit_.options()) {
   SKY_DEMAND(options_.agents.check && options_.agents.make);
@@ -114,32 +120,23 @@ bool GroundStation::view_allowed(const HttpRequest& r) {
 }
 
 bool GroundStation::ready(const scene::CatalogueEntry& entry) {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (scenes_.count(entry.id)) return true;
-  }
-  return scene::is_cached(entry, scene::default_cache_dir());
+  return scenes_.has(entry.id) || scene::is_cached(entry, scene::default_cache_dir());
 }
 
-std::shared_ptr<GroundStation::LoadedScene> GroundStation::scene(const std::string& id) {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (auto it = scenes_.find(id); it != scenes_.end()) return it->second;
-  }
+std::shared_ptr<nav::CachedScene> GroundStation::scene(const std::string& id) {
+  // Only the catalogue's: a client never names a folder on this machine.
   if (!scene::find_scene(id)) throw core::InputError("scene", "unknown scene '" + id + "'");
-  auto loaded = std::make_shared<LoadedScene>();
-  loaded->scene = scene::load_scene(scene::scene_dir(id));
-  const scene::SceneSpec& spec = loaded->scene.spec;
-  loaded->grid = nav::OccupancyGrid::from_sdf(loaded->scene.sdf, spec.bounds, spec.flight_z_min,
-                                              spec.flight_z_max, nav::kDefaultInflation);
-  loaded->renderer =
-      render::make_renderer(render::parse_backend(options_.renderer), options_.render_threads);
-  loaded->renderer->set_cloud(loaded->scene.gaussians, spec.transform);
-  std::lock_guard<std::mutex> lock(mutex_);
-  return scenes_.emplace(id, std::move(loaded)).first->second;
+  return scenes_.get(id);
 }
 
-eval::Episode GroundStation::plan(const FlightRequest& r, const LoadedScene& s) const {
+GroundStation::SceneViews& GroundStation::views(const std::string& id) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::unique_ptr<SceneViews>& v = views_[id];
+  if (!v) v = std::make_unique<SceneViews>();
+  return *v;
+}
+
+eval::Episode GroundStation::plan(const FlightRequest& r, nav::CachedScene& s) const {
   check_mode_and_speed(r);
   const scene::SceneSpec& spec = s.scene.spec;
   const auto check = [&](const Eigen::Vector3f& p, const std::string& what) {
@@ -147,7 +144,7 @@ eval::Episode GroundStation::plan(const FlightRequest& r, const LoadedScene& s) 
     if (p.x() < spec.bounds.min.x() || p.x() > spec.bounds.max.x() || p.y() < spec.bounds.min.y() ||
         p.y() > spec.bounds.max.y())
       throw core::InputError(what, "is outside the scene bounds");
-    if (!s.grid.free_at(p.head<2>()))
+    if (!s.grid().free_at(p.head<2>()))
       throw core::InputError(what, "is inside an obstacle or too close to one");
   };
   check(r.goal, "goal");
@@ -155,10 +152,10 @@ eval::Episode GroundStation::plan(const FlightRequest& r, const LoadedScene& s) 
   if (r.start) check(*r.start, "start");
   const std::optional<Eigen::Vector2f> start =
       r.start ? std::optional(r.start->head<2>().eval())
-              : nav::random_start(s.grid, r.goal.head<2>(), r.seed);
+              : nav::random_start(s.grid(), r.goal.head<2>(), r.seed);
   if (!start) throw core::InputError("start", "no free start reaches the goal");
   std::optional<eval::Episode> planned = nav::plan_episode(
-      spec, s.grid, *start, r.goal.head<2>(), std::isfinite(r.start_yaw) ? r.start_yaw : 0.f);
+      spec, s.grid(), *start, r.goal.head<2>(), std::isfinite(r.start_yaw) ? r.start_yaw : 0.f);
   if (!planned) throw core::InputError("goal", "is not reachable from the start");
   eval::Episode& e = *planned;
   e.geodesic_distance = std::max(e.geodesic_distance, 1e-3f);
@@ -169,7 +166,7 @@ eval::Episode GroundStation::plan(const FlightRequest& r, const LoadedScene& s) 
 }
 
 std::vector<std::shared_ptr<GroundStation::Flight>> GroundStation::launch(
-    std::shared_ptr<LoadedScene> scene, const eval::Episode& episode, const FlightRequest& r,
+    std::shared_ptr<nav::CachedScene> scene, const eval::Episode& episode, const FlightRequest& r,
     const std::vector<std::string>& agents, const std::string& comparison) {
   std::vector<std::shared_ptr<Flight>> flights;
   {
@@ -198,7 +195,7 @@ std::vector<std::shared_ptr<GroundStation::Flight>> GroundStation::launch(
 
 std::string GroundStation::fly(const FlightRequest& r) {
   options_.agents.check(r.agent, "agent");
-  std::shared_ptr<LoadedScene> s = scene(r.scene);
+  std::shared_ptr<nav::CachedScene> s = scene(r.scene);
   const eval::Episode e = plan(r, *s);
   return launch(s, e, r, {r.agent}, "").front()->id;
 }
@@ -210,7 +207,7 @@ Comparison GroundStation::compare(const CompareRequest& c) {
   for (const std::string& a : c.agents) options_.agents.check(a, "agents");
   FlightRequest r = c.flight;
   eval::Episode episode;
-  std::shared_ptr<LoadedScene> s;
+  std::shared_ptr<nav::CachedScene> s;
   if (c.from) {
     const std::optional<EpisodeRow> row = store_ ? store_->episode(*c.from) : std::nullopt;
     if (!row) throw core::InputError("from", "no recorded episode " + std::to_string(*c.from));
@@ -236,7 +233,7 @@ Comparison GroundStation::compare(const CompareRequest& c) {
 
 void GroundStation::run_flight(std::shared_ptr<Flight> f) {
   const eval::GoalMode mode = *eval::parse_goal_mode(f->request.mode);
-  std::lock_guard<std::mutex> busy(f->scene->busy);
+  std::lock_guard<std::mutex> busy(f->scene->rendering);
   const scene::Scene& s = f->scene->scene;
   const json episode_json = json::parse(eval::format_episode(f->episode));
   // The row is made here, not by the recorder, so that the events can name it.
@@ -259,7 +256,7 @@ void GroundStation::run_flight(std::shared_ptr<Flight> f) {
     std::unique_ptr<eval::Agent> agent = options_.agents.make(f->request.agent, s);
     eval::RunnerOptions ro;
     ro.render_every = options_.frame_every;
-    eval::EpisodeRunner runner(s, f->scene->renderer.get(), ro);
+    eval::EpisodeRunner runner(s, &f->scene->renderer(), ro);
     std::unique_lock<std::mutex> vehicle_lock;
     std::unique_ptr<dds::RemoteVehicle> remote;
     if (participant_) {

@@ -39,6 +39,7 @@
 
 #include "engine/eval/agent_roster.h"
 #include "engine/eval/episode.h"
+#include "engine/nav/scene_cache.h"
 #include "engine/scene/catalogue.h"
 #include "server/station/episode_store.h"
 #include "server/station/http_server.h"
@@ -121,17 +122,19 @@ class GroundStation : public ServerHandler {
   void ws_close(const std::shared_ptr<WsConnection>& c) override;
 
  private:
-  struct LoadedScene;
+  struct SceneViews;
   struct Flight;
   struct Client {
     std::weak_ptr<WsConnection> connection;
     bool operator_role = false;
   };
 
-  std::shared_ptr<LoadedScene> scene(const std::string& id);
-  eval::Episode plan(const FlightRequest& request, const LoadedScene& scene) const;
+  /// A catalogue scene; throws core::InputError naming the field "scene" for any other.
+  std::shared_ptr<nav::CachedScene> scene(const std::string& id);
+  SceneViews& views(const std::string& id);
+  eval::Episode plan(const FlightRequest& request, nav::CachedScene& scene) const;
   /// Registers one flight per agent and starts one thread that flies them in order.
-  std::vector<std::shared_ptr<Flight>> launch(std::shared_ptr<LoadedScene> scene,
+  std::vector<std::shared_ptr<Flight>> launch(std::shared_ptr<nav::CachedScene> scene,
                                               const eval::Episode& episode,
                                               const FlightRequest& request,
                                               const std::vector<std::string>& agents,
@@ -162,8 +165,9 @@ class GroundStation : public ServerHandler {
   std::unique_ptr<dds::Participant> participant_;  // with a remote vehicle
   std::mutex vehicle_busy_;                        // its one flight at a time
   TopicBus bus_;
-  std::mutex mutex_;  // scenes_, flights_, clients_
-  std::map<std::string, std::shared_ptr<LoadedScene>> scenes_;
+  nav::SceneCache scenes_;
+  std::mutex mutex_;  // views_, flights_, clients_
+  std::map<std::string, std::unique_ptr<SceneViews>> views_;
   std::map<std::string, std::shared_ptr<Flight>> flights_;
   std::map<uint64_t, Client> clients_;
   RateLimiter view_limit_;    // per connection

@@ -219,7 +219,7 @@ HttpResponse GroundStation::scene_route(const std::string& rest, const HttpReque
                                             id + "`)"));
   if (part == "view" && !view_allowed(r))
     return json_response(429, error_message("too many goal views at once: try again shortly"));
-  std::shared_ptr<LoadedScene> s = scene(id);
+  std::shared_ptr<nav::CachedScene> s = scene(id);
   const scene::SceneSpec& spec = s->scene.spec;
   const std::map<std::string, std::string> q = r.query();
   if (part == "points") {
@@ -241,31 +241,32 @@ HttpResponse GroundStation::scene_route(const std::string& rest, const HttpReque
       if (!spec.bounds.contains({p.x(), p.y(), nav::flight_altitude(spec)}))
         throw core::InputError("x0, y0, x1, y1", "outside the scene bounds");
     return json_response(
-        200, {{"blocked", nav::line_blocked(s->grid, a, b)}, {"length", (b - a).norm()}});
+        200, {{"blocked", nav::line_blocked(s->grid(), a, b)}, {"length", (b - a).norm()}});
   }
-  std::lock_guard<std::mutex> lock(s->views);
+  SceneViews& v = views(id);
+  std::lock_guard<std::mutex> lock(v.lock);
   if (part == "view") {
     const Eigen::Vector3f p(static_cast<float>(query_number(q, "x")),
                             static_cast<float>(query_number(q, "y")), nav::flight_altitude(spec));
     const float yaw = static_cast<float>(query_number(q, "yaw"));
     if (!spec.bounds.contains(p)) throw core::InputError("x, y", "outside the scene bounds");
-    if (!s->view_renderer) {
-      s->view_renderer =
+    if (!v.view_renderer) {
+      v.view_renderer =
           render::make_renderer(render::parse_backend(options_.renderer), options_.render_threads);
-      s->view_renderer->set_cloud(s->scene.gaussians, spec.transform);
+      v.view_renderer->set_cloud(s->scene.gaussians, spec.transform);
     }
-    const render::Frame view = eval::render_goal_view(*s->view_renderer, {}, p, yaw);
+    const render::Frame view = eval::render_goal_view(*v.view_renderer, {}, p, yaw);
     return {200, "image/jpeg", "",
             std::make_shared<const std::vector<uint8_t>>(
                 render::encode_jpeg(view, options_.jpeg_quality))};
   }
-  if (!s->map_jpeg) {
+  if (!v.map_jpeg) {
     const render::TopDownMap map = render::render_top_down(s->scene, map_options(spec));
-    s->map_jpeg = std::make_shared<const std::vector<uint8_t>>(render::encode_jpeg(map.image, 90));
-    s->map_json = map_json(spec, map, s->grid, "/api/scenes/" + id + "/map.jpg");
+    v.map_jpeg = std::make_shared<const std::vector<uint8_t>>(render::encode_jpeg(map.image, 90));
+    v.map_json = map_json(spec, map, s->grid(), "/api/scenes/" + id + "/map.jpg");
   }
-  if (part == "map.jpg") return {200, "image/jpeg", "", s->map_jpeg};
-  return {200, "application/json", s->map_json, nullptr};
+  if (part == "map.jpg") return {200, "image/jpeg", "", v.map_jpeg};
+  return {200, "application/json", v.map_json, nullptr};
 }
 
 }  // namespace skytopia::server::station

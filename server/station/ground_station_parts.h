@@ -1,5 +1,5 @@
 // What the ground station's flights and WebSocket side (ground_station.cpp) and its REST routes
-// (ground_station_http.cpp) share: a loaded scene, a flight, and pieces of the protocol's JSON.
+// (ground_station_http.cpp) share: a scene's views, a flight, and pieces of the protocol's JSON.
 //
 //   c->send_text(station::error_message("no running flight", "stop").dump());
 #pragma once
@@ -15,20 +15,16 @@
 #include <vector>
 
 #include "engine/eval/episode.h"
-#include "engine/nav/occupancy_grid.h"
+#include "engine/nav/scene_cache.h"
 #include "engine/render/renderer.h"
 #include "engine/scene/scene_folder.h"
 #include "server/station/ground_station.h"
 
 namespace skytopia::server::station {
 
-struct GroundStation::LoadedScene {
-  scene::Scene scene;
-  nav::OccupancyGrid grid;
-  std::unique_ptr<render::Renderer> renderer;
-  std::mutex busy;  // one flight renders a scene at a time
-  // The browser's views of the scene, made on first request, apart from the flights' renderer.
-  std::mutex views;  // guards the three below
+// The browser's views of a scene, made on first request, apart from the flights' renderer.
+struct GroundStation::SceneViews {
+  std::mutex lock;  // guards the three below
   std::string map_json;
   std::shared_ptr<const std::vector<uint8_t>> map_jpeg;
   std::unique_ptr<render::Renderer> view_renderer;  // goal-view previews
@@ -40,7 +36,7 @@ struct GroundStation::Flight {
   FlightRequest request;  ///< its agent is this flight's
   std::string comparison;
   eval::Episode episode;
-  std::shared_ptr<LoadedScene> scene;
+  std::shared_ptr<nav::CachedScene> scene;
   std::atomic<bool> stop{false};
   std::atomic<double> speed{1.0};
   std::atomic<bool> done{false};

@@ -45,7 +45,9 @@ void expect_fields(const json& j, const std::string& kind) {
   for (std::string key : fields[kind]) {
     const bool optional = key.back() == '?';
     if (optional) key.pop_back();
-    if (!optional) EXPECT_TRUE(j.contains(key)) << kind << " lacks '" << key << "'";
+    if (!optional) {
+      EXPECT_TRUE(j.contains(key)) << kind << " lacks '" << key << "'";
+    }
     allowed.insert(key);
   }
   for (const auto& [key, value] : j.items())
