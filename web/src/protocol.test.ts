@@ -1,5 +1,5 @@
 // The TypeScript types of protocol.ts against server/protocol.json's "fields", the list the C++
-// side is tested against too (tests/server/ground_station_test.cpp). Each `Record<keyof T, true>`
+// side is tested against too (tests/server/station/ground_station_test.cpp). Each `Record<keyof T, true>`
 // below must name exactly T's keys or `tsc` (npm run build) fails; the test then holds those keys
 // equal to the schema's, so a field added, renamed or dropped on either side fails here.
 import { describe, expect, it } from 'vitest';

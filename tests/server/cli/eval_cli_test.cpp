@@ -8,7 +8,7 @@
 #include <string>
 
 #include "engine/scene/catalogue.h"
-#include "tests/server/cli_test_util.h"
+#include "tests/server/cli/cli_test_util.h"
 
 namespace {
 

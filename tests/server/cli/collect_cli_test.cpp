@@ -7,7 +7,7 @@
 #include <set>
 #include <string>
 
-#include "tests/server/cli_test_util.h"
+#include "tests/server/cli/cli_test_util.h"
 
 namespace {
 

@@ -16,8 +16,8 @@
 #include "server/agents/agents.h"
 #include "server/station/frame_message.h"
 #include "server/station/protocol_constants.h"
-#include "tests/server/sample_episode.h"
-#include "tests/server/ws_test_client.h"
+#include "tests/server/station/sample_episode.h"
+#include "tests/server/station/ws_test_client.h"
 
 namespace skytopia::server::station {
 namespace {

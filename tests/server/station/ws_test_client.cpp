@@ -1,4 +1,4 @@
-#include "tests/server/ws_test_client.h"
+#include "tests/server/station/ws_test_client.h"
 
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/beast/core.hpp>

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "tests/policy/demo_fixture.h"
-#include "tests/server/cli_test_util.h"
+#include "tests/server/cli/cli_test_util.h"
 
 namespace {
 

@@ -12,8 +12,8 @@
 #include <string>
 #include <thread>
 
-#include "tests/server/cli_test_util.h"
-#include "tests/server/ws_test_client.h"
+#include "tests/server/cli/cli_test_util.h"
+#include "tests/server/station/ws_test_client.h"
 
 namespace {
 

@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/server/background_process.h"
-#include "tests/server/cli_test_util.h"
+#include "tests/server/cli/cli_test_util.h"
 
 namespace skytopia::testing {
 namespace {

@@ -10,8 +10,8 @@
 
 #include "server/agents/agents.h"
 #include "server/station/ground_station.h"
-#include "tests/server/sample_episode.h"
-#include "tests/server/ws_test_client.h"
+#include "tests/server/station/sample_episode.h"
+#include "tests/server/station/ws_test_client.h"
 
 namespace skytopia::server::station {
 namespace {

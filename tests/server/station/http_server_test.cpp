@@ -11,7 +11,7 @@
 #include <mutex>
 #include <thread>
 
-#include "tests/server/ws_test_client.h"
+#include "tests/server/station/ws_test_client.h"
 
 namespace skytopia::server::station {
 namespace {

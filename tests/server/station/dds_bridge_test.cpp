@@ -17,7 +17,7 @@
 #include "server/dds/remote_vehicle.h"
 #include "server/station/ground_station.h"
 #include "tests/server/background_process.h"
-#include "tests/server/sample_episode.h"
+#include "tests/server/station/sample_episode.h"
 
 namespace skytopia::server::station {
 namespace {

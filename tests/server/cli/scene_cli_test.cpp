@@ -15,7 +15,7 @@
 
 #include "engine/render/image_io.h"
 #include "engine/scene/catalogue.h"
-#include "tests/server/cli_test_util.h"
+#include "tests/server/cli/cli_test_util.h"
 
 namespace {
 

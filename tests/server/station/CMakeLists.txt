@@ -1,0 +1,20 @@
+# Tests for skytopia::server::station, linked directly: only the station target, and the agents
+# where a test flies them. The Beast test clients are compiled once (serve_cli_test uses them too).
+add_library(sky_ws_test_client STATIC ws_test_client.cpp)
+target_include_directories(sky_ws_test_client PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(sky_ws_test_client PUBLIC Threads::Threads)
+sky_test(topic_bus_test SOURCES topic_bus_test.cpp LIBS skytopia_station LABELS unit)
+sky_test(episode_store_test SOURCES episode_store_test.cpp LIBS skytopia_station LABELS unit)
+sky_test(http_server_test SOURCES http_server_test.cpp LIBS skytopia_station sky_ws_test_client LABELS unit)
+sky_test(ground_station_test SOURCES ground_station_test.cpp LIBS skytopia_station skytopia_agents sky_ws_test_client LABELS integration)
+target_compile_definitions(ground_station_test PRIVATE
+  SKYTOPIA_PROTOCOL_JSON="${PROJECT_SOURCE_DIR}/server/protocol.json")
+
+# The DDS bridge flies a sim-node started as a child process.
+sky_test(dds_bridge_test SOURCES dds_bridge_test.cpp LIBS skytopia_station skytopia_agents LABELS integration)
+add_dependencies(dds_bridge_test skytopia)
+
+# The edge's pieces on their own, then the hostile-client suite through the real edge.
+sky_test(static_files_test SOURCES static_files_test.cpp LIBS skytopia_station LABELS unit)
+sky_test(rate_limiter_test SOURCES rate_limiter_test.cpp LIBS skytopia_station LABELS unit)
+sky_test(hostile_client_test SOURCES hostile_client_test.cpp LIBS skytopia_station skytopia_agents sky_ws_test_client LABELS integration)
