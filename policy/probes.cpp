@@ -285,7 +285,7 @@ GoalProbeScores goal_probe(const std::string& checkpoint, const DemoDataset& dat
   const size_t n = data.examples();
   auto example = [&](int w) { return static_cast<size_t>(w % windows) * n / windows; };
   // Per goal input, every window's sampled chunk; and the expert's.
-  enum { kPoint, kImage, kUnrelated, kNone, kInputs };
+  enum { kPoint, kImage, kUnrelated, kNone, kBlind, kInputs };
   std::vector<torch::Tensor> chunks[kInputs], expert;
   // A full checkpoint that trained G_χ: where G_χ puts the goal view, from either goal view.
   const CheckpointMeta meta = read_meta(checkpoint);
@@ -314,6 +314,7 @@ GoalProbeScores goal_probe(const std::string& checkpoint, const DemoDataset& dat
     chunks[kImage].push_back(policy.chunk(g.view, g.goal_view, g.state, g.modes, eps));
     chunks[kUnrelated].push_back(policy.chunk(g.view, u.goal_view, g.state, g.modes, eps));
     chunks[kNone].push_back(policy.chunk(z.view, {}, z.state, z.modes, eps));
+    chunks[kBlind].push_back(policy.chunk(u.view, {}, p.state, p.modes, eps));
     expert.push_back(z.actions);
     if (goal_head) {
       const torch::Tensor* goal_views[2] = {&g.goal_view, &u.goal_view};
@@ -333,6 +334,7 @@ GoalProbeScores goal_probe(const std::string& checkpoint, const DemoDataset& dat
                       .image = scored(kImage),
                       .unrelated = scored(kUnrelated),
                       .none = scored(kNone),
+                      .blind = scored(kBlind),
                       .goal_pose = std::nullopt};
   if (goal_head) {
     const torch::Tensor truth = torch::cat(goal_pose);

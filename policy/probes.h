@@ -31,7 +31,10 @@
 // frame 2 s ahead as the goal view (image goal), the goal view of a window from another part of
 // the data, and nothing (goal-free). Each is scored against the expert's recorded chunk as above,
 // the mean being the windows' mean chunk. When the goal view's score is no better than the
-// unrelated view's, the policy does not use what the goal view shows.
+// unrelated view's, the policy does not use what the goal view shows. One more input asks the same
+// of the current view: the point goal with another window's view in place of the window's own
+// ("blind"). When it scores as well as the goal vector with the right view, the policy's commands
+// do not depend on what it sees.
 #pragma once
 
 #include <functional>
@@ -84,6 +87,7 @@ struct GoalProbeScores {
   double image = 0;       ///< m^g = 1: the frame 2 s ahead
   double unrelated = 0;   ///< m^g = 1: another window's goal view
   double none = 0;        ///< goal-free
+  double blind = 0;       ///< m^p = 1 with another window's current view: point − blind is the eyes'
   /// For a full checkpoint that trained G_χ: its mean absolute error, in its units, locating the
   /// view 2 s ahead when it is given that view and when it is given the unrelated one, and the
   /// error of always answering the windows' median. Equal image and unrelated errors mean z^c

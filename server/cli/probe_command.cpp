@@ -108,7 +108,8 @@ void run_probe(const ProbeArgs& a) {
     std::printf("| goal vector (point goal) | %.3f |\n", g.point);
     std::printf("| the view 2 s ahead (image goal) | %.3f |\n", g.image);
     std::printf("| another flight's view (image goal, unrelated) | %.3f |\n", g.unrelated);
-    std::printf("| none (goal-free) | %.3f |\n\n", g.none);
+    std::printf("| none (goal-free) | %.3f |\n", g.none);
+    std::printf("| goal vector, another flight's current view (blind) | %.3f |\n\n", g.blind);
     if (g.goal_pose) {
       std::printf(
           "goal-pose head G_chi locating the view 2 s ahead: mean absolute error (x, y in 4 m, "

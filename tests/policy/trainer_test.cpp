@@ -371,7 +371,7 @@ TEST(GoalProbe, ScoresEachGoalInputTheSameOnTheFullAndTheDeployedCheckpoint) {
   const GoalProbeScores full = goal_probe(out + "/checkpoint.pt", data, 100, 0);
   EXPECT_EQ(full.windows, 100);
   EXPECT_FALSE(full.deployed);
-  for (double s : {full.point, full.image, full.unrelated, full.none}) {
+  for (double s : {full.point, full.image, full.unrelated, full.none, full.blind}) {
     EXPECT_TRUE(std::isfinite(s));
     EXPECT_LT(s, 1);
   }
@@ -379,6 +379,7 @@ TEST(GoalProbe, ScoresEachGoalInputTheSameOnTheFullAndTheDeployedCheckpoint) {
   EXPECT_NE(full.point, full.none);
   EXPECT_NE(full.image, full.none);
   EXPECT_NE(full.image, full.unrelated);
+  EXPECT_NE(full.point, full.blind);  // and the current view
 
   const GoalProbeScores deployed = goal_probe(out + "/deployed.pt", data, 100, 0);
   EXPECT_TRUE(deployed.deployed);
@@ -386,6 +387,7 @@ TEST(GoalProbe, ScoresEachGoalInputTheSameOnTheFullAndTheDeployedCheckpoint) {
   EXPECT_DOUBLE_EQ(deployed.image, full.image);
   EXPECT_DOUBLE_EQ(deployed.unrelated, full.unrelated);
   EXPECT_DOUBLE_EQ(deployed.none, full.none);
+  EXPECT_DOUBLE_EQ(deployed.blind, full.blind);
   EXPECT_FALSE(full.goal_pose);  // G_χ did not train (λ_goal = 0)
   EXPECT_FALSE(deployed.goal_pose);
   // Other noise, other chunks.
