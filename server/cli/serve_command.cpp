@@ -1,8 +1,11 @@
 #include <signal.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <random>
 #include <string>
@@ -32,6 +35,7 @@ struct ServeArgs {
   std::string db;
   std::string renderer = "auto";
   std::string token;
+  std::string token_file;
   std::string web = SKYTOPIA_WEB_DIR;
   int frame_every = 2;
   int jpeg_quality = 80;
@@ -56,14 +60,42 @@ std::string random_token() {
   return buf;
 }
 
+// The token goes into the operator URL, so it must need no escaping there.
+void check_token(const std::string& token, const std::string& input) {
+  const bool url_safe = std::all_of(token.begin(), token.end(), [](unsigned char c) {
+    return std::isalnum(c) || c == '-' || c == '_' || c == '.' || c == '~';
+  });
+  if (token.empty() || !url_safe)
+    throw core::InputError(input, "the token must be letters, digits, '-', '_', '.' or '~'");
+}
+
+// The first line of the file, without its line end; given this way the token stays out of `ps`.
+std::string read_token_file(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  if (!in || !std::getline(in, line))
+    throw core::InputError("--token-file", "cannot read a token from '" + path + "'");
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  check_token(line, "--token-file");
+  return line;
+}
+
+// The operator token: --token, the first line of --token-file, or a random one.
+std::string operator_token(const ServeArgs& a) {
+  if (!a.token_file.empty()) return read_token_file(a.token_file);
+  if (a.token.empty()) return random_token();
+  check_token(a.token, "--token");
+  return a.token;
+}
+
 void run_serve(ServeArgs a) {
   agents::check_agent_name(a.agent);
   if (!a.vehicle.empty()) dds::parse_vehicle(a.vehicle, "--vehicle");
   if (!scene::find_scene(a.scene))
     throw core::InputError("--scene", "'" + a.scene + "' is not a catalogue scene");
+  a.token = operator_token(a);
   if (a.db.empty()) a.db = default_db();
   fs::create_directories(fs::path(a.db).parent_path());
-  if (a.token.empty()) a.token = random_token();
 
   // Ctrl-C and SIGTERM are taken by sigwait below, so every thread started from here on has
   // them blocked and the shutdown runs on this thread, in order.
@@ -99,9 +131,14 @@ void run_serve(ServeArgs a) {
   http->start();
   std::printf("skytopia serve: http://%s:%d  (default scene %s, agent %s)\n", a.host.c_str(),
               http->port(), a.scene.c_str(), a.agent.c_str());
-  std::printf("operator token: %s\n", a.token.c_str());
-  std::printf("open as operator: http://%s:%d/?token=%s\n", a.host.c_str(), http->port(),
-              a.token.c_str());
+  if (a.token_file.empty()) {
+    std::printf("operator token: %s\n", a.token.c_str());
+    std::printf("open as operator: http://%s:%d/?token=%s\n", a.host.c_str(), http->port(),
+                a.token.c_str());
+  } else {  // a token given in a file is not printed either
+    std::printf("operator token: the first line of %s (open http://%s:%d/?token=...)\n",
+                a.token_file.c_str(), a.host.c_str(), http->port());
+  }
   std::printf("episodes: %s%s\n", a.db.c_str(),
               store.recovered_incomplete() ? (" (" + std::to_string(store.recovered_incomplete()) +
                                               " interrupted flight(s) marked incomplete)")
@@ -141,7 +178,11 @@ void add_serve_command(CLI::App& app) {
   s->add_option("--agent", sa.agent, "Default agent")->capture_default_str();
   s->add_option("--db", sa.db, "Episode database (default ~/.local/share/skytopia/episodes.db)");
   s->add_option("--renderer", sa.renderer, "auto, cpu or gl")->capture_default_str();
-  s->add_option("--token", sa.token, "Operator token (default: a random one, printed)");
+  CLI::Option* token =
+      s->add_option("--token", sa.token, "Operator token (default: a random one, printed)");
+  s->add_option("--token-file", sa.token_file,
+                "Read the operator token from the first line of this file (out of `ps`)")
+      ->excludes(token);
   s->add_option("--web", sa.web, "Folder of the built web client")->capture_default_str();
   s->add_option("--frame-every", sa.frame_every,
                 "Control steps (50 Hz) per streamed frame: 2 gives 25 fps at 1x")

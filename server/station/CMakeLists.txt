@@ -8,6 +8,7 @@ add_library(skytopia_station STATIC
   http_server.cpp
   static_files.cpp
   rate_limiter.cpp
+  secret.cpp
   frame_message.cpp
   scene_assets.cpp
   ground_station.cpp

@@ -27,6 +27,7 @@
 #include "server/station/ground_station_parts.h"
 #include "server/station/protocol_constants.h"
 #include "server/station/scene_assets.h"
+#include "server/station/secret.h"
 
 namespace skytopia::server::station {
 
@@ -111,7 +112,7 @@ GroundStation::~GroundStation() {
 }
 
 bool GroundStation::is_operator(const std::string& token) const {
-  return !options_.token.empty() && token == options_.token;
+  return same_secret(token, options_.token);
 }
 
 bool GroundStation::view_allowed(const HttpRequest& r) {

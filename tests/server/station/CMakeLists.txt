@@ -17,4 +17,5 @@ add_dependencies(dds_bridge_test skytopia)
 # The edge's pieces on their own, then the hostile-client suite through the real edge.
 sky_test(static_files_test SOURCES static_files_test.cpp LIBS skytopia_station LABELS unit)
 sky_test(rate_limiter_test SOURCES rate_limiter_test.cpp LIBS skytopia_station LABELS unit)
+sky_test(secret_test SOURCES secret_test.cpp LIBS skytopia_station LABELS unit)
 sky_test(hostile_client_test SOURCES hostile_client_test.cpp LIBS skytopia_station skytopia_agents sky_ws_test_client LABELS integration)
