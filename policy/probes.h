@@ -87,7 +87,7 @@ struct GoalProbeScores {
   double image = 0;       ///< m^g = 1: the frame 2 s ahead
   double unrelated = 0;   ///< m^g = 1: another window's goal view
   double none = 0;        ///< goal-free
-  double blind = 0;       ///< m^p = 1 with another window's current view: point − blind is the eyes'
+  double blind = 0;       ///< m^p = 1, another window's current view (point − blind: the eyes)
   /// For a full checkpoint that trained G_χ: its mean absolute error, in its units, locating the
   /// view 2 s ahead when it is given that view and when it is given the unrelated one, and the
   /// error of always answering the windows' median. Equal image and unrelated errors mean z^c
