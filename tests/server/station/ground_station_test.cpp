@@ -421,6 +421,22 @@ TEST_F(Station, BadMessagesGetAnErrorAndTheStationCarriesOn) {
   bad_goal["goal"] = {1, "x", 1};
   json bad_speed = fly_request(0);
   bad_speed["speed"] = 1000;
+  // Each field of a fly request, mistyped or out of range, on an otherwise good request.
+  const std::vector<std::pair<std::string, json>> bad_fields = {
+      {"seed", -1},          {"seed", 1.5},
+      {"seed", "7"},         {"mode", "telepathy"},
+      {"mode", 3},           {"start", json{1, 1}},
+      {"goal_yaw", "north"}, {"start_yaw", "east"},
+      {"speed", "fast"},     {"scene", json::array({"indoor-01"})},
+      {"agent", nullptr},    {"goal", json::object()}};
+  std::vector<std::pair<std::string, std::string>> field_cases;
+  for (const auto& [field, value] : bad_fields) {
+    json r = fly_request(0);
+    r[field] = value;
+    field_cases.emplace_back(r.dump(), field);
+  }
+  const json fifty_agents = {
+      {"op", "compare"}, {"agents", std::vector<std::string>(50, "expert")}, {"goal", {1, 1, 1}}};
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"{not json", "not a JSON object"},
       {R"({"op":"teleport"})", "unknown op"},
@@ -432,6 +448,12 @@ TEST_F(Station, BadMessagesGetAnErrorAndTheStationCarriesOn) {
       {bad_goal.dump(), "goal"},
       {bad_speed.dump(), "speed"},
       {R"({"op":"stop","flight":"f99"})", "no running flight"},
+      {R"({"op":"speed","flight":"f99","speed":2})", "no running flight"},
+      {R"({"op":"speed","flight":"f1"})", "speed"},
+      {R"({"op":"stop"})", "flight"},
+      {R"({"op":"stop","flight":7})", "flight"},
+      {R"({"op":"fly","goal":[1e400,1,1]})", "not a JSON object"},  // out of a double's range
+      {fifty_agents.dump(), "agents: give 2 to 8"},
       {R"({"op":"compare","agents":["expert"],"goal":[1,1,1]})", "agents"},
       {R"({"op":"compare","agents":["expert","pilot"],"goal":[1,1,1]})",
        "agents: unknown agent 'pilot'"},
@@ -439,7 +461,9 @@ TEST_F(Station, BadMessagesGetAnErrorAndTheStationCarriesOn) {
       {R"({"op":"compare","from":1})", "agents"},
       {std::string(1100000, ' '), "over the"},
   };
-  for (const auto& [message, expected] : cases) {
+  std::vector<std::pair<std::string, std::string>> all = cases;
+  all.insert(all.end(), field_cases.begin(), field_cases.end());
+  for (const auto& [message, expected] : all) {
     op->send(message);
     const json reply = json::parse(op->read());
     EXPECT_EQ(reply["op"], "error") << message.substr(0, 60);
@@ -452,6 +476,13 @@ TEST_F(Station, BadMessagesGetAnErrorAndTheStationCarriesOn) {
   op->send_binary("\x01\x02");
   EXPECT_NE(json::parse(op->read())["message"].get<std::string>().find("binary"),
             std::string::npos);
+  // Invalid UTF-8 in a text frame fails that connection (RFC 6455: close code 1007), and only it.
+  {
+    auto broken = client(true);
+    broken->send("{\"op\":\"ping\",\"x\":\"\xff\"}");
+    EXPECT_ANY_THROW(broken->read());
+    EXPECT_EQ(broken->close_code(), 1007);
+  }
   // Both clients still work, and the other one saw none of those errors.
   op->send(R"({"op":"ping"})");
   EXPECT_EQ(json::parse(op->read())["op"], "pong");

@@ -78,6 +78,8 @@ void WsClient::send_binary(const std::string& bytes) {
   impl_->ws.write(net::buffer(bytes));
 }
 
+int WsClient::close_code() const { return static_cast<int>(impl_->ws.reason().code); }
+
 std::string WsClient::read(bool* binary) {
   beast::flat_buffer b;
   impl_->ws.read(b);

@@ -37,6 +37,8 @@ class WsClient {
   void send_binary(const std::string& bytes);
   /// The next message; `binary` tells which kind it was.
   std::string read(bool* binary = nullptr);
+  /// The code of the server's close frame, once read() has thrown on it (0 before).
+  int close_code() const;
 
  private:
   struct Impl;
