@@ -16,6 +16,7 @@
 #include "server/agents/agents.h"
 #include "server/station/frame_message.h"
 #include "server/station/protocol_constants.h"
+#include "tests/server/station/live_station.h"
 #include "tests/server/station/sample_episode.h"
 #include "tests/server/station/ws_test_client.h"
 
@@ -89,26 +90,17 @@ class Station : public ::testing::Test {
     db_ = fs::path(::testing::TempDir()) /
           (std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + ".db");
     fs::remove(db_);
-    store_ = std::make_unique<EpisodeStore>(db_.string());
     StationOptions so;
     so.agents = agents::roster();
     so.token = kToken;
     so.renderer = "cpu";
     so.render_threads = 2;
-    station_ = std::make_unique<GroundStation>(so, store_.get());
-    ServerOptions ho;
-    ho.port = 0;
-    http_ = std::make_unique<HttpServer>(ho, station_.get());
-    http_->start();
+    live_ = std::make_unique<testing::LiveStation>(db_, so);
   }
-  void TearDown() override {
-    http_->stop();
-    station_.reset();
-    store_.reset();
-  }
+  void TearDown() override { live_.reset(); }
 
   std::unique_ptr<WsClient> client(bool operator_role) {
-    auto c = std::make_unique<WsClient>(http_->port());
+    auto c = std::make_unique<WsClient>(http().port());
     c->send(operator_role ? json({{"op", "hello"}, {"token", kToken}}).dump()
                           : json({{"op", "hello"}}).dump());
     const json welcome = json::parse(c->read());
@@ -140,10 +132,12 @@ class Station : public ::testing::Test {
 
   static eval::Episode* episode_;
   static scene::Aabb bounds_;
+  EpisodeStore& store() { return *live_->store; }
+  GroundStation& station() { return *live_->station; }
+  HttpServer& http() { return *live_->http; }
+
   fs::path db_;
-  std::unique_ptr<EpisodeStore> store_;
-  std::unique_ptr<GroundStation> station_;
-  std::unique_ptr<HttpServer> http_;
+  std::unique_ptr<testing::LiveStation> live_;
 };
 eval::Episode* Station::episode_ = nullptr;
 scene::Aabb Station::bounds_;
@@ -154,7 +148,7 @@ TEST_F(Station, ViewersWatchButCannotControl) {
   const json refused = json::parse(viewer->read());
   EXPECT_EQ(refused["op"], "error");
   EXPECT_NE(refused["message"].get<std::string>().find("operator token"), std::string::npos);
-  auto wrong = std::make_unique<WsClient>(http_->port());
+  auto wrong = std::make_unique<WsClient>(http().port());
   wrong->send(R"({"op":"hello","token":"guess"})");
   EXPECT_EQ(json::parse(wrong->read())["role"], "viewer");
 }
@@ -205,7 +199,7 @@ TEST_F(Station, AFlightStreamsToItsEndAndIsRecorded) {
   const int steps = ended["detail"]["steps"];
   // The end arrives once the episode is stored: the browser can open it at once.
   const json stored_now = json::parse(
-      testing::http_get(http_->port(),
+      testing::http_get(http().port(),
                         "/api/episodes/" + std::to_string(ended["detail"]["record"].get<int>()))
           .body());
   expect_fields(stored_now, "episode_detail");
@@ -214,36 +208,36 @@ TEST_F(Station, AFlightStreamsToItsEndAndIsRecorded) {
   EXPECT_EQ(stored_now["steps"].size(), static_cast<size_t>(steps));
   EXPECT_EQ(stored_now["steps"][0].size(), protocol_json()["step_row"].size());
 
-  station_->wait_idle();
-  const std::vector<EpisodeRow> rows = store_->list();
+  station().wait_idle();
+  const std::vector<EpisodeRow> rows = store().list();
   ASSERT_EQ(rows.size(), 1u);
   EXPECT_EQ(rows[0].state, "complete");
   EXPECT_EQ(rows[0].termination, "success");
   EXPECT_EQ(rows[0].steps, steps);             // every 50 Hz step, none dropped
   EXPECT_EQ(rows[0].frames, (steps + 1) / 2);  // a frame every 2nd step
-  const std::vector<StepRow> stored = store_->steps(rows[0].id);
+  const std::vector<StepRow> stored = store().steps(rows[0].id);
   ASSERT_EQ(static_cast<int>(stored.size()), steps);
   EXPECT_EQ(stored.front().step, 1);
   EXPECT_LT(std::abs(stored.back().goal_distance), 0.5f);
 
   // The REST API serves the recording.
-  const json list = json::parse(testing::http_get(http_->port(), "/api/episodes").body());
+  const json list = json::parse(testing::http_get(http().port(), "/api/episodes").body());
   ASSERT_EQ(list.size(), 1u);
   expect_fields(list[0], "episode_summary");
   EXPECT_EQ(list[0]["agent"], "expert");
   const auto frame =
-      testing::http_get(http_->port(), "/api/episodes/" + std::to_string(rows[0].id) + "/frames/0");
+      testing::http_get(http().port(), "/api/episodes/" + std::to_string(rows[0].id) + "/frames/0");
   EXPECT_EQ(frame.result_int(), 200);
   EXPECT_EQ(frame.content_type, "image/jpeg");
-  EXPECT_EQ(testing::http_get(http_->port(), "/api/episodes/999").result_int(), 404);
-  const json scenes = json::parse(testing::http_get(http_->port(), "/api/scenes").body());
+  EXPECT_EQ(testing::http_get(http().port(), "/api/episodes/999").result_int(), 404);
+  const json scenes = json::parse(testing::http_get(http().port(), "/api/scenes").body());
   EXPECT_EQ(scenes.size(), 94u);
   for (const json& e : scenes) expect_fields(e, "scene_entry");
-  expect_fields(json::parse(testing::http_get(http_->port(), "/api/config").body()), "config");
+  expect_fields(json::parse(testing::http_get(http().port(), "/api/config").body()), "config");
 }
 
 TEST_F(Station, ServesTheViewsTheBrowserDraws) {
-  const int port = http_->port();
+  const int port = http().port();
   const json map = json::parse(testing::http_get(port, "/api/scenes/indoor-01/map").body());
   const json& grid = map["grid"];
   const std::vector<int> region = grid["region"];
@@ -329,13 +323,13 @@ TEST_F(Station, AComparisonFliesEveryAgentOnOneEpisode) {
     EXPECT_EQ(ended["flight"], cmp["flights"][k]["flight"]);  // one after another, in order
   }
   const std::string id = cmp["comparison"];
-  const json listed = json::parse(testing::http_get(http_->port(), "/api/comparisons").body());
+  const json listed = json::parse(testing::http_get(http().port(), "/api/comparisons").body());
   ASSERT_EQ(listed.size(), 1u);
   expect_fields(listed[0], "comparison_summary");
   EXPECT_EQ(listed[0]["comparison"], id);
   EXPECT_EQ(listed[0]["agents"], json({"expert", "goal-follower"}));
   const json detail =
-      json::parse(testing::http_get(http_->port(), "/api/comparisons/" + id).body());
+      json::parse(testing::http_get(http().port(), "/api/comparisons/" + id).body());
   expect_fields(detail, "comparison_detail");
   ASSERT_EQ(detail["runs"].size(), 2u);
   for (const json& run : detail["runs"]) {
@@ -358,14 +352,14 @@ TEST_F(Station, AComparisonFliesEveryAgentOnOneEpisode) {
   EXPECT_NE(again["comparison"], id);
   for (int k = 0; k < 2; ++k) until(*op, "event", "ended");
   const json redo = json::parse(
-      testing::http_get(http_->port(), "/api/comparisons/" + again["comparison"].get<std::string>())
+      testing::http_get(http().port(), "/api/comparisons/" + again["comparison"].get<std::string>())
           .body());
   EXPECT_EQ(redo["episode"]["start_position"], detail["episode"]["start_position"]);
   EXPECT_EQ(redo["episode"]["goals"], detail["episode"]["goals"]);
   EXPECT_EQ(redo["runs"][1]["termination"], "success");  // the expert again
   EXPECT_EQ(redo["runs"][1]["result"]["steps"], detail["runs"][0]["result"]["steps"]);
-  EXPECT_EQ(testing::http_get(http_->port(), "/api/comparisons/c99").result_int(), 404);
-  EXPECT_EQ(store_->list({.comparison = id}).size(), 2u);
+  EXPECT_EQ(testing::http_get(http().port(), "/api/comparisons/c99").result_int(), 404);
+  EXPECT_EQ(store().list({.comparison = id}).size(), 2u);
 }
 
 TEST_F(Station, AnswersEveryOpThatProtocolJsonLists) {
@@ -398,14 +392,14 @@ TEST_F(Station, TheOperatorCanStopAFlight) {
   // While it flies, its row is valid JSON with no result yet.
   const int record = until(*op, "event", "started")["detail"]["record"];
   const json live = json::parse(
-      testing::http_get(http_->port(), "/api/episodes/" + std::to_string(record)).body());
+      testing::http_get(http().port(), "/api/episodes/" + std::to_string(record)).body());
   EXPECT_EQ(live["state"], "in_flight");
   EXPECT_TRUE(live["result"].is_null());
   op->send(json({{"op", "stop"}, {"flight", flight}}).dump());
   const json ended = until(*op, "event", "ended");
   EXPECT_EQ(ended["detail"]["termination"], "stopped");
-  station_->wait_idle();
-  EXPECT_EQ(store_->list()[0].termination, "stopped");
+  station().wait_idle();
+  EXPECT_EQ(store().list()[0].termination, "stopped");
 }
 
 TEST_F(Station, BadMessagesGetAnErrorAndTheStationCarriesOn) {
@@ -488,7 +482,7 @@ TEST_F(Station, BadMessagesGetAnErrorAndTheStationCarriesOn) {
   EXPECT_EQ(json::parse(op->read())["op"], "pong");
   other->send(R"({"op":"ping"})");
   EXPECT_EQ(json::parse(other->read())["op"], "pong");
-  EXPECT_TRUE(store_->list().empty());
+  EXPECT_TRUE(store().list().empty());
 }
 
 }  // namespace

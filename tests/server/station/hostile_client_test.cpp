@@ -10,6 +10,7 @@
 
 #include "server/agents/agents.h"
 #include "server/station/ground_station.h"
+#include "tests/server/station/live_station.h"
 #include "tests/server/station/sample_episode.h"
 #include "tests/server/station/ws_test_client.h"
 
@@ -38,7 +39,6 @@ class Hostile : public ::testing::Test {
     std::ofstream(base / "secret.txt") << "secret outside the root";
     fs::create_symlink(base / "secret.txt", web / "leak.txt");
     db_ = base / "episodes.db";
-    store_ = std::make_unique<EpisodeStore>(db_.string());
     // Goal views refill so slowly that the test's own pace cannot matter.
     StationOptions so;
     so.agents = agents::roster();
@@ -47,27 +47,18 @@ class Hostile : public ::testing::Test {
     so.render_threads = 1;
     so.view_burst = kViewBurst;
     so.views_per_second = 0.001;
-    station_ = std::make_unique<GroundStation>(so, store_.get());
     ServerOptions ho;
-    ho.port = 0;
     ho.static_dir = web.string();
-    http_ = std::make_unique<HttpServer>(ho, station_.get());
-    http_->start();
+    live_ = std::make_unique<testing::LiveStation>(db_, so, ho);
   }
-  void TearDown() override {
-    http_->stop();
-    station_.reset();
-    store_.reset();
-  }
-  int port() const { return http_->port(); }
+  void TearDown() override { live_.reset(); }
+  int port() const { return live_->http->port(); }
   int status(const std::string& target, const std::string& token = "") {
     return http_get(port(), target, token).status;
   }
 
   fs::path cache_, db_;
-  std::unique_ptr<EpisodeStore> store_;
-  std::unique_ptr<GroundStation> station_;
-  std::unique_ptr<HttpServer> http_;
+  std::unique_ptr<testing::LiveStation> live_;
 };
 
 TEST_F(Hostile, FilesComeOnlyFromUnderTheWebRoot) {
