@@ -42,6 +42,11 @@ struct ModelConfig {
   /// policy can tell its speed without copying it (ChauffeurNet's dropout). Outside point mode the
   /// state token is otherwise constant.
   bool motion_state = false;
+  /// Whether the action head's condition carries the goal vector and the mode flags beside s_t
+  /// (true: this implementation's first models) or only s_t, as the paper's
+  /// v_ω(· | z^c, s_t) (false). With it, the head can steer to the goal straight from the state
+  /// and never read z^c, so nothing asks the backbone to fuse the goal with what it sees.
+  bool head_goal = true;
 
   // Frozen video encoder f_φ: tubelet-2 patches of an 8-frame clip, a small transformer.
   int encoder_patch = 8;    ///< px per latent token side

@@ -6,6 +6,7 @@ namespace skytopia::policy {
 namespace {
 
 constexpr int kExtraStateInputs = 2;  // m^p, m^g beside the 13-d state
+constexpr int kGoalDim = 6;           // the goal vector's first dim within the state
 
 torch::Tensor small_random(std::vector<int64_t> shape) { return torch::randn(shape) * 0.02; }
 
@@ -254,6 +255,14 @@ ActionHeadImpl::ActionHeadImpl(const ModelConfig& c) : config(c) {
   torch::nn::init::zeros_(action_out->bias);
 }
 
+torch::Tensor ActionHeadImpl::condition(const torch::Tensor& state,
+                                        const torch::Tensor& modes) const {
+  if (config.head_goal) return torch::cat({state, modes}, -1);
+  torch::Tensor s = state.clone();
+  s.slice(1, kGoalDim, kGoalDim + 3).zero_();  // the goal vector, as policy_state places it
+  return torch::cat({s, torch::zeros_like(modes)}, -1);
+}
+
 torch::Tensor ActionHeadImpl::forward(const torch::Tensor& x_in, const torch::Tensor& tau,
                                       const torch::Tensor& control, const torch::Tensor& state,
                                       const torch::Tensor& modes) {
@@ -266,7 +275,7 @@ torch::Tensor ActionHeadImpl::forward(const torch::Tensor& x_in, const torch::Te
   };
   torch::Tensor x = action_in(x_in) + position;  // [B·m, 7, W]
   const torch::Tensor c = torch::silu(time_mlp->forward(time_features(tau, config.head_width)) +
-                                      repeat(state_mlp->forward(torch::cat({state, modes}, -1))));
+                                      repeat(state_mlp->forward(condition(state, modes))));
   const torch::Tensor context = context_in(control);  // [B, 32, W]
   for (Layer& l : layers) {
     const std::vector<torch::Tensor> m = l.modulation(c).chunk(9, -1);

@@ -135,6 +135,9 @@ struct ActionHeadImpl : torch::nn::Module {
   torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& tau,
                         const torch::Tensor& control, const torch::Tensor& state,
                         const torch::Tensor& modes);
+  /// The condition beside τ: [state, modes], or s_t alone (goal dims and modes zeroed) when
+  /// !config.head_goal.
+  torch::Tensor condition(const torch::Tensor& state, const torch::Tensor& modes) const;
   ModelConfig config;
   torch::nn::Linear action_in{nullptr}, context_in{nullptr}, action_out{nullptr};
   torch::nn::Sequential time_mlp{nullptr}, state_mlp{nullptr};

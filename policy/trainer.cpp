@@ -37,7 +37,8 @@ nlohmann::json weight_shapes(const ModelConfig& m) {
   Config c;
   c.model = m;
   nlohmann::json j = config_json(c)["model"];
-  for (const char* key : {"proprioception", "motion_state", "flow_steps", "pooled_goal", "head"})
+  for (const char* key :
+       {"proprioception", "motion_state", "head_goal", "flow_steps", "pooled_goal", "head"})
     j.erase(key);
   return j;
 }

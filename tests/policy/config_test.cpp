@@ -128,14 +128,18 @@ TEST(PolicyConfig, TheVisionRecipesRowsDifferFromItOnlyInTheirSwitch) {
   const Config vision = read_config(dir + "/skytopia_vision.json");
   Config depth = read_config(dir + "/skytopia_vision_depth.json");
   Config paper_mix = read_config(dir + "/skytopia_vision_paper_mix.json");
+  Config paper_head = read_config(dir + "/skytopia_vision_paper_head.json");
   EXPECT_EQ(vision.train.lambda_depth, 0);
   EXPECT_GT(depth.train.lambda_depth, 0);
   EXPECT_EQ(paper_mix.train.goal_modes, Config{}.train.goal_modes);  // the paper's defaults
   EXPECT_NE(vision.train.goal_modes, paper_mix.train.goal_modes);
+  EXPECT_TRUE(vision.model.head_goal);
+  EXPECT_FALSE(paper_head.model.head_goal);
   // Undo each switch, and the rest is the recipe's config.
   depth.train.lambda_depth = vision.train.lambda_depth;
   paper_mix.train.goal_modes = vision.train.goal_modes;
-  for (Config* c : {&depth, &paper_mix}) {
+  paper_head.model.head_goal = true;
+  for (Config* c : {&depth, &paper_mix, &paper_head}) {
     EXPECT_NE(c->name, vision.name);
     c->name = vision.name;
     c->description = vision.description;

@@ -132,6 +132,27 @@ TEST(Backbone, AStackedGoalViewIsPatchifiedWithTheCurrentView) {
       torch::allclose(stacked(in.view, in.goal, in.state, in.modes).control, z, 1e-3, 1e-3));
 }
 
+TEST(ActionHead, WithoutHeadGoalTheGoalReachesItOnlyThroughTheControlTokens) {
+  torch::manual_seed(6);
+  Config c = testing::tiny_config();
+  Inputs in;
+  const torch::Tensor x = torch::randn({kB, 7, 3}), tau = torch::rand({kB});
+  const torch::Tensor control = torch::randn({kB, 4, 32});
+  torch::Tensor other_goal = in.state.clone();
+  other_goal.slice(1, 6, 9).normal_();
+  const torch::Tensor other_modes = 1 - in.modes;
+  for (const bool head_goal : {true, false}) {
+    c.model.head_goal = head_goal;
+    ActionHead head(c.model);
+    randomise(*head);
+    const torch::Tensor v = head(x, tau, control, in.state, in.modes);
+    EXPECT_EQ(torch::allclose(head(x, tau, control, other_goal, other_modes), v), !head_goal);
+    torch::Tensor other_speed = in.state.clone();
+    other_speed.select(1, 0).add_(1);  // s_t itself always reaches the head
+    EXPECT_FALSE(torch::allclose(head(x, tau, control, other_speed, in.modes), v));
+  }
+}
+
 class CheckpointTest : public ::testing::Test {
  protected:
   void SetUp() override {
