@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/steady_timer.hpp>
 #include <boost/asio/strand.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
@@ -31,6 +32,9 @@ using tcp = net::ip::tcp;
 // Over this multiple of max_message a message is not even buffered: the connection closes.
 constexpr size_t kHardLimitFactor = 4;
 constexpr size_t kMaxRequestBody = 1 << 20;
+constexpr size_t kMaxRequestHeader = 8192;  // Beast's default, stated so errors can name it
+// After a failed accept (out of file descriptors, say), the next try waits this long.
+constexpr auto kAcceptRetry = std::chrono::milliseconds(100);
 
 std::string error_json(std::string_view message) {
   std::string escaped;
@@ -209,15 +213,33 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   void read() {
     parser_.emplace();
     parser_->body_limit(kMaxRequestBody);
-    stream_.expires_after(std::chrono::seconds(30));
+    parser_->header_limit(kMaxRequestHeader);
+    stream_.expires_after(std::chrono::seconds(options_.request_timeout_s));
     http::async_read(stream_, buffer_, *parser_,
                      [self = shared_from_this()](beast::error_code ec, size_t) {
-                       if (ec) return self->shut();
+                       if (ec) return self->refuse(ec);
                        self->handle(self->parser_->release());
                      });
   }
 
  private:
+  // A request the parser refused gets one status that says why, and the connection closes. A
+  // client that left, or sent nothing for request_timeout_s, is only closed.
+  void refuse(beast::error_code ec) {
+    if (ec.category() != http::make_error_code(http::error::end_of_stream).category() ||
+        ec == http::error::end_of_stream || ec == http::error::partial_message)
+      return shut();
+    http::request<http::string_body> req;
+    req.keep_alive(false);
+    if (ec == http::error::header_limit)
+      return reply(req, 431, "text/plain",
+                   "request header over " + std::to_string(kMaxRequestHeader) + " bytes");
+    if (ec == http::error::body_limit)
+      return reply(req, 413, "text/plain",
+                   "request body over " + std::to_string(kMaxRequestBody) + " bytes");
+    reply(req, 400, "text/plain", "malformed request: " + ec.message());
+  }
+
   void handle(http::request<http::string_body> req) {
     if (websocket::is_upgrade(req)) {
       const std::string origin(req[http::field::origin]);
@@ -262,6 +284,12 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     res->keep_alive(req.keep_alive());
     res->body() = std::move(body);
     res->prepare_payload();
+    if (req.method() == http::verb::head) {  // the length the GET would have, and no body
+      const size_t length = res->body().size();
+      res->body().clear();
+      res->content_length(length);
+    }
+    stream_.expires_after(std::chrono::seconds(options_.request_timeout_s));  // a slow reader too
     http::async_write(stream_, *res,
                       [self = shared_from_this(), res](beast::error_code ec, size_t) {
                         if (ec || !res->keep_alive()) return self->shut();
@@ -351,9 +379,17 @@ struct HttpServer::Impl {
   int port = 0;
   bool running = false;
 
+  net::steady_timer retry{ioc};
+
   void accept() {
     acceptor.async_accept(net::make_strand(ioc), [this](beast::error_code ec, tcp::socket s) {
-      if (ec) return;  // the acceptor was closed
+      if (ec == net::error::operation_aborted) return;  // the acceptor was closed
+      if (ec) {  // out of file descriptors, say: a client closing frees one, so try again
+        retry.expires_after(kAcceptRetry);
+        return retry.async_wait([this](beast::error_code e) {
+          if (!e) accept();
+        });
+      }
       // Frames and telemetry are small writes that must leave at once: without this, Nagle's
       // algorithm holds one back until the previous one is acknowledged.
       beast::error_code ignored;

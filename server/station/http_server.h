@@ -15,6 +15,11 @@
 // own outgoing queue: messages marked droppable (video frames, telemetry) are dropped oldest-first
 // when more than max_queued_binary frames or max_queued_text texts wait, the rest (events, errors)
 // always arrive, so a slow browser never holds the server or grows its memory.
+//
+// A request the parser refuses gets 400 (malformed), 431 (header over 8 KiB) or 413 (body over
+// 1 MiB) and the connection closes; one that takes longer than request_timeout_s to arrive, or a
+// keep-alive connection idle that long, is closed. When accepting fails (no file descriptor
+// left), the server tries again shortly instead of giving up.
 #pragma once
 
 #include <cstdint>
@@ -88,6 +93,9 @@ struct ServerOptions {
   size_t max_queued_binary = 4;              ///< droppable binary frames waiting per connection
   size_t max_queued_text = 256;              ///< droppable text messages waiting per connection
   std::vector<std::string> allowed_origins;  ///< besides http://<host>:<port> and localhost
+  /// Seconds a client may take to send a whole HTTP request, and keep an idle keep-alive
+  /// connection open; then it is closed. Slow clients hold a connection no longer than this.
+  int request_timeout_s = 30;
   int threads = 2;
 };
 

@@ -7,6 +7,9 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "server/agents/agents.h"
 #include "server/station/ground_station.h"
@@ -124,6 +127,64 @@ TEST_F(Hostile, ViewersCannotGenerateScenesAndGoalViewsAreLimited) {
       testing::http_get_all(port(), std::vector<std::string>(2 * kViewBurst, view), kToken);
   for (int i = 0; i < 2 * kViewBurst; ++i) EXPECT_EQ(op[i].status, i < kViewBurst ? 200 : 429);
   // The station carries on serving everything else.
+  EXPECT_EQ(status("/api/config"), 200);
+}
+
+TEST_F(Hostile, EveryApiRouteRefusesBadParametersWithAMessage) {
+  ASSERT_EQ(status("/api/scenes/indoor-01/map", kToken), 200);  // generated: its routes answer
+  const std::string s = "/api/scenes/indoor-01/";
+  const std::vector<std::pair<std::string, int>> cases = {
+      {s + "points?max=0", 400},
+      {s + "points?max=-5", 400},
+      {s + "points?max=200001", 400},
+      {s + "points?max=abc", 400},
+      {s + "points?max=", 400},
+      {s + "points?max=1e400", 400},
+      {s + "points?max=nan", 400},
+      {s + "points?max=1;2", 400},
+      {s + "view", 400},
+      {s + "view?x=1&y=1", 400},
+      {s + "view?x=a&y=1&yaw=0", 400},
+      {s + "view?x=1e999&y=1&yaw=0", 400},
+      {s + "view?x=1e6&y=1&yaw=0", 400},
+      {s + "view?x=1&y=1&yaw=inf", 400},
+      {s + "view?x=1&y=-1e6&yaw=0", 400},
+      {s + "line", 400},
+      {s + "line?x0=1&y0=1&x1=2", 400},
+      {s + "line?x0=1&y0=1&x1=2&y1=z", 400},
+      {s + "line?x0=-1e9&y0=0&x1=0&y1=0", 400},
+      {s + "bogus", 404},
+      {s, 404},
+      {"/api/scenes/indoor-01", 404},
+      {"/api/scenes/nope/map", 404},
+      {"/api/scenes/../../etc/passwd/map", 404},
+      {"/api/scenes//map", 404},
+      {"/api/episodes/abc", 400},
+      {"/api/episodes/1x", 400},
+      {"/api/episodes/", 400},
+      {"/api/episodes/-1", 404},
+      {"/api/episodes/99999999999999999999", 404},
+      {"/api/episodes/1/frames/0", 404},
+      {"/api/comparisons/nope", 404},
+      {"/api/comparisons/%27%3B%20DROP%20TABLE%20episodes", 404},
+      {"/api/nothing", 404},
+      {"/api/", 404},
+  };
+  for (const auto& [target, expected] : cases) {
+    const testing::HttpReply reply = http_get(port(), target, kToken);
+    EXPECT_EQ(reply.status, expected) << target;
+    ASSERT_TRUE(json::accept(reply.body())) << target << ": " << reply.body();
+    EXPECT_FALSE(json::parse(reply.body()).value("message", "").empty()) << target;
+  }
+  // Filters are values, never SQL: an injection attempt finds nothing and breaks nothing.
+  for (const char* filter :
+       {"scene=%27%20OR%201%3D1%20--", "agent=x%27%3B%20DROP%20TABLE%20episodes", "mode=%00",
+        "termination=%5C", "comparison=%"}) {
+    const testing::HttpReply reply = http_get(port(), std::string("/api/episodes?") + filter);
+    EXPECT_EQ(reply.status, 200) << filter;
+    EXPECT_EQ(reply.body(), "[]") << filter;
+  }
+  EXPECT_EQ(status("/api/episodes"), 200);
   EXPECT_EQ(status("/api/config"), 200);
 }
 

@@ -1,9 +1,13 @@
 #include "tests/server/station/ws_test_client.h"
 
+#include <poll.h>
+#include <sys/socket.h>
+
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
+#include <chrono>
 
 namespace skytopia::server::testing {
 
@@ -50,6 +54,40 @@ HttpReply http_raw(int port, const std::string& request) {
   if (ec) return {};
   return {static_cast<int>(res.result_int()), std::string(res[http::field::content_type]),
           res.body()};
+}
+
+struct RawConnection::Impl {
+  net::io_context ioc;
+  tcp::socket socket{ioc};
+};
+
+RawConnection::RawConnection(int port) : impl_(std::make_unique<Impl>()) {
+  impl_->socket.connect({net::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port)});
+}
+
+RawConnection::~RawConnection() = default;
+
+bool RawConnection::send(const std::string& bytes) {
+  const ssize_t n = ::send(impl_->socket.native_handle(), bytes.data(), bytes.size(), MSG_NOSIGNAL);
+  return n == static_cast<ssize_t>(bytes.size());
+}
+
+std::optional<std::string> RawConnection::until_closed(double seconds) {
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                        std::chrono::duration<double>(seconds));
+  std::string got;
+  for (;;) {
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
+    if (left <= 0) return std::nullopt;
+    pollfd p{impl_->socket.native_handle(), POLLIN, 0};
+    if (::poll(&p, 1, static_cast<int>(left)) <= 0) continue;
+    char buffer[4096];
+    const ssize_t n = ::recv(p.fd, buffer, sizeof buffer, 0);
+    if (n <= 0) return got;  // closed, or reset
+    got.append(buffer, static_cast<size_t>(n));
+  }
 }
 
 struct WsClient::Impl {

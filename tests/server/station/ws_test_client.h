@@ -3,6 +3,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,23 @@ std::vector<HttpReply> http_get_all(int port, const std::vector<std::string>& ta
 /// Sends `request` byte for byte and reads one response; status 0 when the server closed the
 /// connection without one (a request its parser refused).
 HttpReply http_raw(int port, const std::string& request);
+
+/// A raw TCP connection, for clients that misbehave: half a request and then silence, or
+/// bytes no HTTP client would send. Throws std::system_error when it cannot connect.
+class RawConnection {
+ public:
+  explicit RawConnection(int port);
+  ~RawConnection();
+  /// Sends the bytes as they are; false when the server has closed the connection.
+  bool send(const std::string& bytes);
+  /// Everything the server sends until it closes the connection; nullopt when it has not closed
+  /// it within `seconds`.
+  std::optional<std::string> until_closed(double seconds);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 /// A connected WebSocket client; `origin` empty sends none, as non-browser clients do.
 class WsClient {
