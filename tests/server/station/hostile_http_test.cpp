@@ -1,5 +1,6 @@
 // The HTTP edge as a hostile client meets it, byte for byte: requests its parser refuses, methods
-// and ranges it does not serve, slow and idle clients, and a server out of file descriptors. Each
+// and ranges it does not serve, bad WebSocket handshakes, fragmented and oversized messages, slow
+// and idle clients, and a server out of file descriptors. Each
 // case must end with a clear status to that client (or, for one that sends nothing, a closed
 // connection) and the server still answering everyone else. hostile_client_test.cpp has the
 // station's own cases; every case tried is listed in one of the two.
@@ -13,6 +14,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "server/station/http_server.h"
@@ -25,7 +27,8 @@ namespace fs = std::filesystem;
 using testing::RawConnection;
 
 constexpr int kTimeoutS = 2;  // the edge's request_timeout_s here, so that slow clients end soon
-constexpr double kPatienceS = 30;  // how long a test waits for the server to close a connection
+constexpr double kPatienceS = 30;     // how long a test waits for the server to close a connection
+constexpr size_t kMaxMessage = 1000;  // the edge's max_message here
 
 class OneRoute : public ServerHandler {
  public:
@@ -34,8 +37,12 @@ class OneRoute : public ServerHandler {
     return {200, "application/json", R"({"pong":true})", nullptr};
   }
   void ws_open(const std::shared_ptr<WsConnection>&) override {}
-  void ws_text(const std::shared_ptr<WsConnection>&, std::string_view) override {}
-  void ws_binary(const std::shared_ptr<WsConnection>&, size_t) override {}
+  void ws_text(const std::shared_ptr<WsConnection>& c, std::string_view text) override {
+    c->send_text("echo:" + std::to_string(text.size()));
+  }
+  void ws_binary(const std::shared_ptr<WsConnection>& c, size_t) override {
+    c->send_text("binary");
+  }
   void ws_close(const std::shared_ptr<WsConnection>&) override {}
 };
 
@@ -49,6 +56,7 @@ class HostileHttp : public ::testing::Test {
     o.port = 0;
     o.static_dir = root.string();
     o.request_timeout_s = kTimeoutS;
+    o.max_message = kMaxMessage;
     server_ = std::make_unique<HttpServer>(o, &handler_);
     server_->start();
   }
@@ -144,6 +152,51 @@ TEST_F(HostileHttp, MethodsAndRangesItDoesNotServe) {
     EXPECT_NE(answer.find("<html>station</html>"), std::string::npos) << range.substr(0, 40);
   }
   expect_still_serving();
+}
+
+TEST_F(HostileHttp, BadWebSocketHandshakesAreRefused) {
+  const std::string upgrade = "Host: a\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n";
+  const std::string key = "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n";
+  const std::vector<std::pair<std::string, int>> cases = {
+      {"GET /ws HTTP/1.1\r\n" + upgrade + "Sec-WebSocket-Version: 13\r\n\r\n", 400},  // no key
+      {"GET /ws HTTP/1.1\r\n" + upgrade + key + "\r\n", 400},                         // no version
+      {"GET /ws HTTP/1.1\r\n" + upgrade + key + "Sec-WebSocket-Version: 8\r\n\r\n", 426},
+      // HTTP/1.0 cannot upgrade: it is a request for a file called ws.
+      {"GET /ws HTTP/1.0\r\n" + upgrade + key + "Sec-WebSocket-Version: 13\r\n\r\n", 404},
+      {"GET /other HTTP/1.1\r\n" + upgrade + key + "Sec-WebSocket-Version: 13\r\n\r\n", 404},
+      {"GET /ws HTTP/1.1\r\n" + upgrade + key +
+           "Sec-WebSocket-Version: 13\r\nOrigin: https://evil.example\r\n\r\n",
+       403},
+  };
+  for (const auto& [request, expected] : cases) {
+    const std::string answer = exchange(request);
+    EXPECT_EQ(status_of(answer), expected) << request << " → " << answer.substr(0, 80);
+  }
+  expect_still_serving();
+}
+
+TEST_F(HostileHttp, FragmentedAndOversizedMessagesAreCappedWhole) {
+  testing::WsClient ws(port());
+  ws.send_fragments({"{\"op\":", std::string(100, ' '), "\"ping\"}"});
+  EXPECT_EQ(ws.read(), "echo:113");  // joined before the handler sees it
+  // Over max_message in small fragments: an error, and the client stays.
+  ws.send_fragments(std::vector<std::string>(20, std::string(100, 'x')));
+  EXPECT_NE(ws.read().find("over the 1000-byte limit"), std::string::npos);
+  ws.send_binary("\x01\x02");
+  EXPECT_EQ(ws.read(), "binary");
+  ws.send("still here");
+  EXPECT_EQ(ws.read(), "echo:10");
+  // Over four times the limit, even in fragments, the message is not buffered: it is closed.
+  testing::WsClient flood(port());
+  try {
+    flood.send_fragments(std::vector<std::string>(50, std::string(100, 'x')));
+    flood.read();
+    ADD_FAILURE() << "a 5000-byte message was read";
+  } catch (const std::exception&) {
+    EXPECT_EQ(flood.close_code(), 1009);  // "message too big"
+  }
+  ws.send("others go on");
+  EXPECT_EQ(ws.read(), "echo:12");
 }
 
 TEST_F(HostileHttp, SlowAndIdleClientsAreClosedAndHoldUpNobody) {

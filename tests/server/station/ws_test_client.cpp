@@ -116,6 +116,12 @@ void WsClient::send_binary(const std::string& bytes) {
   impl_->ws.write(net::buffer(bytes));
 }
 
+void WsClient::send_fragments(const std::vector<std::string>& parts) {
+  impl_->ws.text(true);
+  for (size_t i = 0; i < parts.size(); ++i)
+    impl_->ws.write_some(i + 1 == parts.size(), net::buffer(parts[i]));
+}
+
 int WsClient::close_code() const { return static_cast<int>(impl_->ws.reason().code); }
 
 std::string WsClient::read(bool* binary) {

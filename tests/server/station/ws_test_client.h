@@ -53,6 +53,8 @@ class WsClient {
   ~WsClient();
   void send(const std::string& text);
   void send_binary(const std::string& bytes);
+  /// One text message sent as a frame per part (a fragmented message).
+  void send_fragments(const std::vector<std::string>& parts);
   /// The next message; `binary` tells which kind it was.
   std::string read(bool* binary = nullptr);
   /// The code of the server's close frame, once read() has thrown on it (0 before).
