@@ -13,6 +13,7 @@ add_library(skytopia_station STATIC
   scene_assets.cpp
   ground_station.cpp
   ground_station_http.cpp
+  ground_station_ws.cpp
   dds_bridge.cpp
 )
 # The constants shared with the web client, written once in server/protocol.json (PROTOCOL.md).

@@ -8,7 +8,6 @@
 #include <sstream>
 
 #include "engine/core/error.h"
-#include "engine/core/json_reader.h"
 #include "engine/core/rng.h"
 #include "engine/eval/episode_runner.h"
 #include "engine/eval/results_table.h"
@@ -42,12 +41,6 @@ using Clock = std::chrono::steady_clock;
 constexpr size_t kScenesHeld = 8;
 
 json vec(const Eigen::Vector3f& v) { return json::array({v.x(), v.y(), v.z()}); }
-
-// A request's 3-vector; InputError naming the field unless it is three finite numbers.
-Eigen::Vector3f read_point(const json& j, const std::string& field) {
-  if (!j.contains(field)) throw core::InputError(field, "missing");
-  return core::JsonReader(j, field).to_vec<3>(j[field], field);
-}
 
 // InputError naming "speed" unless it is 0 (as fast as possible) or within the protocol's range.
 void check_speed(double speed) {
@@ -432,12 +425,7 @@ void GroundStation::fan_out() {
   Message m;
   while (!closing_) {
     if (!fanout_sub_.pop(&m, std::chrono::milliseconds(50))) continue;
-    std::vector<std::shared_ptr<WsConnection>> targets;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      for (auto& [id, c] : clients_)
-        if (auto p = c.connection.lock()) targets.push_back(std::move(p));
-    }
+    const std::vector<std::shared_ptr<WsConnection>> targets = connections();
     if (targets.empty()) continue;
     if (const auto* fr = std::get_if<Frame>(&m)) {
       // Flight ids are "f<number>"; the number goes into the frame header.
@@ -477,100 +465,6 @@ void GroundStation::fan_out() {
     }
     const std::string text = j.dump();
     for (auto& c : targets) c->send_text(text, droppable);
-  }
-}
-
-void GroundStation::ws_open(const std::shared_ptr<WsConnection>& c) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  clients_[c->id()] = {c, false};
-}
-
-void GroundStation::ws_close(const std::shared_ptr<WsConnection>& c) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  clients_.erase(c->id());
-}
-
-void GroundStation::ws_binary(const std::shared_ptr<WsConnection>& c, size_t bytes) {
-  c->send_text(error_message("binary message of " + std::to_string(bytes) +
-                             " bytes: the protocol is JSON text")
-                   .dump());
-}
-
-void GroundStation::ws_text(const std::shared_ptr<WsConnection>& c, std::string_view text) {
-  c->send_text(handle(c, text));
-}
-
-std::string GroundStation::handle(const std::shared_ptr<WsConnection>& c, std::string_view text) {
-  const json j = json::parse(text, nullptr, false);
-  if (j.is_discarded() || !j.is_object()) return error_message("not a JSON object").dump();
-  if (!j.contains("op") || !j["op"].is_string())
-    return error_message("missing string field 'op'").dump();
-  const std::string op = j["op"];
-  try {
-    if (op == "ping") return json({{"op", "pong"}}).dump();
-    if (op == "hello") {
-      const bool is_operator =
-          j.contains("token") && j["token"].is_string() && this->is_operator(j["token"]);
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        clients_[c->id()].operator_role = is_operator;
-      }
-      return json({{"op", "welcome"},
-                   {"role", is_operator ? "operator" : "viewer"},
-                   {"connection", c->id()}})
-          .dump();
-    }
-    const auto listed = [&](const auto& ops) {
-      return std::find(ops.begin(), ops.end(), op) != ops.end();
-    };
-    if (listed(protocol::kOperatorOps)) {
-      bool is_operator = false;
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        is_operator = clients_[c->id()].operator_role;
-      }
-      if (!is_operator)
-        return error_message("'" + op + "' needs the operator token (send hello with it)", op)
-            .dump();
-      const core::JsonReader r(j, op);
-      if (op == "fly" || op == "compare") {
-        FlightRequest req;
-        if (j.contains("scene")) req.scene = r.str("scene");
-        if (j.contains("agent")) req.agent = r.str("agent");
-        if (j.contains("mode")) req.mode = r.str("mode");
-        const bool from = op == "compare" && j.contains("from");
-        if (from && !j.contains("mode")) req.mode = "";  // the recorded episode's
-        if (!from) req.goal = read_point(j, "goal");
-        if (j.contains("goal_yaw") && !j["goal_yaw"].is_null())
-          req.goal_yaw = static_cast<float>(r.num("goal_yaw"));
-        if (j.contains("start") && !j["start"].is_null()) req.start = read_point(j, "start");
-        if (j.contains("start_yaw")) req.start_yaw = static_cast<float>(r.num("start_yaw"));
-        if (j.contains("seed")) req.seed = r.count("seed");
-        if (j.contains("speed")) req.speed = r.num("speed");
-        if (op == "fly") return json({{"op", "flight"}, {"flight", fly(req)}}).dump();
-        CompareRequest c;
-        c.flight = req;
-        if (from) c.from = static_cast<int64_t>(r.count("from"));
-        if (!j.contains("agents") || !j["agents"].is_array())
-          throw core::InputError("agents", "missing: a list of agent names");
-        for (const json& a : j["agents"]) {
-          if (!a.is_string()) throw core::InputError("agents", "must be agent names");
-          c.agents.push_back(a.get<std::string>());
-        }
-        const Comparison cmp = compare(c);
-        json flights = json::array();
-        for (const auto& [agent, flight] : cmp.flights)
-          flights.push_back({{"agent", agent}, {"flight", flight}});
-        return json({{"op", "comparison"}, {"comparison", cmp.id}, {"flights", flights}}).dump();
-      }
-      const std::string flight = r.str("flight");
-      const bool ok = op == "stop" ? stop(flight) : set_speed(flight, r.num("speed"));
-      if (!ok) return error_message("no running flight '" + flight + "'", op).dump();
-      return json({{"op", op == "stop" ? "stopping" : "speed_set"}, {"flight", flight}}).dump();
-    }
-    return error_message("unknown op '" + op + "'", op).dump();
-  } catch (const core::InputError& e) {
-    return error_message(e.what(), op).dump();
   }
 }
 

@@ -18,13 +18,18 @@
 //
 // The WebSocket protocol (JSON text; server/PROTOCOL.md has every field):
 //   client: hello{token?} fly{scene, agent, mode, goal, goal_yaw?, start?, start_yaw?, seed?,
-//           speed?} compare{...fly, agents | from, agents} stop{flight} speed{flight, speed} ping
-//   server: welcome{role, connection} flight{flight} comparison{comparison, flights} telemetry
-//           path event{kind} error{message} pong, and binary frames (server/frame_message.h).
-// Any number of viewers watch; control (fly, stop, speed) needs the operator token, and so does
-// generating a scene that is not in the cache (an HTTP request proves it with "Authorization:
-// Bearer <token>"). Goal-view renders are rate-limited per connection, and for all viewers
-// together. Every bad message gets an error to its sender only, and the station carries on.
+//           speed?} compare{...fly, agents | from, agents} stop{flight} speed{flight, speed}
+//           take_control ping
+//   server: welcome{role, connection, control} control{holder} flight{flight} comparison{
+//           comparison, flights} telemetry path event{kind} error{message} pong, and binary
+//           frames (server/frame_message.h).
+// One operator connection at a time is in control: the first to fly while nobody holds it takes
+// it, take_control takes it over, and closing gives it back; every client hears each change
+// (control{holder}). Only the holder may fly, compare or change a speed; every operator connection
+// may stop a flight. Any number of viewers watch; control (fly, stop, speed) needs the operator
+// token, and so does generating a scene that is not in the cache (an HTTP request proves it with
+// "Authorization: Bearer <token>"). Goal-view renders are rate-limited per connection, and for all
+// viewers together. Every bad message gets an error to its sender only, and the station carries on.
 #pragma once
 
 #include <Eigen/Core>
@@ -32,6 +37,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <thread>
@@ -158,7 +164,19 @@ class GroundStation : public ServerHandler {
   void publish(Message m);  // counted, so wait_idle knows when the recorder has caught up
   void record();
   void fan_out();
+  // The WebSocket side (ground_station_ws.cpp): a client's message and its answer.
   std::string handle(const std::shared_ptr<WsConnection>& c, std::string_view text);
+  std::string hello(uint64_t connection, const nlohmann::json& message);
+  bool operator_connection(uint64_t connection);
+  /// Makes `connection` the one in control and tells every client.
+  std::string take_control(uint64_t connection);
+  /// The error that names the holder when another connection is in control and `op` is not stop.
+  std::optional<std::string> control_refusal(uint64_t connection, const std::string& op);
+  /// The first operator to fly takes control when nobody holds it.
+  void take_if_free(uint64_t connection);
+  std::string operator_op(const std::string& op, const nlohmann::json& message);
+  std::vector<std::shared_ptr<WsConnection>> connections();
+  void tell_everyone(const std::string& text);
 
   StationOptions options_;
   EpisodeStore* store_;
@@ -166,10 +184,12 @@ class GroundStation : public ServerHandler {
   std::mutex vehicle_busy_;                        // its one flight at a time
   TopicBus bus_;
   nav::SceneCache scenes_;
-  std::mutex mutex_;  // views_, flights_, clients_
+  std::mutex mutex_;  // views_, flights_, clients_, controller_
   std::map<std::string, std::unique_ptr<SceneViews>> views_;
   std::map<std::string, std::shared_ptr<Flight>> flights_;
   std::map<uint64_t, Client> clients_;
+  uint64_t controller_ = 0;   // the operator connection in control; 0: none
+  std::mutex control_order_;  // holder changes reach the clients in the order they happen
   RateLimiter view_limit_;    // per connection
   RateLimiter viewer_views_;  // all viewers together
   int next_flight_ = 1;

@@ -380,11 +380,32 @@ async function main() {
       await viewer.close();
     });
 
+    await step('a second operator page takes control', async () => {
+      const second = await context.newPage();
+      await second.goto(`${url}/?token=${TOKEN}`);
+      const control = (p) => p.locator('[data-testid="control"]').innerText();
+      // The first page flew, so it holds control: the second says who does, and offers Take control.
+      await until('the holder on the second page', async () => /operator page \d+ in control/.test(await control(second)), 15000);
+      const fly2 = second.locator('[data-testid="fly-button"]');
+      if (!(await fly2.isDisabled())) throw new Error('Fly is enabled on a page that is not in control');
+      if (!/Take control/.test((await fly2.getAttribute('title')) ?? '')) throw new Error('the Fly tooltip does not say why');
+      if (await second.locator('[data-testid="stop-button"]').isDisabled()) throw new Error('Stop is disabled');
+      await second.click('[data-testid="take-control"]');
+      await until('the second page in control', async () => (await control(second)) === '· in control', 10000);
+      if (await fly2.isDisabled()) throw new Error('Fly is still disabled after taking control');
+      await until('the first page to offer Take control', () => page.locator('[data-testid="take-control"]').isVisible(), 10000);
+      if (!(await page.locator('[data-testid="fly-button"]').isDisabled())) throw new Error('the first page can still fly');
+      await second.screenshot({ path: path.join(out, '09-take-control.png') });
+      await second.close();
+      await until('control free again on the first page', async () => (await control(page)) === '', 10000);
+      return `${await control(page) || 'nobody'} in control after the second page closed`;
+    });
+
     await step('connection lost banner', async () => {
       await page.click('[data-testid="tab-live"]');
       await stopServer(server);
       await until('the banner', () => page.locator('[data-testid="conn-banner"]').isVisible(), 10000);
-      await shot('09-connection-lost.png');
+      await shot('10-connection-lost.png');
     });
 
     if (pageErrors.length) throw new Error(`page errors: ${pageErrors.join('; ')}`);

@@ -63,8 +63,8 @@ export class CompareView {
       el('input', { type: 'checkbox', value: a.name, testid: `compare-agent-${a.name}` }), a.name)));
   }
 
-  setRole(role: Role | null) {
-    gate(this.run, role);
+  setRole(role: Role | null, busy = '') {
+    gate(this.run, role, busy);
   }
 
   /** Reloads the episode choices and the past comparisons. */

@@ -76,8 +76,9 @@ export class FlightControls implements MapPicking {
       option.title = agents.find((a) => a.name === option.value)?.description ?? '';
   }
 
-  setRole(role: Role | null) {
-    gate(this.fly, role);
+  /** `busy`: why another operator page is in control, which leaves this one only Stop. */
+  setRole(role: Role | null, busy = '') {
+    gate(this.fly, role, busy);
     gate(this.stop, role);
   }
 

@@ -11,7 +11,7 @@ import { Connection } from './connection';
 import type { ConnectionState } from './connection';
 import { FlightControls } from './flight_controls';
 import { LiveView } from './live';
-import type { ClientMessage, ServerMessage } from './protocol';
+import type { ClientMessage, Role, ServerMessage } from './protocol';
 import { ReplayView } from './replay';
 import { byId, reportError, showMessage } from './ui';
 
@@ -64,14 +64,35 @@ showPage(page);
 const banner = byId('conn-banner');
 const roleText = byId('role');
 
+// One operator page at a time is in control (server/PROTOCOL.md, "Roles"): this page's connection
+// id and the holder's, from the welcome and every control message.
+const controlText = byId('control');
+const takeControl = byId<HTMLButtonElement>('take-control');
+let role: Role | null = null;
+let myConnection: number | null = null;
+let holder: number | null = null;
+takeControl.onclick = () => connection.send({ op: 'take_control' });
+
+function showControl() {
+  const mine = holder !== null && holder === myConnection;
+  const elsewhere = holder !== null && !mine;
+  controlText.textContent = mine ? '· in control' : elsewhere ? `· operator page ${holder} in control` : '';
+  controlText.className = mine ? 'control-state mine' : 'control-state';
+  takeControl.hidden = role !== 'operator' || !elsewhere;
+  const busy = role === 'operator' && elsewhere
+    ? `Operator page ${holder} is in control: press Take control first (Stop works from every operator page)` : '';
+  controls.setRole(role, busy);
+  compare.setRole(role, busy);
+}
+
 function connectionState(s: ConnectionState) {
   if (s === 'lost') banner.hidden = false;
   if (s === 'open') banner.hidden = true;
   if (s !== 'open') {
     roleText.textContent = s === 'lost' ? 'disconnected' : 'connecting';
     roleText.className = 'role';
-    controls.setRole(null);
-    compare.setRole(null);
+    role = myConnection = holder = null;
+    showControl();
   }
 }
 
@@ -79,8 +100,13 @@ function message(m: ServerMessage) {
   if (m.op === 'welcome') {
     roleText.textContent = m.role;
     roleText.className = `role ${m.role}`;
-    controls.setRole(m.role);
-    compare.setRole(m.role);
+    role = m.role;
+    myConnection = m.connection;
+    holder = m.control;
+    showControl();
+  } else if (m.op === 'control') {
+    holder = m.holder;
+    showControl();
   } else if (m.op === 'error') {
     showMessage(m.request ? `${m.request}: ${m.message}` : m.message);
   } else if (m.op === 'event' && m.kind === 'ended' && page === 'page-replay') {

@@ -16,7 +16,8 @@ type Keys<T> = Record<keyof T, true>;
 type ComparisonFlight = Op<'comparison'>['flights'][number];
 type ErrorDetail = Extract<FlightEvent, { kind: 'error' }>['detail'];
 
-const welcome: Keys<Op<'welcome'>> = { op: true, role: true, connection: true };
+const welcome: Keys<Op<'welcome'>> = { op: true, role: true, connection: true, control: true };
+const control: Keys<Op<'control'>> = { op: true, holder: true };
 const pong: Keys<Op<'pong'>> = { op: true };
 const flight: Keys<Op<'flight'>> = { op: true, flight: true };
 const comparison: Keys<Op<'comparison'>> = { op: true, comparison: true, flights: true };
@@ -68,7 +69,7 @@ const metrics: Keys<Metrics> = {
 };
 
 const typed: Record<string, object> = {
-  welcome, pong, flight, comparison, comparison_flight: comparisonFlight, stopping,
+  welcome, control, pong, flight, comparison, comparison_flight: comparisonFlight, stopping,
   speed_set: speedSet, path, telemetry, event, started_detail: started, error_detail: errorDetail,
   error, config, scene_entry: sceneEntry, line_check: lineCheck, agent,
   episode_summary: episodeSummary, episode_detail: episodeDetail,

@@ -190,7 +190,8 @@ export type ClientMessage =
   | ({ op: 'compare'; agents: string[] } & FlySpec)
   | { op: 'compare'; from: number; agents: string[]; speed: number }
   | { op: 'stop'; flight: string }
-  | { op: 'speed'; flight: string; speed: number };
+  | { op: 'speed'; flight: string; speed: number }
+  | { op: 'take_control' };
 
 // ---- WebSocket, server to client -----------------------------------------------------------
 
@@ -229,7 +230,9 @@ export type FlightEvent =
   | { op: 'event'; flight: string; kind: 'error'; detail: { message: string } };
 
 export type ServerMessage =
-  | { op: 'welcome'; role: Role; connection: number }
+  | { op: 'welcome'; role: Role; connection: number; control: number | null }
+  /** Which operator connection is in control now (null: none); every client hears each change. */
+  | { op: 'control'; holder: number | null }
   | { op: 'pong' }
   | { op: 'flight'; flight: string }
   | { op: 'comparison'; comparison: string; flights: { agent: string; flight: string }[] }

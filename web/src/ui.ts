@@ -63,11 +63,14 @@ export function setBusy(container: HTMLElement, text: string | null) {
 
 const OPERATOR_ONLY = 'An operator token is needed: open the page as /?token=<token>, which `skytopia serve` prints';
 
-/** Enables a control for operators; for viewers disables it and says why in its tooltip. */
-export function gate(control: HTMLButtonElement | HTMLInputElement, role: Role | null) {
-  const allowed = role === 'operator';
+/**
+ * Enables a control for operators; for viewers disables it and says why in its tooltip. `busy`, the
+ * reason another operator page is in control, disables it for an operator too.
+ */
+export function gate(control: HTMLButtonElement | HTMLInputElement, role: Role | null, busy = '') {
+  const allowed = role === 'operator' && !busy;
   control.disabled = !allowed;
-  control.title = allowed ? '' : role === 'viewer' ? OPERATOR_ONLY : 'Not connected';
+  control.title = allowed ? '' : role === 'viewer' ? OPERATOR_ONLY : role === 'operator' ? busy : 'Not connected';
 }
 
 /** Offers a blob as a file download. */

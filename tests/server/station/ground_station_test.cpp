@@ -402,6 +402,52 @@ TEST_F(Station, TheOperatorCanStopAFlight) {
   EXPECT_EQ(store().list()[0].termination, "stopped");
 }
 
+TEST_F(Station, OneOperatorIsInControlAndAnotherCanTakeItOver) {
+  auto first = client(true);
+  auto second = client(true);
+  auto viewer = client(false);
+  const auto refused = [&](WsClient& c) {
+    return until(c, "error")["message"].get<std::string>().find(
+               "is in control: send "
+               "take_control") != std::string::npos;
+  };
+  // Nobody is in control: the first operator to fly takes it, and every client hears so.
+  first->send(fly_request(1.0).dump());  // real time: it flies on while the others act
+  const json first_holds = until(*first, "control");
+  expect_message_fields(first_holds);
+  EXPECT_EQ(until(*second, "control"), first_holds);
+  EXPECT_EQ(until(*viewer, "control"), first_holds);
+  const std::string flight = until(*first, "flight")["flight"];
+  // The other operator may not fly, compare or change the speed.
+  second->send(fly_request(0).dump());
+  EXPECT_TRUE(refused(*second));
+  second->send(json({{"op", "speed"}, {"flight", flight}, {"speed", 2}}).dump());
+  EXPECT_TRUE(refused(*second));
+  // It takes control over explicitly; every client hears the new holder, and the first is refused.
+  second->send(json({{"op", "take_control"}}).dump());
+  const json second_holds = until(*second, "control");
+  EXPECT_NE(second_holds["holder"], first_holds["holder"]);
+  EXPECT_EQ(until(*first, "control"), second_holds);
+  EXPECT_EQ(until(*viewer, "control"), second_holds);
+  first->send(fly_request(0).dump());
+  EXPECT_TRUE(refused(*first));
+  // Stop is every operator's: the first stops the flight it started.
+  first->send(json({{"op", "stop"}, {"flight", flight}}).dump());
+  EXPECT_EQ(until(*first, "stopping")["flight"], flight);
+  EXPECT_EQ(until(*first, "event", "ended")["detail"]["termination"], "stopped");
+  // A new connection's welcome names the holder; closing the holder gives control back.
+  WsClient late(http().port());
+  late.send(json({{"op", "hello"}}).dump());
+  EXPECT_EQ(json::parse(late.read())["control"], second_holds["holder"]);
+  second.reset();
+  EXPECT_TRUE(until(*first, "control")["holder"].is_null());
+  EXPECT_TRUE(until(*viewer, "control")["holder"].is_null());
+  first->send(fly_request(0).dump());
+  EXPECT_EQ(until(*first, "control")["holder"], first_holds["holder"]);
+  until(*first, "flight");
+  station().wait_idle();
+}
+
 TEST_F(Station, BadMessagesGetAnErrorAndTheStationCarriesOn) {
   auto op = client(true);
   auto other = client(false);
