@@ -14,6 +14,7 @@ add_library(skytopia_station STATIC
   ground_station.cpp
   ground_station_http.cpp
   ground_station_ws.cpp
+  flight_request.cpp
   dds_bridge.cpp
 )
 # The constants shared with the web client, written once in server/protocol.json (PROTOCOL.md).

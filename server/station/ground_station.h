@@ -48,6 +48,7 @@
 #include "engine/nav/scene_cache.h"
 #include "engine/scene/catalogue.h"
 #include "server/station/episode_store.h"
+#include "server/station/flight_request.h"
 #include "server/station/http_server.h"
 #include "server/station/rate_limiter.h"
 #include "server/station/topic_bus.h"
@@ -75,24 +76,6 @@ struct StationOptions {
   /// operator token) share one such allowance besides, so new connections do not add to it.
   double view_burst = 8;
   double views_per_second = 2;
-};
-
-struct FlightRequest {
-  std::string scene = "indoor-01";
-  std::string agent = "expert";
-  std::string mode = "point";
-  Eigen::Vector3f goal = Eigen::Vector3f::Zero();  ///< z is ignored: flights use the band's middle
-  std::optional<float> goal_yaw;                   ///< heading of the goal view; none: the path's
-  std::optional<Eigen::Vector3f> start;            ///< none: a random free start
-  float start_yaw = 0.f;
-  uint64_t seed = 0;
-  double speed = 1.0;  ///< times real time; 0 runs as fast as possible
-};
-
-struct CompareRequest {
-  FlightRequest flight;             ///< its `agent` is ignored
-  std::vector<std::string> agents;  ///< 2..protocol::kMaxCompareAgents, flown in this order
-  std::optional<int64_t> from;      ///< a recorded episode to fly again instead of planning one
 };
 
 struct Comparison {
