@@ -38,11 +38,30 @@ if(SKYTOPIA_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+option(SKYTOPIA_TSAN "Build with ThreadSanitizer (the tsan preset builds only the concurrent tests)" OFF)
+if(SKYTOPIA_TSAN)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer -Wno-tsan)  # Asio's fences
+  add_link_options(-fsanitize=thread)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+
+# The fuzz preset builds the fuzz targets (tests/fuzz) and only the libraries they test, with
+# clang's libFuzzer and ASan + UBSan: no torch, policy, CLI or test suites.
+option(SKYTOPIA_FUZZ "Build only the libFuzzer targets of tests/fuzz (clang)" OFF)
+if(SKYTOPIA_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+  add_subdirectory(engine)
+  add_subdirectory(server/dds)
+  add_subdirectory(server/station)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 find_package(Torch REQUIRED)  # policy/ only; its imported targets must be visible to every linker of it
 
 add_subdirectory(engine)

@@ -2,7 +2,7 @@
 # Installs every Debian package the project needs. Safe to run twice.
 # Usage: scripts/setup.sh [--test]   (as root, or with sudo available)
 #   --test also installs what the test suite needs beyond the build: Chromium for the browser tests,
-#   and numpy for the shard reader's test.
+#   numpy for the shard reader's test, and clang with libFuzzer for the fuzz targets.
 set -euo pipefail
 
 packages=(
@@ -30,6 +30,7 @@ fi
 if [ "${1:-}" = "--test" ]; then
   packages+=(chromium)  # /usr/bin/chromium, driven by playwright-core in the browser tests
   packages+=(python3 python3-numpy)  # scripts/read_shards.py, run on collected shards by a test
+  packages+=(clang libclang-rt-14-dev)  # libFuzzer: the fuzz preset (scripts/fuzz.sh)
 fi
 
 run_root() {

@@ -19,4 +19,4 @@ sky_test(static_files_test SOURCES static_files_test.cpp LIBS skytopia_station L
 sky_test(rate_limiter_test SOURCES rate_limiter_test.cpp LIBS skytopia_station LABELS unit)
 sky_test(secret_test SOURCES secret_test.cpp LIBS skytopia_station LABELS unit)
 sky_test(hostile_http_test SOURCES hostile_http_test.cpp LIBS skytopia_station sky_ws_test_client LABELS integration)
-sky_test(hostile_client_test SOURCES hostile_client_test.cpp LIBS skytopia_station skytopia_agents sky_ws_test_client LABELS integration)
+sky_test(hostile_client_test SOURCES hostile_client_test.cpp LIBS skytopia_station sky_ws_test_client LABELS integration)

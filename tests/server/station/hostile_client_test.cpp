@@ -11,8 +11,8 @@
 #include <utility>
 #include <vector>
 
-#include "server/agents/agents.h"
 #include "server/station/ground_station.h"
+#include "tests/server/station/builtin_roster.h"
 #include "tests/server/station/live_station.h"
 #include "tests/server/station/sample_episode.h"
 #include "tests/server/station/ws_test_client.h"
@@ -44,7 +44,7 @@ class Hostile : public ::testing::Test {
     db_ = base / "episodes.db";
     // Goal views refill so slowly that the test's own pace cannot matter.
     StationOptions so;
-    so.agents = agents::roster();
+    so.agents = testing::builtin_roster();
     so.token = kToken;
     so.renderer = "cpu";
     so.render_threads = 1;
