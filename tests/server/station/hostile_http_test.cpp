@@ -234,10 +234,12 @@ TEST_F(HostileHttp, OutOfFileDescriptorsItAcceptsAgainOnceSomeAreFree) {
   rlimit low = saved;
   low.rlim_cur = static_cast<rlim_t>(open_now + 16);
   ASSERT_EQ(setrlimit(RLIMIT_NOFILE, &low), 0);
+  // Nothing in this window may throw: even a sanitizer's report needs a descriptor.
   std::vector<std::unique_ptr<RawConnection>> hog;
-  try {
-    for (int i = 0; i < 64; ++i) hog.push_back(std::make_unique<RawConnection>(port()));
-  } catch (const std::exception&) {  // this side ran out too: enough
+  for (int i = 0; i < 64; ++i) {
+    std::unique_ptr<RawConnection> c = RawConnection::open(port());
+    if (!c) break;  // this side ran out too: enough
+    hog.push_back(std::move(c));
   }
   // Let the server's accept meet the limit, then free every descriptor.
   std::this_thread::sleep_for(std::chrono::milliseconds(300));

@@ -1,13 +1,18 @@
 #include "tests/server/station/ws_test_client.h"
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
+#include <unistd.h>
 
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
+#include <cerrno>
 #include <chrono>
+#include <system_error>
 
 namespace skytopia::server::testing {
 
@@ -56,19 +61,43 @@ HttpReply http_raw(int port, const std::string& request) {
           res.body()};
 }
 
-struct RawConnection::Impl {
-  net::io_context ioc;
-  tcp::socket socket{ioc};
-};
+namespace {
 
-RawConnection::RawConnection(int port) : impl_(std::make_unique<Impl>()) {
-  impl_->socket.connect({net::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port)});
+// A connected TCP socket to 127.0.0.1:port, or -1 with errno set.
+int connect_local(int port) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) return -1;
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(static_cast<uint16_t>(port));
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::connect(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0) {
+    const int e = errno;
+    ::close(fd);
+    errno = e;
+    return -1;
+  }
+  return fd;
 }
 
-RawConnection::~RawConnection() = default;
+}  // namespace
+
+RawConnection::RawConnection(int port) : fd_(connect_local(port)) {
+  if (fd_ < 0) throw std::system_error(errno, std::generic_category(), "connect");
+}
+
+std::unique_ptr<RawConnection> RawConnection::open(int port) {
+  const int fd = connect_local(port);
+  if (fd < 0) return nullptr;
+  return std::unique_ptr<RawConnection>(new RawConnection(fd, true));
+}
+
+RawConnection::~RawConnection() {
+  if (fd_ >= 0) ::close(fd_);
+}
 
 bool RawConnection::send(const std::string& bytes) {
-  const ssize_t n = ::send(impl_->socket.native_handle(), bytes.data(), bytes.size(), MSG_NOSIGNAL);
+  const ssize_t n = ::send(fd_, bytes.data(), bytes.size(), MSG_NOSIGNAL);
   return n == static_cast<ssize_t>(bytes.size());
 }
 
@@ -81,7 +110,7 @@ std::optional<std::string> RawConnection::until_closed(double seconds) {
     const auto left =
         std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
     if (left <= 0) return std::nullopt;
-    pollfd p{impl_->socket.native_handle(), POLLIN, 0};
+    pollfd p{fd_, POLLIN, 0};
     if (::poll(&p, 1, static_cast<int>(left)) <= 0) continue;
     char buffer[4096];
     const ssize_t n = ::recv(p.fd, buffer, sizeof buffer, 0);

@@ -30,11 +30,17 @@ std::vector<HttpReply> http_get_all(int port, const std::vector<std::string>& ta
 HttpReply http_raw(int port, const std::string& request);
 
 /// A raw TCP connection, for clients that misbehave: half a request and then silence, or
-/// bytes no HTTP client would send. Throws std::system_error when it cannot connect.
+/// bytes no HTTP client would send. Plain POSIX sockets, so that it works with no descriptor to
+/// spare.
 class RawConnection {
  public:
+  /// Connects to 127.0.0.1:port; throws std::system_error when it cannot.
   explicit RawConnection(int port);
+  /// The same, but nullptr when it cannot connect (no descriptor left, say), without throwing.
+  static std::unique_ptr<RawConnection> open(int port);
   ~RawConnection();
+  RawConnection(const RawConnection&) = delete;
+  RawConnection& operator=(const RawConnection&) = delete;
   /// Sends the bytes as they are; false when the server has closed the connection.
   bool send(const std::string& bytes);
   /// Everything the server sends until it closes the connection; nullopt when it has not closed
@@ -42,8 +48,8 @@ class RawConnection {
   std::optional<std::string> until_closed(double seconds);
 
  private:
-  struct Impl;
-  std::unique_ptr<Impl> impl_;
+  explicit RawConnection(int fd, bool) : fd_(fd) {}
+  int fd_ = -1;
 };
 
 /// A connected WebSocket client; `origin` empty sends none, as non-browser clients do.
