@@ -22,3 +22,11 @@ set_target_properties(bench_sim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINA
 add_executable(bench_dds bench_dds.cpp)
 target_link_libraries(bench_dds PRIVATE skytopia_dds skytopia_scene skytopia_render CLI11::CLI11)
 set_target_properties(bench_dds PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+
+# Soak of a `skytopia serve` process: one operator flying back to back, N viewers (soak_station.cpp
+# says what it prints).
+add_executable(soak_station soak_station.cpp)
+target_link_libraries(soak_station PRIVATE nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads)
+target_compile_definitions(soak_station PRIVATE SKYTOPIA_BIN="$<TARGET_FILE:skytopia>")
+add_dependencies(soak_station skytopia)
+set_target_properties(soak_station PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)

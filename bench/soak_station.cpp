@@ -1,0 +1,346 @@
+// Soak: one `skytopia serve` process, one operator flying back-to-back flights at 1x and N viewers
+// watching every frame, for a while. It prints what an operator would want to know after a long
+// shift: whether the control loop held 50 Hz, what each viewer lost, whether the server grew, and
+// whether every flight was recorded.
+//
+//   build/dev/bench/soak_station --seconds 600 --viewers 50     # the campaign
+//   build/dev/bench/soak_station --smoke                         # 20 s
+//
+// The loop's rate is measured at the operator's client from the telemetry of each flight: step k
+// should arrive k x 20 ms after step 0; a step more than 20 ms later than that (beyond the
+// flight's smallest lag) is a missed deadline. Viewers' losses are the frames and telemetry a
+// flight published (its steps, and steps / frame_every frames) that did not reach them; the
+// server drops them on purpose for a client that reads too slowly. RSS and open descriptors are
+// the server process's, from /proc.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <atomic>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/websocket.hpp>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace beast = boost::beast;
+namespace websocket = beast::websocket;
+namespace net = boost::asio;
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+using tcp = net::ip::tcp;
+
+constexpr double kStepMs = 20.0;  // the 50 Hz control period
+constexpr const char* kToken = "soak";
+
+struct Server {
+  pid_t pid = -1;
+  int port = 0;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Starts `skytopia serve` on a free port with its own database and cache; waits for its URL.
+Server start_server(const std::string& binary, const fs::path& dir) {
+  Server s;
+  const fs::path out = dir / "serve.out";
+  s.pid = fork();
+  if (s.pid == 0) {
+    if (!freopen(out.c_str(), "w", stdout) || !freopen((dir / "serve.err").c_str(), "w", stderr))
+      _exit(3);
+    const std::string db = (dir / "episodes.db").string();
+    execl(binary.c_str(), binary.c_str(), "serve", "--port", "0", "--db", db.c_str(), "--token",
+          kToken, nullptr);
+    _exit(4);
+  }
+  for (int i = 0; i < 1200 && s.port == 0; ++i) {
+    std::smatch m;
+    const std::string text = slurp(out);
+    if (std::regex_search(text, m, std::regex("http://127\\.0\\.0\\.1:([0-9]+)")))
+      s.port = std::stoi(m[1]);
+    else
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  return s;
+}
+
+// A field of /proc/PID/status in kB ("VmRSS").
+long proc_kb(pid_t pid, const std::string& field) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind(field + ":", 0) == 0) return std::stol(line.substr(field.size() + 1));
+  return -1;
+}
+
+long open_fds(pid_t pid) {
+  long n = 0;
+  for ([[maybe_unused]] const auto& e :
+       fs::directory_iterator("/proc/" + std::to_string(pid) + "/fd"))
+    ++n;
+  return n;
+}
+
+class Client {
+ public:
+  explicit Client(int port) {
+    ws_.next_layer().connect(
+        {net::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port)});
+    ws_.handshake("127.0.0.1", "/ws");
+  }
+  void send(const json& j) { ws_.write(net::buffer(j.dump())); }
+  // The next message; `binary` says which kind. Throws when the connection ends.
+  std::string read(bool* binary) {
+    beast::flat_buffer b;
+    ws_.read(b);
+    *binary = !ws_.got_text();
+    return beast::buffers_to_string(b.data());
+  }
+  void close() {
+    beast::error_code ec;
+    ws_.close(websocket::close_code::normal, ec);
+  }
+
+ private:
+  net::io_context ioc_;
+  websocket::stream<tcp::socket> ws_{ioc_};
+};
+
+// What one viewer saw: per flight id, the telemetry and frames that reached it.
+struct Seen {
+  std::map<std::string, long> telemetry, frames;
+  long errors = 0;
+};
+
+void watch(int port, std::atomic<bool>* stop, Seen* seen, std::mutex* m) {
+  Client c(port);
+  c.send({{"op", "hello"}});
+  try {
+    for (bool binary = false; !*stop;) {
+      const std::string msg = c.read(&binary);
+      std::lock_guard<std::mutex> lock(*m);
+      if (binary) {
+        uint32_t flight = 0;
+        if (msg.size() >= 8) std::memcpy(&flight, msg.data() + 4, 4);
+        ++seen->frames["f" + std::to_string(flight)];
+        continue;
+      }
+      const json j = json::parse(msg, nullptr, false);
+      if (j.value("op", "") == "telemetry") ++seen->telemetry[j["flight"].get<std::string>()];
+      if (j.value("op", "") == "error") ++seen->errors;
+    }
+  } catch (const std::exception&) {  // the server closed it at the end
+  }
+}
+
+// Free cells of the scene's largest connected region, as [x, y, z] goals.
+std::vector<json> free_cells(const json& map) {
+  const json& g = map["grid"];
+  std::map<int, int> sizes;
+  for (const auto& r : g["region"]) sizes[r.get<int>()] += 1;
+  sizes.erase(-1);
+  const int largest = std::max_element(sizes.begin(), sizes.end(), [](auto a, auto b) {
+                        return a.second < b.second;
+                      })->first;
+  std::vector<json> cells;
+  const int nx = g["nx"];
+  const double cell = g["cell"];
+  for (int k = 0; k < static_cast<int>(g["region"].size()); ++k)
+    if (g["region"][k] == largest)
+      cells.push_back({g["origin"][0].get<double>() + cell * (k % nx),
+                       g["origin"][1].get<double>() + cell * (k / nx), 1.0});
+  return cells;
+}
+
+// GET of a JSON route with the operator's token.
+json get_json(int port, const std::string& target) {
+  namespace http = beast::http;
+  net::io_context ioc;
+  tcp::socket socket(ioc);
+  socket.connect({net::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port)});
+  http::request<http::empty_body> req(http::verb::get, target, 11);
+  req.set(http::field::host, "127.0.0.1");
+  req.set(http::field::authorization, std::string("Bearer ") + kToken);
+  http::write(socket, req);
+  beast::flat_buffer b;
+  http::response<http::string_body> res;
+  http::read(socket, b, res);
+  return json::parse(res.body(), nullptr, false);
+}
+
+struct Flown {
+  std::string id;
+  long steps = 0;
+  std::vector<double> lateness_ms;  // per step, its lag beyond the flight's smallest
+};
+
+// The operator: flies one flight to its end, recording when each step's telemetry arrived.
+Flown fly_one(Client& op, const json& goal, int seed, long* errors) {
+  op.send({{"op", "fly"},
+           {"agent", "expert"},
+           {"goal", goal},
+           {"start", nullptr},
+           {"seed", seed},
+           {"speed", 1}});
+  Flown f;
+  std::vector<double> lag;
+  for (bool binary = false;;) {
+    const std::string msg = op.read(&binary);
+    if (binary) continue;
+    const json j = json::parse(msg, nullptr, false);
+    const std::string what = j.value("op", "");
+    if (what == "error") {
+      ++*errors;
+      return f;
+    }
+    if (what == "flight") f.id = j["flight"];
+    if (what == "telemetry" && j["flight"] == f.id) {
+      const double now =
+          std::chrono::duration<double, std::milli>(Clock::now().time_since_epoch()).count();
+      lag.push_back(now - j["step"].get<double>() * kStepMs);
+      f.steps = j["step"].get<long>() + 1;
+    }
+    if (what == "event" && j["flight"] == f.id && j["kind"] != "started") break;
+  }
+  const double best = lag.empty() ? 0 : *std::min_element(lag.begin(), lag.end());
+  for (double l : lag) f.lateness_ms.push_back(l - best);
+  return f;
+}
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(p * (v.size() - 1) + 0.5))];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Soak the ground station: one operator flying back to back and N viewers"};
+  double seconds = 600;
+  int viewers = 50;
+  bool smoke = false;
+  std::string binary = SKYTOPIA_BIN;
+  app.add_option("--seconds", seconds, "How long the operator keeps flying")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--viewers", viewers, "Viewer connections watching every frame")
+      ->check(CLI::Range(0, 500));
+  app.add_flag("--smoke", smoke, "20 s, for a quick check");
+  app.add_option("--binary", binary, "The skytopia binary to serve");
+  CLI11_PARSE(app, argc, argv);
+  if (smoke) seconds = 20;
+
+  const fs::path dir = fs::temp_directory_path() / ("skytopia-soak-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  setenv("SKYTOPIA_CACHE_DIR", (dir / "cache").c_str(), 1);
+  const Server server = start_server(binary, dir);
+  if (server.port == 0) {
+    std::fprintf(stderr, "soak_station: serve did not start: %s\n",
+                 slurp(dir / "serve.err").c_str());
+    return 1;
+  }
+  const std::vector<json> goals = free_cells(get_json(server.port, "/api/scenes/indoor-01/map"));
+
+  std::atomic<bool> stop{false};
+  std::mutex seen_lock;
+  std::vector<Seen> seen(viewers);
+  std::vector<std::thread> watchers;
+  for (int i = 0; i < viewers; ++i)
+    watchers.emplace_back(watch, server.port, &stop, &seen[i], &seen_lock);
+  Client op(server.port);
+  op.send({{"op", "hello"}, {"token", kToken}});
+  std::mt19937 rng(7);
+  std::vector<Flown> flights;
+  long op_errors = 0;
+  // The first flight loads what every later one shares (the renderer, the agent's map): the
+  // server's size is taken after it.
+  flights.push_back(fly_one(op, goals[rng() % goals.size()], 0, &op_errors));
+  const long rss0 = proc_kb(server.pid, "VmRSS"), fds0 = open_fds(server.pid);
+  const Clock::time_point end = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                   std::chrono::duration<double>(seconds));
+  while (Clock::now() < end) {
+    flights.push_back(
+        fly_one(op, goals[rng() % goals.size()], static_cast<int>(flights.size()), &op_errors));
+    std::printf("\rsoak: %zu flights, %.0f s left   ", flights.size(),
+                std::max(0.0, std::chrono::duration<double>(end - Clock::now()).count()));
+    std::fflush(stdout);
+  }
+  std::printf("\n");
+  std::this_thread::sleep_for(std::chrono::seconds(1));  // the last frames reach the viewers
+  const long rss1 = proc_kb(server.pid, "VmRSS"), fds1 = open_fds(server.pid);
+  const json recorded = get_json(server.port, "/api/episodes");
+  stop = true;
+  op.close();
+  kill(server.pid, SIGINT);
+  waitpid(server.pid, nullptr, 0);
+  for (std::thread& t : watchers) t.join();
+
+  std::vector<double> lateness;
+  long steps = 0, missed = 0;
+  for (const Flown& f : flights) {
+    steps += f.steps;
+    for (double l : f.lateness_ms) {
+      lateness.push_back(l);
+      missed += l > kStepMs;
+    }
+  }
+  std::vector<double> lost_frames, lost_telemetry;
+  long viewer_errors = 0;
+  for (const Seen& s : seen) {
+    long frames = 0, telemetry = 0, expected_frames = 0;
+    for (const Flown& f : flights) {
+      frames += s.frames.count(f.id) ? s.frames.at(f.id) : 0;
+      telemetry += s.telemetry.count(f.id) ? s.telemetry.at(f.id) : 0;
+      expected_frames += (f.steps + 1) / 2;  // serve's default --frame-every 2
+    }
+    lost_frames.push_back(expected_frames ? 100.0 * (expected_frames - frames) / expected_frames
+                                          : 0);
+    lost_telemetry.push_back(steps ? 100.0 * (steps - telemetry) / steps : 0);
+    viewer_errors += s.errors;
+  }
+  long complete = 0;
+  for (const json& e : recorded) complete += e.value("state", "") == "complete";
+  std::printf("soak_station: %.0f s, %zu flights, %ld steps, 1 operator, %d viewers\n", seconds,
+              flights.size(), steps, viewers);
+  std::printf(
+      "  control loop (step lateness at the operator): p50 %.1f ms, p99 %.1f ms, max %.1f ms; "
+      "%ld of %ld steps past their 20 ms deadline (%.2f %%)\n",
+      percentile(lateness, 0.5), percentile(lateness, 0.99), percentile(lateness, 1.0), missed,
+      steps, steps ? 100.0 * missed / steps : 0.0);
+  std::printf(
+      "  per viewer: frames lost median %.1f %%, max %.1f %%; telemetry lost median %.1f %%, max "
+      "%.1f %%\n",
+      percentile(lost_frames, 0.5), percentile(lost_frames, 1.0), percentile(lost_telemetry, 0.5),
+      percentile(lost_telemetry, 1.0));
+  std::printf(
+      "  server RSS after the first flight %ld kB, at the end %ld kB (%+.1f %%); open descriptors "
+      "%ld -> %ld\n",
+      rss0, rss1, rss0 > 0 ? 100.0 * (rss1 - rss0) / rss0 : 0.0, fds0, fds1);
+  std::printf("  errors: operator %ld, viewers %ld; recorded %ld of %zu flights complete\n",
+              op_errors, viewer_errors, complete, flights.size());
+  fs::remove_all(dir);
+  const bool ok =
+      op_errors == 0 && viewer_errors == 0 && complete == static_cast<long>(flights.size());
+  return ok ? 0 : 1;
+}
