@@ -26,7 +26,7 @@ set_target_properties(bench_dds PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINA
 # Soak of a `skytopia serve` process: one operator flying back to back, N viewers (soak_station.cpp
 # says what it prints).
 add_executable(soak_station soak_station.cpp)
-target_link_libraries(soak_station PRIVATE nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads)
+target_link_libraries(soak_station PRIVATE skytopia_station CLI11::CLI11)
 target_compile_definitions(soak_station PRIVATE SKYTOPIA_BIN="$<TARGET_FILE:skytopia>")
 add_dependencies(soak_station skytopia)
 set_target_properties(soak_station PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)

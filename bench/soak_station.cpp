@@ -37,6 +37,8 @@
 #include <thread>
 #include <vector>
 
+#include "server/station/scene_assets.h"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -154,25 +156,6 @@ void watch(int port, std::atomic<bool>* stop, Seen* seen, std::mutex* m) {
   }
 }
 
-// Free cells of the scene's largest connected region, as [x, y, z] goals.
-std::vector<json> free_cells(const json& map) {
-  const json& g = map["grid"];
-  std::map<int, int> sizes;
-  for (const auto& r : g["region"]) sizes[r.get<int>()] += 1;
-  sizes.erase(-1);
-  const int largest = std::max_element(sizes.begin(), sizes.end(), [](auto a, auto b) {
-                        return a.second < b.second;
-                      })->first;
-  std::vector<json> cells;
-  const int nx = g["nx"];
-  const double cell = g["cell"];
-  for (int k = 0; k < static_cast<int>(g["region"].size()); ++k)
-    if (g["region"][k] == largest)
-      cells.push_back({g["origin"][0].get<double>() + cell * (k % nx),
-                       g["origin"][1].get<double>() + cell * (k / nx), 1.0});
-  return cells;
-}
-
 // GET of a JSON route with the operator's token.
 json get_json(int port, const std::string& target) {
   namespace http = beast::http;
@@ -260,7 +243,10 @@ int main(int argc, char** argv) {
                  slurp(dir / "serve.err").c_str());
     return 1;
   }
-  const std::vector<json> goals = free_cells(get_json(server.port, "/api/scenes/indoor-01/map"));
+  std::vector<json> goals;
+  for (const Eigen::Vector2f& c : skytopia::server::station::largest_region_cells(
+           get_json(server.port, "/api/scenes/indoor-01/map")))
+    goals.push_back({c.x(), c.y(), 1.0});
 
   std::atomic<bool> stop{false};
   std::mutex seen_lock;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "engine/nav/episode_plan.h"
@@ -51,6 +52,27 @@ std::vector<float> decimated_points(const scene::Scene& scene, size_t max_points
     out.insert(out.end(), {p.x(), p.y(), p.z()});
     for (int c = 0; c < 3; ++c) out.push_back(std::clamp(0.5f + scene::kShC0 * dc[c], 0.f, 1.f));
   }
+  return out;
+}
+
+std::vector<Eigen::Vector2f> largest_region_cells(const nlohmann::json& map) {
+  const nlohmann::json& g = map.at("grid");
+  const std::vector<int> region = g.at("region").get<std::vector<int>>();
+  std::map<int, size_t> sizes;
+  for (int r : region)
+    if (r >= 0) ++sizes[r];
+  if (sizes.empty()) return {};
+  const int largest =
+      std::max_element(sizes.begin(), sizes.end(), [](const auto& a, const auto& b) {
+        return a.second < b.second;
+      })->first;
+  const int nx = g.at("nx");
+  const float cell = g.at("cell"), x0 = g.at("origin")[0], y0 = g.at("origin")[1];
+  std::vector<Eigen::Vector2f> out;
+  for (size_t k = 0; k < region.size(); ++k)
+    if (region[k] == largest)
+      out.emplace_back(x0 + cell * static_cast<float>(k % nx),
+                       y0 + cell * static_cast<float>(k / nx));
   return out;
 }
 

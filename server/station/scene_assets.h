@@ -4,9 +4,12 @@
 //   render::TopDownMap map = render::render_top_down(scene, station::map_options(scene.spec));
 //   std::string json = station::map_json(scene.spec, map, grid, "/api/scenes/indoor-01/map.jpg");
 //   std::vector<float> xyzrgb = station::decimated_points(scene, 30000);
+//   std::vector<Eigen::Vector2f> goals = station::largest_region_cells(json);  // a client's side
 #pragma once
 
+#include <Eigen/Core>
 #include <cstddef>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -26,6 +29,10 @@ render::MapOptions map_options(const scene::SceneSpec& spec);
 /// the grid's connected regions per cell (nav::connected_regions, -1 blocked, x fastest).
 std::string map_json(const scene::SceneSpec& spec, const render::TopDownMap& map,
                      const nav::OccupancyGrid& grid, const std::string& image_url);
+
+/// The centres of the free cells of the largest connected region of a map_json answer, row by
+/// row from cell (0, 0): where a client may send a goal (and a start) that the server accepts.
+std::vector<Eigen::Vector2f> largest_region_cells(const nlohmann::json& map);
 
 /// At most `max_points` Gaussian centres, every k-th of the cloud, in the world frame, as
 /// [x, y, z, r, g, b] floats with the SH DC colour clamped to 0..1.

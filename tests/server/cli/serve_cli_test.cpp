@@ -7,17 +7,16 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <algorithm>
 #include <array>
 #include <chrono>
 #include <fstream>
-#include <map>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "server/station/scene_assets.h"
 #include "tests/server/cli/cli_test_util.h"
 #include "tests/server/station/ws_test_client.h"
 
@@ -103,25 +102,11 @@ TEST_F(ServeCli, ATokenFromAFileIsTheOperatorsAndIsNeverPrinted) {
 // Two free cells of the scene's largest connected region far apart (its first and last, row by
 // row): the start and goal of a flight long enough to be killed in the middle of.
 std::array<nlohmann::json, 2> long_flight(int port) {
-  const nlohmann::json map = nlohmann::json::parse(
-      skytopia::server::testing::http_get(port, "/api/scenes/indoor-01/map", "tok").body());
-  const nlohmann::json& g = map["grid"];
-  std::map<int, int> sizes;
-  for (const auto& r : g["region"]) sizes[r.get<int>()] += 1;
-  sizes.erase(-1);
-  const int largest = std::max_element(sizes.begin(), sizes.end(), [](auto a, auto b) {
-                        return a.second < b.second;
-                      })->first;
-  std::vector<int> cells;
-  for (int k = 0; k < static_cast<int>(g["region"].size()); ++k)
-    if (g["region"][k] == largest) cells.push_back(k);
-  const auto centre = [&](int k) {
-    const int nx = g["nx"];
-    const double cell = g["cell"];
-    return nlohmann::json{g["origin"][0].get<double>() + cell * (k % nx),
-                          g["origin"][1].get<double>() + cell * (k / nx), 1.0};
-  };
-  return {centre(cells.front()), centre(cells.back())};
+  const std::vector<Eigen::Vector2f> cells =
+      skytopia::server::station::largest_region_cells(nlohmann::json::parse(
+          skytopia::server::testing::http_get(port, "/api/scenes/indoor-01/map", "tok").body()));
+  const auto at = [](const Eigen::Vector2f& c) { return nlohmann::json{c.x(), c.y(), 1.0}; };
+  return {at(cells.front()), at(cells.back())};
 }
 
 TEST_F(ServeCli, AKilledServerLeavesItsEpisodesReadableAndTheFlightIncomplete) {
