@@ -159,7 +159,7 @@ class GroundStation : public ServerHandler {
   void take_if_free(uint64_t connection);
   std::string operator_op(const std::string& op, const nlohmann::json& message);
   std::vector<std::shared_ptr<WsConnection>> connections();
-  void tell_everyone(const std::string& text);
+  void tell_everyone(const std::string& text, uint64_t except = 0);
 
   StationOptions options_;
   EpisodeStore* store_;

@@ -57,8 +57,9 @@ std::vector<std::shared_ptr<WsConnection>> GroundStation::connections() {
   return out;
 }
 
-void GroundStation::tell_everyone(const std::string& text) {
-  for (const std::shared_ptr<WsConnection>& c : connections()) c->send_text(text);
+void GroundStation::tell_everyone(const std::string& text, uint64_t except) {
+  for (const std::shared_ptr<WsConnection>& c : connections())
+    if (c->id() != except) c->send_text(text);
 }
 
 std::string GroundStation::handle(const std::shared_ptr<WsConnection>& c, std::string_view text) {
@@ -110,7 +111,7 @@ std::string GroundStation::take_control(uint64_t connection) {
     controller_ = connection;
   }
   const std::string text = control_message(connection).dump();
-  tell_everyone(text);  // the taker too, as every holder change reaches every client
+  tell_everyone(text, connection);  // the taker hears it as the answer
   return text;
 }
 
