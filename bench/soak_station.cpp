@@ -263,11 +263,13 @@ int main(int argc, char** argv) {
   // server's size is taken after it.
   flights.push_back(fly_one(op, goals[rng() % goals.size()], 0, &op_errors));
   const long rss0 = proc_kb(server.pid, "VmRSS"), fds0 = open_fds(server.pid);
+  std::vector<long> rss = {rss0};  // after each flight: a plateau, or growth that goes on
   const Clock::time_point end = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                                    std::chrono::duration<double>(seconds));
   while (Clock::now() < end) {
     flights.push_back(
         fly_one(op, goals[rng() % goals.size()], static_cast<int>(flights.size()), &op_errors));
+    rss.push_back(proc_kb(server.pid, "VmRSS"));
     std::printf("\rsoak: %zu flights, %.0f s left   ", flights.size(),
                 std::max(0.0, std::chrono::duration<double>(end - Clock::now()).count()));
     std::fflush(stdout);
@@ -323,6 +325,9 @@ int main(int argc, char** argv) {
       "  server RSS after the first flight %ld kB, at the end %ld kB (%+.1f %%); open descriptors "
       "%ld -> %ld\n",
       rss0, rss1, rss0 > 0 ? 100.0 * (rss1 - rss0) / rss0 : 0.0, fds0, fds1);
+  std::printf("  server RSS after each quarter of the flights:");
+  for (int q = 1; q <= 4; ++q) std::printf(" %ld kB", rss[(rss.size() - 1) * q / 4]);
+  std::printf("\n");
   std::printf("  errors: operator %ld, viewers %ld; recorded %ld of %zu flights complete\n",
               op_errors, viewer_errors, complete, flights.size());
   fs::remove_all(dir);
