@@ -226,6 +226,11 @@ TEST_F(HostileHttp, SlowAndIdleClientsAreClosedAndHoldUpNobody) {
 }
 
 TEST_F(HostileHttp, OutOfFileDescriptorsItAcceptsAgainOnceSomeAreFree) {
+#ifdef __SANITIZE_ADDRESS__  // the asan preset, which is ASan + UBSan
+  // UBSan's vptr check tests memory through a pipe, so in a process with no descriptor left it
+  // reports valid Asio error categories as invalid. The dev and tsan builds run this test.
+  GTEST_SKIP() << "UBSan's vptr check needs a file descriptor of its own";
+#endif
   rlimit saved{};
   ASSERT_EQ(getrlimit(RLIMIT_NOFILE, &saved), 0);
   int open_now = 0;
