@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstring>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "engine/core/error.h"
@@ -162,6 +163,7 @@ eval::Episode GroundStation::plan(const FlightRequest& r, nav::CachedScene& s) c
 std::vector<std::shared_ptr<GroundStation::Flight>> GroundStation::launch(
     std::shared_ptr<nav::CachedScene> scene, const eval::Episode& episode, const FlightRequest& r,
     const std::vector<std::string>& agents, const std::string& comparison) {
+  reap();  // the flights that ended since the last launch
   std::vector<std::shared_ptr<Flight>> flights;
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -334,25 +336,35 @@ bool GroundStation::set_speed(const std::string& flight, double speed) {
   return true;
 }
 
-void GroundStation::wait_idle() {
-  for (;;) {
-    std::vector<std::shared_ptr<Flight>> finished;
-    bool running = false;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      for (auto it = flights_.begin(); it != flights_.end();) {
-        if (it->second->done) {
-          finished.push_back(it->second);
-          it = flights_.erase(it);
-        } else {
-          running = true;
-          ++it;
-        }
+void GroundStation::reap() {
+  std::vector<std::shared_ptr<Flight>> finished;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::set<std::string> going;  // comparisons with a run still to fly, whose thread goes on
+    for (const auto& [id, f] : flights_)
+      if (!f->done && !f->comparison.empty()) going.insert(f->comparison);
+    for (auto it = flights_.begin(); it != flights_.end();) {
+      if (it->second->done && !going.count(it->second->comparison)) {
+        finished.push_back(it->second);
+        it = flights_.erase(it);
+      } else {
+        ++it;
       }
     }
-    for (auto& f : finished)
-      if (f->thread.joinable()) f->thread.join();
-    if (!running && recorded_ + recorder_sub_.dropped() >= published_) return;
+  }
+  for (auto& f : finished)
+    if (f->thread.joinable()) f->thread.join();
+}
+
+size_t GroundStation::flights_held() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return flights_.size();
+}
+
+void GroundStation::wait_idle() {
+  for (;;) {
+    reap();
+    if (flights_held() == 0 && recorded_ + recorder_sub_.dropped() >= published_) return;
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
 }

@@ -103,6 +103,9 @@ class GroundStation : public ServerHandler {
   bool set_speed(const std::string& flight, double speed);
   /// Blocks until no flight is running and the recorder has written everything published.
   void wait_idle();
+  /// Flights the station still holds: running, or ended and not yet reaped (each launch reaps
+  /// the ended ones and joins their threads, so this stays small however long serve runs).
+  size_t flights_held();
 
   HttpResponse http(const HttpRequest& request) override;
   void ws_open(const std::shared_ptr<WsConnection>& c) override;
@@ -129,6 +132,8 @@ class GroundStation : public ServerHandler {
                                               const std::vector<std::string>& agents,
                                               const std::string& comparison);
   void run_flight(std::shared_ptr<Flight> flight);
+  /// Drops the ended flights and joins their threads; a comparison's once all its runs ended.
+  void reap();
   // The REST routes of http() (ground_station_http.cpp); `rest` is the path after a route that
   // ends in '/', empty for the others.
   HttpResponse config_route(const std::string& rest, const HttpRequest& request);

@@ -448,6 +448,23 @@ TEST_F(Station, OneOperatorIsInControlAndAnotherCanTakeItOver) {
   station().wait_idle();
 }
 
+TEST_F(Station, EndedFlightsAreNotKeptForever) {
+  auto op = client(true);
+  for (int i = 0; i < 4; ++i) {
+    op->send(fly_request(0).dump());
+    const std::string flight = until(*op, "flight")["flight"];
+    for (json e = until(*op, "event", "ended"); e["flight"] != flight;)
+      e = until(*op, "event", "ended");
+  }
+  // serve never calls wait_idle (which reaps too): the next launch reaps the four that ended, and
+  // holds the new one (and the last, in the unlikely case that its thread has not marked it done).
+  op->send(fly_request(0).dump());
+  until(*op, "flight");
+  EXPECT_LE(station().flights_held(), 2u);
+  station().wait_idle();
+  EXPECT_EQ(station().flights_held(), 0u);
+}
+
 TEST_F(Station, BadMessagesGetAnErrorAndTheStationCarriesOn) {
   auto op = client(true);
   auto other = client(false);
