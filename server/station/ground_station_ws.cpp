@@ -15,9 +15,12 @@ namespace {
 
 using nlohmann::json;
 
-// {"op":"control","holder":N}, N the connection in control, or null when none is.
+// The connection in control, or null when none is.
+json holder_json(uint64_t holder) { return holder ? json(holder) : json(nullptr); }
+
+// {"op":"control","holder":N}.
 json control_message(uint64_t holder) {
-  return {{"op", "control"}, {"holder", holder ? json(holder) : json(nullptr)}};
+  return {{"op", "control"}, {"holder", holder_json(holder)}};
 }
 
 }  // namespace
@@ -94,7 +97,7 @@ std::string GroundStation::hello(uint64_t connection, const json& j) {
   return json({{"op", "welcome"},
                {"role", is_operator ? "operator" : "viewer"},
                {"connection", connection},
-               {"control", control_message(controller_)["holder"]}})
+               {"control", holder_json(controller_)}})
       .dump();
 }
 
