@@ -5,6 +5,7 @@ find_package(SQLite3 REQUIRED)
 add_library(skytopia_station STATIC
   topic_bus.cpp
   episode_store.cpp
+  flight_recorder.cpp
   http_server.cpp
   static_files.cpp
   rate_limiter.cpp

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
 #include "engine/core/error.h"
 #include "engine/core/rng.h"
@@ -23,6 +24,7 @@
 #include "engine/scene/scene_generator.h"
 #include "server/dds/dds.h"
 #include "server/dds/remote_vehicle.h"
+#include "server/station/flight_recorder.h"
 #include "server/station/frame_message.h"
 #include "server/station/ground_station_parts.h"
 #include "server/station/protocol_constants.h"
@@ -60,6 +62,25 @@ uint64_t now_us() {
   return static_cast<uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
                                    std::chrono::system_clock::now().time_since_epoch())
                                    .count());
+}
+
+// A flight's step as its telemetry message.
+Telemetry telemetry(const std::string& flight, const eval::StepRecord& rec) {
+  Telemetry t;
+  t.flight = flight;
+  t.step = rec.step;
+  t.time = rec.step * physics::kControlDt;
+  t.position = rec.state.position;
+  t.orientation = rec.state.orientation;
+  t.velocity = rec.state.velocity;
+  const Eigen::Vector2f vh = in_heading_frame(rec.state.heading(), t.velocity.x(), t.velocity.y());
+  t.v_forward = vh.x(), t.v_left = vh.y();
+  t.command_vx = rec.command.vx;
+  t.command_vy = rec.command.vy;
+  t.command_yaw_rate = rec.command.yaw_rate;
+  t.clearance = rec.clearance;
+  t.goal_distance = rec.goal_distance;
+  return t;
 }
 
 }  // namespace
@@ -234,11 +255,13 @@ void GroundStation::run_flight(std::shared_ptr<Flight> f) {
   const json episode_json = json::parse(eval::format_episode(f->episode));
   // The row is made here, not by the recorder, so that the events can name it.
   int64_t record = -1;
+  std::string unrecorded;  // why the store could not take the flight (a full disk)
   if (store_) {
     try {
       record = store_->begin({episode_json.dump(), f->episode.episode_id, s.spec.id,
                               f->request.agent, f->request.mode, f->request.seed, f->comparison});
     } catch (const std::exception& e) {
+      unrecorded = e.what();
       std::fprintf(stderr, "skytopia serve: recorder: %s\n", e.what());
     }
   }
@@ -249,6 +272,8 @@ void GroundStation::run_flight(std::shared_ptr<Flight> f) {
   publish(FlightEvent{f->id, "started", started.dump()});
   publish(PlannedPath{f->id, f->episode.reference_path});
   try {
+    if (!unrecorded.empty())
+      throw std::runtime_error("recording failed, so the flight was not flown: " + unrecorded);
     std::unique_ptr<eval::Agent> agent = options_.agents.make(f->request.agent, s);
     eval::RunnerOptions ro;
     ro.render_every = options_.frame_every;
@@ -267,21 +292,6 @@ void GroundStation::run_flight(std::shared_ptr<Flight> f) {
     const eval::EpisodeResult result = runner.run(
         f->episode, *agent, mode, f->request.seed,
         [&](const eval::StepRecord& rec) {
-          Telemetry t;
-          t.flight = f->id;
-          t.step = rec.step;
-          t.time = rec.step * physics::kControlDt;
-          t.position = rec.state.position;
-          t.orientation = rec.state.orientation;
-          t.velocity = rec.state.velocity;
-          const Eigen::Vector2f vh =
-              in_heading_frame(rec.state.heading(), t.velocity.x(), t.velocity.y());
-          t.v_forward = vh.x(), t.v_left = vh.y();
-          t.command_vx = rec.command.vx;
-          t.command_vy = rec.command.vy;
-          t.command_yaw_rate = rec.command.yaw_rate;
-          t.clearance = rec.clearance;
-          t.goal_distance = rec.goal_distance;
           if (rec.frame) {
             Frame fr;
             fr.flight = f->id;
@@ -293,7 +303,7 @@ void GroundStation::run_flight(std::shared_ptr<Flight> f) {
                 render::encode_jpeg(*rec.frame, options_.jpeg_quality));
             publish(std::move(fr));
           }
-          publish(t);
+          publish(telemetry(f->id, rec));
           const double speed = f->speed;
           if (speed != pace) anchor = Clock::now(), anchor_step = rec.step, pace = speed;
           if (pace > 0.0)
@@ -303,6 +313,13 @@ void GroundStation::run_flight(std::shared_ptr<Flight> f) {
           return !f->stop.load();
         },
         remote.get());
+    std::string failure;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      failure = f->recording_failure;
+    }
+    if (!failure.empty())
+      throw std::runtime_error("recording failed, so the flight was stopped: " + failure);
     json ended = json::parse(eval::format_episode_result(result));
     if (record >= 0) ended["record"] = record;
     publish(FlightEvent{f->id, "ended", ended.dump()});
@@ -312,6 +329,15 @@ void GroundStation::run_flight(std::shared_ptr<Flight> f) {
     publish(FlightEvent{f->id, "error", error.dump()});
   }
   f->done = true;
+}
+
+void GroundStation::recording_failed(const std::string& flight, const std::string& why) {
+  std::fprintf(stderr, "skytopia serve: recorder: %s\n", why.c_str());
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = flights_.find(flight);
+  if (it == flights_.end() || it->second->done) return;
+  it->second->recording_failure = why;
+  it->second->stop = true;
 }
 
 void GroundStation::publish(Message m) {
@@ -370,15 +396,9 @@ void GroundStation::wait_idle() {
 }
 
 void GroundStation::record() {
-  struct Open {
-    int64_t id;
-    std::vector<StepRow> steps;
-  };
-  std::map<std::string, Open> open;
-  const auto flush = [&](Open& o) {
-    if (store_ && !o.steps.empty()) store_->add_steps(o.id, o.steps);
-    o.steps.clear();
-  };
+  FlightRecorder recorder(store_, [this](const std::string& flight, const std::string& why) {
+    recording_failed(flight, why);
+  });
   Message m;
   while (!closing_ || recorder_sub_.size() > 0) {
     if (!recorder_sub_.pop(&m, std::chrono::milliseconds(50))) continue;
@@ -386,45 +406,17 @@ void GroundStation::record() {
       if (const auto* e = std::get_if<FlightEvent>(&m)) {
         if (e->kind == "started") {
           const json j = json::parse(e->json);
-          if (j.contains("record")) open[e->flight] = {j["record"].get<int64_t>(), {}};
+          if (j.contains("record")) recorder.started(e->flight, j["record"].get<int64_t>());
         } else if (!e->recorded) {
-          if (auto it = open.find(e->flight); it != open.end()) {
-            try {
-              flush(it->second);
-              const std::string termination =
-                  e->kind == "ended" ? json::parse(e->json).value("termination", "") : "error";
-              store_->finish(it->second.id, termination, e->json);
-            } catch (const std::exception& error) {
-              std::fprintf(stderr, "skytopia serve: recorder: %s\n", error.what());
-            }
-            open.erase(it);
-          }
+          recorder.ended(e->flight, e->kind, e->json);
           FlightEvent done = *e;
           done.recorded = true;
           publish(std::move(done));  // now the browsers hear of it
         }
       } else if (const auto* t = std::get_if<Telemetry>(&m)) {
-        if (auto it = open.find(t->flight); it != open.end()) {
-          StepRow r;
-          r.step = t->step;
-          r.time = t->time;
-          for (int k = 0; k < 3; ++k) {
-            r.position[k] = t->position[k];
-            r.velocity[k] = t->velocity[k];
-          }
-          const Eigen::Quaternionf& q = t->orientation;
-          r.orientation[0] = q.w(), r.orientation[1] = q.x(), r.orientation[2] = q.y(),
-          r.orientation[3] = q.z();
-          r.command[0] = t->command_vx, r.command[1] = t->command_vy,
-          r.command[2] = t->command_yaw_rate;
-          r.clearance = t->clearance;
-          r.goal_distance = t->goal_distance;
-          it->second.steps.push_back(r);
-          if (it->second.steps.size() >= 50) flush(it->second);
-        }
+        recorder.step(*t);
       } else if (const auto* fr = std::get_if<Frame>(&m)) {
-        if (auto it = open.find(fr->flight); it != open.end())
-          store_->add_frame(it->second.id, fr->step, *fr->jpeg);
+        recorder.frame(*fr);
       }
     } catch (const std::exception& e) {
       std::fprintf(stderr, "skytopia serve: recorder: %s\n", e.what());

@@ -132,6 +132,9 @@ class GroundStation : public ServerHandler {
                                               const std::vector<std::string>& agents,
                                               const std::string& comparison);
   void run_flight(std::shared_ptr<Flight> flight);
+  /// The recorder could not store a flight's data (a full disk): the flight is stopped and ends
+  /// with an error that gives `why`.
+  void recording_failed(const std::string& flight, const std::string& why);
   /// Drops the ended flights and joins their threads; a comparison's once all its runs ended.
   void reap();
   // The REST routes of http() (ground_station_http.cpp); `rest` is the path after a route that
