@@ -50,7 +50,8 @@ find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 
 # The fuzz preset builds the fuzz targets (tests/fuzz) and only the libraries they test, with
-# clang's libFuzzer and ASan + UBSan: no torch, policy, CLI or test suites.
+# clang's libFuzzer and ASan + UBSan: no torch, CLI or test suites (of policy/, only its plain
+# C++ files).
 option(SKYTOPIA_FUZZ "Build only the libFuzzer targets of tests/fuzz (clang)" OFF)
 if(SKYTOPIA_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
@@ -59,6 +60,7 @@ if(SKYTOPIA_FUZZ)
   add_subdirectory(engine)
   add_subdirectory(server/dds)
   add_subdirectory(server/station)
+  add_subdirectory(policy)
   add_subdirectory(tests/fuzz)
   return()
 endif()

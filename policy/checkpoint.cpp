@@ -8,17 +8,6 @@
 namespace skytopia::policy {
 namespace {
 
-constexpr const char* kFormat = "skytopia-policy-1";
-
-nlohmann::json meta_json(const CheckpointMeta& m) {
-  return {{"format", kFormat},
-          {"config", config_json(m.config)},
-          {"normalizer", normalizer_json(m.normalizer)},
-          {"step", m.step},
-          {"deployed", m.deployed},
-          {"provenance", m.provenance}};
-}
-
 void write_module(torch::serialize::OutputArchive* out, const std::string& key,
                   const torch::nn::Module& module) {
   torch::serialize::OutputArchive nested;
@@ -93,18 +82,7 @@ CheckpointMeta read_meta(const std::string& path) {
   c10::IValue text;
   if (!archive.try_read("meta", text) || !text.isString())
     throw core::InputError(path, "not a Skytopia checkpoint (no meta)");
-  const nlohmann::json j = core::parse_json(text.toStringRef(), path + " meta");
-  if (!j.is_object() || j.value("format", "") != kFormat)
-    throw core::InputError(path, std::string("meta format is not ") + kFormat);
-  CheckpointMeta m;
-  if (!j.contains("config") || !j.contains("normalizer"))
-    throw core::InputError(path, "meta lacks config or normalizer");
-  m.config = parse_config(j["config"], path + " config");
-  m.normalizer = parse_normalizer(j["normalizer"], path);
-  m.step = j.value("step", int64_t{0});
-  m.deployed = j.value("deployed", false);
-  if (j.contains("provenance")) m.provenance = j["provenance"];
-  return m;
+  return parse_meta(text.toStringRef(), path);
 }
 
 void load_checkpoint(const std::string& path, SkytopiaModel& model) {

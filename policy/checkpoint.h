@@ -16,18 +16,11 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "policy/checkpoint_meta.h"
 #include "policy/dataset.h"
 #include "policy/model.h"
 
 namespace skytopia::policy {
-
-struct CheckpointMeta {
-  Config config;
-  Normalizer normalizer;
-  int64_t step = 0;           ///< optimizer steps taken
-  bool deployed = false;      ///< holds only the backbone's control pathway and the head
-  nlohmann::json provenance;  ///< free-form: data, command, commit, metrics
-};
 
 void save_checkpoint(const std::string& path, SkytopiaModel& model, const CheckpointMeta& meta);
 void save_deployed(const std::string& path, SkytopiaModel& model, CheckpointMeta meta);

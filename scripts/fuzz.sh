@@ -6,7 +6,7 @@
 # Usage: bash scripts/fuzz.sh [--seconds N] [--smoke] [TARGET...]
 #   --seconds N   per target (default 600: the campaign); --smoke is --seconds 20
 #   TARGET...     some of: gaussian_ply splat mesh_obj mesh_ply scene_json episodes demonstrations
-#                 ws_request http_target dds_messages (default: all)
+#                 ws_request http_target dds_messages checkpoint_meta (default: all)
 # The corpus a run grows is kept in build/fuzz/corpus/<target>/ (the seeds in tests/fuzz/corpus/
 # are not touched), so a second run goes on where the first stopped. What a target found is
 # written to build/fuzz/findings/<target>/; copy it into tests/fuzz/corpus/<target>/ as

@@ -8,6 +8,7 @@
 #include "engine/eval/goal_follower.h"
 #include "engine/nav/expert_agent.h"
 #include "policy/baselines/baselines.h"
+#include "policy/checkpoint_meta.h"
 #include "policy/config.h"
 
 namespace skytopia::server::agents {
@@ -36,9 +37,9 @@ std::vector<AgentInfo> installed_policies() {
     fs::path sidecar = e.path();
     sidecar.replace_extension(".json");
     try {
-      const nlohmann::json j = core::parse_json(core::read_text_file(sidecar.string()), sidecar);
-      if (j.is_object() && j.contains("description") && j["description"].is_string())
-        a.description = j["description"].get<std::string>();
+      if (std::optional<std::string> d =
+              policy::sidecar_description(core::read_text_file(sidecar), sidecar))
+        a.description = *d;
     } catch (const core::InputError&) {
       // A missing or broken sidecar only loses the description.
     }

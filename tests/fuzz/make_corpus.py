@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Writes the seed corpora of tests/fuzz/corpus/<target>/ from small real files: the first
 vertices of the real 3DGS captures in tests/data, a procedural scene's scene.json and collision
-mesh, benchmark episodes, the protocol's messages and the hostile suite's request targets. Run it
+mesh, benchmark episodes, the protocol's messages, the hostile suite's request targets and the bundled
+checkpoints' meta. Run it
 from the repository root after `skytopia scene generate indoor-01` (the scene comes from
 $SKYTOPIA_CACHE_DIR, ~/.cache/skytopia by default); inputs a fuzzer found go in the same
 folders by hand, named crash-<what>.
@@ -99,6 +100,20 @@ def messages():
     put("dds_messages", "nan.bin", struct.pack("<26d", *([float("nan")] * 26)) + b"dds:drone_2")
 
 
+def checkpoints():
+    """The meta JSON of the bundled checkpoints (a string in each libtorch archive's pickle),
+    and the sidecar of one."""
+    import zipfile
+    for name in ["skytopia", "bc"]:
+        with zipfile.ZipFile(f"assets/policy/{name}.pt") as z:
+            pickle = z.read(next(n for n in z.namelist() if n.endswith("/data.pkl")))
+        start = pickle.index(b'{"config"')
+        meta, _ = json.JSONDecoder().raw_decode(pickle[start:].decode("utf-8", "ignore"))
+        put("checkpoint_meta", f"{name}-meta.json", json.dumps(meta))
+    put("checkpoint_meta", "sidecar.json",
+        json.dumps({"name": "bc", "description": "a baseline", "commit": "abc1234"}))
+
+
 def demonstrations(shard):
     put("demonstrations", "one-flight.tar", open(shard, "rb").read())
 
@@ -108,5 +123,6 @@ if __name__ == "__main__":
     meshes()
     scenes_and_episodes()
     messages()
+    checkpoints()
     if "--demo" in sys.argv:
         demonstrations(sys.argv[sys.argv.index("--demo") + 1])
