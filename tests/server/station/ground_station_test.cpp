@@ -13,9 +13,9 @@
 #include <set>
 
 #include "engine/scene/scene_folder.h"
-#include "server/agents/agents.h"
 #include "server/station/frame_message.h"
 #include "server/station/protocol_constants.h"
+#include "tests/server/station/builtin_roster.h"
 #include "tests/server/station/live_station.h"
 #include "tests/server/station/sample_episode.h"
 #include "tests/server/station/ws_test_client.h"
@@ -91,7 +91,7 @@ class Station : public ::testing::Test {
           (std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + ".db");
     fs::remove(db_);
     StationOptions so;
-    so.agents = agents::roster();
+    so.agents = testing::builtin_roster();
     so.token = kToken;
     so.renderer = "cpu";
     so.render_threads = 2;
@@ -297,12 +297,14 @@ TEST_F(Station, ServesTheViewsTheBrowserDraws) {
   EXPECT_EQ(testing::http_get(port, "/api/scenes/indoor-01/points?max=0").result_int(), 400);
   const json agents = json::parse(testing::http_get(port, "/api/agents").body());
   ASSERT_GE(agents.size(), 2u);
-  // agents::list(), in its order: the bundled policy first when it is installed.
-  ASSERT_EQ(agents.size(), agents::list().size());
+  // The roster's agents, in its order.
+  const std::vector<eval::AgentInfo> roster = testing::builtin_roster().agents;
+  ASSERT_EQ(agents.size(), roster.size());
   for (size_t i = 0; i < agents.size(); ++i) {
     expect_fields(agents[i], "agent");
-    EXPECT_EQ(agents[i]["name"], agents::list()[i].name);
-    EXPECT_EQ(agents[i]["privileged"].get<bool>(), agents[i]["name"] == "expert");
+    EXPECT_EQ(agents[i]["name"], roster[i].name);
+    EXPECT_EQ(agents[i]["description"], roster[i].description);
+    EXPECT_EQ(agents[i]["privileged"].get<bool>(), roster[i].privileged);
   }
 }
 
