@@ -8,7 +8,9 @@
 //
 // The loop's rate is measured at the operator's client from the telemetry of each flight: step k
 // should arrive k x 20 ms after step 0; a step more than 20 ms later than that (beyond the
-// flight's smallest lag) is a missed deadline. Viewers' losses are the frames and telemetry a
+// flight's smallest lag) is a missed deadline. The same is measured at the server from the render
+// time that each frame's header carries (every second step), without the delivery to a client
+// that shares the cores with the viewers' clients. Viewers' losses are the frames and telemetry a
 // flight published (its steps, and steps / frame_every frames) that did not reach them; the
 // server drops them on purpose for a client that reads too slowly. RSS and open descriptors are
 // the server process's, from /proc.
@@ -32,11 +34,13 @@
 #include <nlohmann/json.hpp>
 #include <random>
 #include <regex>
+#include <span>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "server/station/frame_message.h"
 #include "server/station/scene_assets.h"
 
 namespace {
@@ -176,7 +180,18 @@ struct Flown {
   std::string id;
   long steps = 0;
   std::vector<double> lateness_ms;  // per step, its lag beyond the flight's smallest
+  // Per frame, the same at the server: from the render time in the frame's header, so without
+  // the delivery to the operator (which shares these cores with the viewers' clients).
+  std::vector<double> server_lateness_ms;
 };
+
+// Each value's excess over the smallest of them.
+std::vector<double> beyond_smallest(const std::vector<double>& lag) {
+  const double best = lag.empty() ? 0 : *std::min_element(lag.begin(), lag.end());
+  std::vector<double> out;
+  for (double l : lag) out.push_back(l - best);
+  return out;
+}
 
 // The operator: flies one flight to its end, recording when each step's telemetry arrived.
 Flown fly_one(Client& op, const json& goal, int seed, long* errors) {
@@ -187,10 +202,16 @@ Flown fly_one(Client& op, const json& goal, int seed, long* errors) {
            {"seed", seed},
            {"speed", 1}});
   Flown f;
-  std::vector<double> lag;
+  std::vector<double> lag, server_lag;
   for (bool binary = false;;) {
     const std::string msg = op.read(&binary);
-    if (binary) continue;
+    if (binary) {
+      const auto h = skytopia::server::station::decode_frame_header(
+          std::span(reinterpret_cast<const uint8_t*>(msg.data()), msg.size()));
+      if (h && !f.id.empty() && "f" + std::to_string(h->flight) == f.id)
+        server_lag.push_back(h->render_time_us / 1000.0 - h->step * kStepMs);
+      continue;
+    }
     const json j = json::parse(msg, nullptr, false);
     const std::string what = j.value("op", "");
     if (what == "error") {
@@ -206,8 +227,8 @@ Flown fly_one(Client& op, const json& goal, int seed, long* errors) {
     }
     if (what == "event" && j["flight"] == f.id && j["kind"] != "started") break;
   }
-  const double best = lag.empty() ? 0 : *std::min_element(lag.begin(), lag.end());
-  for (double l : lag) f.lateness_ms.push_back(l - best);
+  f.lateness_ms = beyond_smallest(lag);
+  f.server_lateness_ms = beyond_smallest(server_lag);
   return f;
 }
 
@@ -284,13 +305,17 @@ int main(int argc, char** argv) {
   waitpid(server.pid, nullptr, 0);
   for (std::thread& t : watchers) t.join();
 
-  std::vector<double> lateness;
-  long steps = 0, missed = 0;
+  std::vector<double> lateness, server_lateness;
+  long steps = 0, missed = 0, server_missed = 0;
   for (const Flown& f : flights) {
     steps += f.steps;
     for (double l : f.lateness_ms) {
       lateness.push_back(l);
       missed += l > kStepMs;
+    }
+    for (double l : f.server_lateness_ms) {
+      server_lateness.push_back(l);
+      server_missed += l > kStepMs;
     }
   }
   std::vector<double> lost_frames, lost_telemetry;
@@ -316,6 +341,13 @@ int main(int argc, char** argv) {
       "%ld of %ld steps past their 20 ms deadline (%.2f %%)\n",
       percentile(lateness, 0.5), percentile(lateness, 0.99), percentile(lateness, 1.0), missed,
       steps, steps ? 100.0 * missed / steps : 0.0);
+  const long frames = static_cast<long>(server_lateness.size());
+  std::printf(
+      "  control loop (step lateness at the server, from frame render times): p50 %.1f ms, p99 "
+      "%.1f ms, max %.1f ms; %ld of %ld frames past their 20 ms deadline (%.2f %%)\n",
+      percentile(server_lateness, 0.5), percentile(server_lateness, 0.99),
+      percentile(server_lateness, 1.0), server_missed, frames,
+      frames ? 100.0 * server_missed / frames : 0.0);
   std::printf(
       "  per viewer: frames lost median %.1f %%, max %.1f %%; telemetry lost median %.1f %%, max "
       "%.1f %%\n",
