@@ -102,6 +102,7 @@ void model_fields(Visitor& v, ModelConfig* m) {
   v.boolean("proprioception", &m->proprioception);
   v.boolean("motion_state", &m->motion_state);
   v.boolean("head_goal", &m->head_goal);
+  v.boolean("residual", &m->residual);
   v.integer("encoder_patch", &m->encoder_patch, 2, 64);
   v.integer("encoder_width", &m->encoder_width, 16, 1024);
   v.integer("encoder_layers", &m->encoder_layers, 0, 24);

@@ -47,6 +47,10 @@ struct ModelConfig {
   /// v_ω(· | z^c, s_t) (false). With it, the head can steer to the goal straight from the state
   /// and never read z^c, so nothing asks the backbone to fuse the goal with what it sees.
   bool head_goal = true;
+  /// The chunk is the expert's commands minus the goal follower's command at s_t
+  /// (eval::goal_follower_command), which deployment adds back: zero wherever flying at the
+  /// goal (or straight ahead, without a point goal) is right, so that only the view explains it.
+  bool residual = false;
 
   // Frozen video encoder f_φ: tubelet-2 patches of an 8-frame clip, a small transformer.
   int encoder_patch = 8;    ///< px per latent token side

@@ -8,6 +8,7 @@
 
 #include "engine/core/error.h"
 #include "engine/core/thread_pool.h"
+#include "engine/eval/goal_follower.h"
 
 namespace skytopia::policy {
 namespace {
@@ -51,6 +52,17 @@ std::array<float, 3> heading_frame_pose(const eval::FlightSteps& steps, int from
   return pose_seen_from(steps, from, steps.at(to, x), steps.at(to, y), steps.at(to, yaw));
 }
 
+// What a chunk's labels are taken relative to at row `t`: the goal follower's command there
+// with a residual normaliser (ModelConfig::residual), zero otherwise.
+std::array<float, kA> action_base(const Normalizer& n, const eval::FlightSteps& steps, int t,
+                                  bool point_goal) {
+  if (!n.residual) return {0.f, 0.f, 0.f};
+  const physics::Command c =
+      eval::goal_follower_command(steps.at(t, kStateColumn + kGoalDims[0]),
+                                  steps.at(t, kStateColumn + kGoalDims[1]), point_goal);
+  return {c.vx, c.vy, c.yaw_rate};
+}
+
 }  // namespace
 
 float Normalizer::action_to_unit(int d, float v) const {
@@ -61,9 +73,13 @@ float Normalizer::action_from_unit(int d, float u) const {
 }
 
 nlohmann::json normalizer_json(const Normalizer& n) {
-  return {{"action_min", n.action_min},         {"action_max", n.action_max},
-          {"state_mean", n.state_mean},         {"state_std", n.state_std},
-          {"proprioception", n.proprioception}, {"motion_state", n.motion_state}};
+  return {{"action_min", n.action_min},
+          {"action_max", n.action_max},
+          {"state_mean", n.state_mean},
+          {"state_std", n.state_std},
+          {"proprioception", n.proprioception},
+          {"motion_state", n.motion_state},
+          {"residual", n.residual}};
 }
 
 Normalizer parse_normalizer(const nlohmann::json& j, const std::string& source) {
@@ -87,11 +103,14 @@ Normalizer parse_normalizer(const nlohmann::json& j, const std::string& source) 
       throw core::InputError(source, "normalizer 'proprioception' must be true or false");
     n.proprioception = j["proprioception"].get<bool>();
   }
-  if (j.contains("motion_state")) {
-    if (!j["motion_state"].is_boolean())
-      throw core::InputError(source, "normalizer 'motion_state' must be true or false");
-    n.motion_state = j["motion_state"].get<bool>();
-  }
+  auto flag = [&](const char* key, bool* out) {  // absent from older checkpoints: false
+    if (!j.contains(key)) return;
+    if (!j[key].is_boolean())
+      throw core::InputError(source, std::string("normalizer '") + key + "' must be true or false");
+    *out = j[key].get<bool>();
+  };
+  flag("motion_state", &n.motion_state);
+  flag("residual", &n.residual);
   for (int d = 0; d < kA; ++d)
     if (!(n.action_max[d] > n.action_min[d]))
       throw core::InputError(source, "normalizer action range " + std::to_string(d) + " is empty");
@@ -262,18 +281,22 @@ int DemoDataset::goal_row(const Flight& f, int step, const Draw& d) const {
   return f.arrival >= step ? std::min(f.arrival, last) : last;
 }
 
-Normalizer DemoDataset::fit_normalizer() const {
+Normalizer DemoDataset::fit_normalizer(bool residual) const {
   Normalizer n;
+  n.residual = residual;
   n.action_min.fill(std::numeric_limits<float>::infinity());
   n.action_max.fill(-std::numeric_limits<float>::infinity());
   std::array<double, kS> sum{}, sum2{};
   size_t rows = 0;
   for (const Flight& f : flights_) {
     for (int t = 0; t < f.steps.rows; ++t) {
-      for (int d = 0; d < kA; ++d) {
-        const float a = f.steps.at(t, kActionColumn + d);
-        n.action_min[d] = std::min(n.action_min[d], a);
-        n.action_max[d] = std::max(n.action_max[d], a);
+      for (bool point_goal : {true, false}) {
+        const std::array<float, kA> base = action_base(n, f.steps, t, point_goal);
+        for (int d = 0; d < kA; ++d) {
+          const float a = f.steps.at(t, kActionColumn + d) - base[d];
+          n.action_min[d] = std::min(n.action_min[d], a);
+          n.action_max[d] = std::max(n.action_max[d], a);
+        }
       }
       for (int d = 0; d < kS; ++d) {
         const double v = f.steps.at(t, kStateColumn + d);
@@ -333,10 +356,11 @@ void DemoDataset::append(const Example& e, const Draw& d, const Normalizer& norm
   out->state.insert(out->state.end(), s.begin(), s.end());
   out->modes.push_back(d.point_goal ? 1.f : 0.f);
   out->modes.push_back(d.image_goal ? 1.f : 0.f);
+  const std::array<float, kA> base = action_base(norm, f.steps, e.step, d.point_goal);
   for (int n = 0; n < kN; ++n)
     for (int i = 0; i < kA; ++i)
-      out->actions.push_back(
-          norm.action_to_unit(i, f.steps.at(std::min(e.step + n, last), kActionColumn + i)));
+      out->actions.push_back(norm.action_to_unit(
+          i, f.steps.at(std::min(e.step + n, last), kActionColumn + i) - base[i]));
   out->size += 1;
 }
 

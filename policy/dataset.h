@@ -47,6 +47,7 @@ struct Normalizer {
   std::array<float, ModelConfig::kStateDims> state_std{1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1};
   bool proprioception = true;
   bool motion_state = false;  ///< ModelConfig::motion_state; absent from older checkpoints
+  bool residual = false;      ///< ModelConfig::residual: the action range is the residuals'
 
   float action_to_unit(int d, float v) const;
   float action_from_unit(int d, float u) const;
@@ -131,8 +132,9 @@ class DemoDataset {
   }
   const eval::FlightSteps& flight_steps(int flight) const { return flights_[flight].steps; }
 
-  /// Action extrema and state moments over every step.
-  Normalizer fit_normalizer() const;
+  /// Action extrema and state moments over every step; with `residual`, the extrema of the
+  /// actions minus the goal follower's command (with and without the point goal).
+  Normalizer fit_normalizer(bool residual = false) const;
   /// `batch` random examples.
   Batch sample(int batch, const TrainConfig& train, const Normalizer& norm, core::Rng* rng) const;
   /// Example `index` (0..examples()-1) with a fixed goal mode and Δ (for "ahead" goal views),

@@ -286,7 +286,9 @@ GoalProbeScores goal_probe(const std::string& checkpoint, const DemoDataset& dat
   auto example = [&](int w) { return static_cast<size_t>(w % windows) * n / windows; };
   // Per goal input, every window's sampled chunk; and the expert's.
   enum { kPoint, kImage, kUnrelated, kNone, kBlind, kInputs };
-  std::vector<torch::Tensor> chunks[kInputs], expert;
+  // The expert's chunk in each input's own units: the same for every input, except that a
+  // residual model's labels are relative to the goal follower's command in that input's mode.
+  std::vector<torch::Tensor> chunks[kInputs], expert[kInputs];
   // A full checkpoint that trained G_χ: where G_χ puts the goal view, from either goal view.
   const CheckpointMeta meta = read_meta(checkpoint);
   const bool goal_head = !meta.deployed && meta.config.train.lambda_goal > 0;
@@ -315,7 +317,9 @@ GoalProbeScores goal_probe(const std::string& checkpoint, const DemoDataset& dat
     chunks[kUnrelated].push_back(policy.chunk(g.view, u.goal_view, g.state, g.modes, eps));
     chunks[kNone].push_back(policy.chunk(z.view, {}, z.state, z.modes, eps));
     chunks[kBlind].push_back(policy.chunk(u.view, {}, p.state, p.modes, eps));
-    expert.push_back(z.actions);
+    for (int input : {kPoint, kBlind}) expert[input].push_back(p.actions);
+    for (int input : {kImage, kUnrelated}) expert[input].push_back(g.actions);
+    expert[kNone].push_back(z.actions);
     if (goal_head) {
       const torch::Tensor* goal_views[2] = {&g.goal_view, &u.goal_view};
       for (int k = 0; k < 2; ++k)
@@ -324,8 +328,8 @@ GoalProbeScores goal_probe(const std::string& checkpoint, const DemoDataset& dat
       goal_pose.push_back(g.goal_pose * goal_pose_units());
     }
   }
-  const torch::Tensor target = torch::cat(expert).flatten(1);
   auto scored = [&](int input) {
+    const torch::Tensor target = torch::cat(expert[input]).flatten(1);
     return score(torch::cat(chunks[input]).flatten(1), target, target);
   };
   GoalProbeScores out{.windows = windows,

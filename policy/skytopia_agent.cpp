@@ -2,6 +2,7 @@
 
 #include "engine/core/error.h"
 #include "engine/core/rng.h"
+#include "engine/eval/goal_follower.h"
 #include "policy/dataset.h"
 #include "policy/deployed.h"
 #include "policy/objective.h"
@@ -55,7 +56,13 @@ std::vector<physics::Command> SkytopiaAgent::act(const eval::Observation& o) {
   const int keep = kN - options_.rtc_frozen;
   if (options_.rtc_frozen > 0) model_->held = chunk.slice(1, keep, kN).clone();
 
-  return chunk_commands(chunk, norm, keep);
+  std::vector<physics::Command> commands = chunk_commands(chunk, norm, keep);
+  if (norm.residual) {  // the chunk is relative to the goal follower's command now
+    const physics::Command base = eval::goal_follower_command(o.state[6], o.state[7], o.point_goal);
+    for (physics::Command& c : commands)
+      c = {c.vx + base.vx, c.vy + base.vy, c.yaw_rate + base.yaw_rate};
+  }
+  return commands;
 }
 
 }  // namespace skytopia::policy

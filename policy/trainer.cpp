@@ -37,8 +37,8 @@ nlohmann::json weight_shapes(const ModelConfig& m) {
   Config c;
   c.model = m;
   nlohmann::json j = config_json(c)["model"];
-  for (const char* key :
-       {"proprioception", "motion_state", "head_goal", "flow_steps", "pooled_goal", "head"})
+  for (const char* key : {"proprioception", "motion_state", "head_goal", "residual", "flow_steps",
+                          "pooled_goal", "head"})
     j.erase(key);
   return j;
 }
@@ -275,12 +275,15 @@ TrainSummary train(const Config& config, const TrainOptions& options,
   const std::unique_ptr<Learner> learner = make ? make(config) : make_skytopia_learner(config);
   CheckpointMeta meta;
   meta.config = config;
-  meta.normalizer = data.train->fit_normalizer();
+  meta.normalizer = data.train->fit_normalizer(config.model.residual);
   int start = 0;
   if (!from.resume && !options.encoder.empty()) learner->load_encoder(options.encoder);
   if (!from.path.empty()) {
     learner->load(from.path);
-    meta.normalizer = from.meta.normalizer;
+    // Fine-tuning a non-residual run into a residual one (or back) keeps its weights, but its
+    // action range is the other kind's.
+    if (from.resume || from.meta.normalizer.residual == config.model.residual)
+      meta.normalizer = from.meta.normalizer;
     if (from.resume) start = static_cast<int>(from.meta.step);
   }
   meta.provenance = provenance(config, options, from, split, *data.train);

@@ -22,6 +22,11 @@ struct GoalFollowerOptions {
   float approach_gain = 0.8f;  ///< 1/s: speed = gain × distance near the goal, so it stops there
 };
 
+/// The goal follower's command for a body-frame goal vector (x forward, y left, m), or straight
+/// ahead at cruise speed without a point goal. GoalFollowerAgent::act is this on the state.
+physics::Command goal_follower_command(float goal_x, float goal_y, bool point_goal,
+                                       const GoalFollowerOptions& options = {});
+
 class GoalFollowerAgent : public Agent {
  public:
   explicit GoalFollowerAgent(GoalFollowerOptions options = {}) : options_(options) {}

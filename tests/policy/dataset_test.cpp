@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "engine/core/error.h"
+#include "engine/eval/goal_follower.h"
 #include "tests/policy/demo_fixture.h"
 
 namespace skytopia::policy {
@@ -131,6 +132,37 @@ TEST(DemoDataset, CutsExamplesWithAClipAndAChunkAhead) {
     }
     if (b.modes[2 * i + 1] < 0.5f) {
       EXPECT_EQ(b.goal_view[i * 768 + 100], 0.f);
+    }
+  }
+}
+
+TEST(DemoDataset, ResidualLabelsAreTheExpertsMinusTheGoalFollowersCommand) {
+  const std::string dir = demo_dir("ds_residual", 2, 30);
+  const DemoDataset data(eval::list_flights(dir), 16);
+  const Normalizer plain = data.fit_normalizer(), residual = data.fit_normalizer(true);
+  EXPECT_FALSE(plain.residual);
+  ASSERT_TRUE(residual.residual);
+  EXPECT_TRUE(parse_normalizer(normalizer_json(residual), "n").residual);
+  for (size_t index : {size_t{0}, data.examples() / 2, data.examples() - 1}) {
+    const auto [flight, step] = data.example_at(index);
+    const eval::FlightSteps& steps = data.flight_steps(flight);
+    for (bool point_goal : {true, false}) {
+      Batch a, b;
+      data.fill(index, point_goal, false, 0, plain, &a);
+      data.fill(index, point_goal, false, 0, residual, &b);
+      const physics::Command gf =
+          eval::goal_follower_command(steps.at(step, eval::demo_column("gx")),
+                                      steps.at(step, eval::demo_column("gy")), point_goal);
+      const float base[3] = {gf.vx, gf.vy, gf.yaw_rate};
+      for (int n = 0; n < 7; ++n)
+        for (int d = 0; d < 3; ++d)
+          EXPECT_NEAR(plain.action_from_unit(d, a.actions[n * 3 + d]),
+                      residual.action_from_unit(d, b.actions[n * 3 + d]) + base[d], 1e-4f)
+              << index << " " << point_goal << " " << n << " " << d;
+      for (int d = 0; d < 3; ++d) {  // the first label of the chunk is within the fitted range
+        EXPECT_GE(b.actions[d], -1.f - 1e-5f);
+        EXPECT_LE(b.actions[d], 1.f + 1e-5f);
+      }
     }
   }
 }

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "engine/core/error.h"
+#include "engine/eval/goal_follower.h"
 #include "policy/checkpoint.h"
 #include "tests/policy/demo_fixture.h"
 #include "tests/policy/tiny_config.h"
@@ -12,19 +13,22 @@
 namespace skytopia::policy {
 namespace {
 
-// A tiny deployed model with the flow-matching head, or the regression head (w/ RH).
-std::string make_checkpoint(HeadKind head) {
+// A tiny deployed model with the flow-matching head, or the regression head (w/ RH); the same
+// weights with a residual normaliser (ModelConfig::residual) for `residual`.
+std::string make_checkpoint(HeadKind head, bool residual = false) {
   torch::manual_seed(5);
   CheckpointMeta meta;
   meta.config = testing::tiny_config();
   meta.config.model.head = head;
   meta.normalizer.action_min = {-0.5f, -1.f, -1.f};
   meta.normalizer.action_max = {2.5f, 1.f, 1.f};
+  meta.normalizer.residual = meta.config.model.residual = residual;
   SkytopiaModel m(meta.config.model);
   torch::NoGradGuard no_grad;
   for (torch::Tensor& p : m->parameters()) p.add_(torch::randn_like(p) * 0.05);
   const std::string p = ::testing::TempDir() + "/agent_deployed_" +
-                        (head == HeadKind::kFlow ? "flow" : "regression") + ".pt";
+                        (head == HeadKind::kFlow ? "flow" : "regression") +
+                        (residual ? "_residual" : "") + ".pt";
   save_deployed(p, m, meta);
   return p;
 }
@@ -71,6 +75,26 @@ TEST(SkytopiaAgent, ActsInThePhysicalRangeAndReproducesPerSeed) {
     EXPECT_NE(agent.act(q.at(0, image_goal))[3].vx, a[3].vx);
   }
   EXPECT_TRUE(agent.uses_seed());
+}
+
+// A residual model's chunk is relative to the goal follower's command, which the agent adds back.
+TEST(SkytopiaAgent, AResidualModelFliesTheGoalFollowersCommandPlusItsChunk) {
+  SkytopiaAgent plain({.checkpoint = checkpoint()});
+  SkytopiaAgent residual({.checkpoint = make_checkpoint(HeadKind::kFlow, true)});
+  Query q;
+  for (bool image_goal : {false, true}) {
+    const eval::Observation o = q.at(0, image_goal);
+    const physics::Command base = eval::goal_follower_command(3.f, 0.f, !image_goal);
+    plain.reset({}, eval::GoalMode::kPoint, 7);
+    residual.reset({}, eval::GoalMode::kPoint, 7);
+    const std::vector<physics::Command> a = plain.act(o), b = residual.act(o);
+    ASSERT_EQ(a.size(), b.size());
+    for (size_t i = 0; i < a.size(); ++i) {
+      EXPECT_FLOAT_EQ(b[i].vx, a[i].vx + base.vx) << i;
+      EXPECT_FLOAT_EQ(b[i].vy, a[i].vy + base.vy) << i;
+      EXPECT_FLOAT_EQ(b[i].yaw_rate, a[i].yaw_rate + base.yaw_rate) << i;
+    }
+  }
 }
 
 // The regression head (w/ RH) ignores the noise: eval may fly one seed for all (Agent::uses_seed).
