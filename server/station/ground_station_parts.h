@@ -41,7 +41,7 @@ struct GroundStation::Flight {
   std::atomic<double> speed{1.0};
   std::atomic<bool> done{false};
   std::string recording_failure;  // guarded by the station's mutex_; empty while recording works
-  std::thread thread;  // a comparison's runs share one thread, which the first run holds
+  std::thread thread;             // a comparison's runs share one thread, which the first run holds
 };
 
 /// The protocol's error message; `op` names the request it answers, when there is one.
