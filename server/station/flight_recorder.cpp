@@ -46,7 +46,7 @@ void FlightRecorder::ended(const std::string& flight, const std::string& kind,
     store_->finish(record, termination, result);
   } catch (const std::exception& e) {
     failed_(flight, e.what());
-    unfinished_.emplace_back(record, termination, result);
+    unfinished_.push_back({record, termination, result});
   }
 }
 
@@ -66,9 +66,9 @@ void FlightRecorder::flush(const std::string& flight, Open& o) {
 }
 
 void FlightRecorder::finish_unfinished() {
-  std::erase_if(unfinished_, [&](const auto& row) {
+  std::erase_if(unfinished_, [&](const End& end) {
     try {
-      store_->finish(std::get<0>(row), std::get<1>(row), std::get<2>(row));
+      store_->finish(end.record, end.termination, end.result);
       return true;
     } catch (const std::exception&) {
       return false;  // still no room: stays in flight, incomplete if the store is reopened

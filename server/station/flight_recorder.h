@@ -16,7 +16,6 @@
 #include <functional>
 #include <map>
 #include <string>
-#include <tuple>
 #include <vector>
 
 #include "server/station/episode_store.h"
@@ -45,6 +44,10 @@ class FlightRecorder {
     std::vector<StepRow> steps;
     bool failed = false;
   };
+  struct End {  // a row's end, still to be written
+    int64_t record;
+    std::string termination, result;
+  };
   void write(const std::string& flight, Open& o, const std::function<void()>& op);
   void flush(const std::string& flight, Open& o);
   void finish_unfinished();
@@ -52,7 +55,7 @@ class FlightRecorder {
   EpisodeStore* store_;
   OnFailure failed_;
   std::map<std::string, Open> open_;
-  std::vector<std::tuple<int64_t, std::string, std::string>> unfinished_;
+  std::vector<End> unfinished_;
 };
 
 /// A telemetry message as the store's row.
