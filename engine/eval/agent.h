@@ -57,6 +57,9 @@ class Agent {
   virtual std::string name() const = 0;
   /// False for agents that never look at images (the expert), so the runner can skip rendering.
   virtual bool uses_images() const { return true; }
+  /// True for agents that read the view's true depth plane (a privileged sensor): the runner then
+  /// renders it with every view.
+  virtual bool uses_depth() const { return false; }
   /// False for agents that draw nothing from the seed they are reset with, so that every seed
   /// flies the same episode the same way: eval then flies one seed and copies it to the rest.
   virtual bool uses_seed() const { return true; }

@@ -87,7 +87,9 @@ EpisodeResult EpisodeRunner::run(const Episode& episode, Agent& agent, GoalMode 
                            "agent " + agent.name() + " needs a renderer");
 
   std::optional<SimVehicle> local;
-  if (!remote) local.emplace(scene_, renderer_, options_);
+  RunnerOptions vehicle_options = options_;
+  vehicle_options.render_depth |= agent.uses_depth();
+  if (!remote) local.emplace(scene_, renderer_, vehicle_options);
   Vehicle& drone = remote ? *remote : *local;
   drone.reset(episode);
   agent.reset(episode, mode, seed);

@@ -1,5 +1,5 @@
 # skytopia::nav: occupancy grid, A*, path smoothing, geodesic distance, episode sampler and the
-# privileged expert, the waypoint tracker waypoint policies share with it, and the scene cache
+# privileged expert, the reactive depth agent, the waypoint tracker waypoint policies share with it, and the scene cache
 # (a scene with its grid and renderer) that every flight loads its scene from.
 add_library(skytopia_nav
   occupancy_grid.cpp
@@ -8,6 +8,7 @@ add_library(skytopia_nav
   episode_plan.cpp
   episode_sampler.cpp
   expert_agent.cpp
+  reactive_agent.cpp
   scene_cache.cpp
   waypoint_tracker.cpp
 )

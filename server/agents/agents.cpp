@@ -7,6 +7,7 @@
 #include "engine/core/json_reader.h"
 #include "engine/eval/goal_follower.h"
 #include "engine/nav/expert_agent.h"
+#include "engine/nav/reactive_agent.h"
 #include "policy/baselines/baselines.h"
 #include "policy/checkpoint_meta.h"
 #include "policy/config.h"
@@ -62,6 +63,10 @@ const std::vector<AgentInfo>& list() {
         {"expert", "the privileged A* expert: true state and map, the demonstrations' pilot", true},
         {"goal-follower", "turns to the goal vector and flies straight at it (no map, no images)",
          false},
+        {"reactive-depth",
+         "flies through the free space its view's true depth shows toward the goal vector (no "
+         "map, no memory; the depth is a privileged sensor)",
+         true},
     };
     // The bundled policy first, as the default; other learned policies after the built-ins.
     a.insert(a.begin() + (bundled ? 1 : 0), builtin.begin(), builtin.end());
@@ -111,6 +116,7 @@ std::unique_ptr<eval::Agent> make_agent(const std::string& name, const scene::Sc
   }
   if (name == "expert") return std::make_unique<nav::ExpertAgent>(&scene.sdf);
   if (name == "goal-follower") return std::make_unique<eval::GoalFollowerAgent>();
+  if (name == "reactive-depth") return std::make_unique<nav::ReactiveAgent>();
   for (const AgentInfo& a : list())
     if (a.name == name)
       return policy::baselines::make_learned_agent(

@@ -7,3 +7,4 @@ sky_test(episode_sampler_test SOURCES episode_sampler_test.cpp LIBS skytopia_nav
 sky_test(expert_agent_test SOURCES expert_agent_test.cpp LIBS skytopia_nav skytopia_eval skytopia_scene LABELS integration)
 sky_test(waypoint_tracker_test SOURCES waypoint_tracker_test.cpp LIBS skytopia_nav LABELS unit)
 sky_test(scene_cache_test SOURCES scene_cache_test.cpp LIBS skytopia_nav skytopia_scene LABELS unit)
+sky_test(reactive_agent_test SOURCES reactive_agent_test.cpp LIBS skytopia_nav skytopia_eval skytopia_scene LABELS unit)
