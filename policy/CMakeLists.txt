@@ -8,9 +8,10 @@ add_library(skytopia_policy_files STATIC
   dataset.cpp
   flops.cpp
   checkpoint_meta.cpp
+  reactive_labels.cpp
 )
 target_link_libraries(skytopia_policy_files
-  PUBLIC skytopia_core skytopia_eval skytopia_render nlohmann_json::nlohmann_json)
+  PUBLIC skytopia_core skytopia_eval skytopia_nav skytopia_render nlohmann_json::nlohmann_json)
 if(SKYTOPIA_FUZZ)
   return()
 endif()

@@ -139,6 +139,7 @@ void train_fields(Visitor& v, TrainConfig* t) {
   v.number("goal_ahead_min_s", &t->goal_ahead_min_s, 0.02, 60);
   v.number("goal_ahead_max_s", &t->goal_ahead_max_s, 0.02, 60);
   v.text("goal_views", &t->goal_views);
+  v.text("labels", &t->labels);
   v.number("motion_dropout", &t->motion_dropout, 0, 1);
   v.integer("checkpoint_every", &t->checkpoint_every, 1, 10'000'000);
   v.integer("threads", &t->threads, 0, 256);
@@ -195,6 +196,9 @@ void parse_train(const nlohmann::json& j, const std::string& source, TrainConfig
   if (t->goal_views != "subgoal" && t->goal_views != "ahead")
     throw core::InputError(
         source, "'train.goal_views' must be \"subgoal\" or \"ahead\", got '" + t->goal_views + "'");
+  if (t->labels != "expert" && t->labels != "reactive")
+    throw core::InputError(
+        source, "'train.labels' must be \"expert\" or \"reactive\", got '" + t->labels + "'");
   if (const nlohmann::json* v = s.find("goal_modes")) {
     const std::string what =
         "'train.goal_modes' must be 4 non-negative numbers summing to 1 "

@@ -119,6 +119,10 @@ struct TrainConfig {
   /// that evaluation shows at the step (collection renders them); or "ahead", the paper's
   /// recorded frame Δ ~ U[goal_ahead_min_s, goal_ahead_max_s] ahead on the flight.
   std::string goal_views = "subgoal";
+  /// What the chunk imitates: "expert", the recorded A* expert's commands; or "reactive", what the
+  /// reactive depth agent commands at each recorded step from its stored depth plane
+  /// (policy/reactive_labels.h): a function of the view and the goal, which the expert's are not.
+  std::string labels = "expert";
   double goal_ahead_min_s = 0.5, goal_ahead_max_s = 4.0;  ///< Δ of "ahead" goal views
   double motion_dropout = 0.5;  ///< P(the motion dims are zeroed) when model.motion_state
   int checkpoint_every = 250;   ///< steps

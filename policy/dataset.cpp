@@ -9,6 +9,7 @@
 #include "engine/core/error.h"
 #include "engine/core/thread_pool.h"
 #include "engine/eval/goal_follower.h"
+#include "policy/reactive_labels.h"
 
 namespace skytopia::policy {
 namespace {
@@ -171,6 +172,7 @@ ExampleExtras example_extras(const Config& config) {
   e.context_actions = config.method == "navmorph";
   e.goal_views_ahead = config.train.goal_views == "ahead";
   e.depth = config.train.lambda_depth > 0;
+  e.reactive_labels = config.train.labels == "reactive";
   if (config.method == "vint" || config.method == "navmorph") {
     e.waypoints = config.baseline.waypoints;
     e.waypoint_spacing = std::max(
@@ -192,6 +194,8 @@ DemoDataset::DemoDataset(const std::vector<eval::FlightInfo>& flights, int image
   pool.run(static_cast<int>(flights.size()), [&](int i) {
     const auto it = shards.find(flights[i].shard);
     flights_[i] = load(flights[i], it == shards.end() ? nullptr : it->second);
+    if (extras_.reactive_labels)
+      flights_[i].reactive = reactive_labels(flights_[i].depth, size_, flights_[i].steps);
     std::lock_guard lock(mutex);
     if (on_flight) on_flight(flights[i]);
   });
@@ -261,6 +265,11 @@ DemoDataset::Flight DemoDataset::load(const eval::FlightInfo& info,
   return f;
 }
 
+float DemoDataset::label(const Flight& f, int row, int d, bool goal) const {
+  if (f.reactive.empty()) return f.steps.at(row, kActionColumn + d);
+  return f.reactive[(static_cast<size_t>(row) * 2 + (goal ? 0 : 1)) * kA + d];
+}
+
 const uint8_t* DemoDataset::frame(const Flight& f, int step) const {
   step = std::clamp(step, 0, f.steps.rows - 1);
   return f.frames + static_cast<size_t>(step) * size_ * size_ * 3;
@@ -293,7 +302,7 @@ Normalizer DemoDataset::fit_normalizer(bool residual) const {
       for (bool point_goal : {true, false}) {
         const std::array<float, kA> base = action_base(n, f.steps, t, point_goal);
         for (int d = 0; d < kA; ++d) {
-          const float a = f.steps.at(t, kActionColumn + d) - base[d];
+          const float a = label(f, t, d, point_goal) - base[d];
           n.action_min[d] = std::min(n.action_min[d], a);
           n.action_max[d] = std::max(n.action_max[d], a);
         }
@@ -360,7 +369,7 @@ void DemoDataset::append(const Example& e, const Draw& d, const Normalizer& norm
   for (int n = 0; n < kN; ++n)
     for (int i = 0; i < kA; ++i)
       out->actions.push_back(norm.action_to_unit(
-          i, f.steps.at(std::min(e.step + n, last), kActionColumn + i) - base[i]));
+          i, label(f, std::min(e.step + n, last), i, d.point_goal || d.image_goal) - base[i]));
   out->size += 1;
 }
 

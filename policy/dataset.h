@@ -94,6 +94,9 @@ struct ExampleExtras {
   bool context_actions = false;   ///< for recurrent models, which step through the context
   bool goal_views_ahead = false;  ///< train.goal_views "ahead": the recorded frame Δ ahead
   bool depth = false;             ///< the depth target of o_t, for train.lambda_depth
+  /// train.labels "reactive": the chunk is what the reactive depth agent commands at each row
+  /// (policy/reactive_labels.h), toward the goal unless the example is goal-free.
+  bool reactive_labels = false;
 };
 /// The extras a config's method trains on.
 ExampleExtras example_extras(const Config& config);
@@ -153,7 +156,8 @@ class DemoDataset {
     const uint8_t* goals = nullptr;                 ///< [subgoals][S][S][3]
     const uint8_t* depth = nullptr;                 ///< [rows][S][S], decimetres
     std::vector<eval::Subgoal> subgoals;
-    int arrival = -1;  ///< the row from which the drone holds at the goal, or -1
+    int arrival = -1;             ///< the row from which the drone holds at the goal, or -1
+    std::vector<float> reactive;  ///< [rows][2][3] with ExampleExtras::reactive_labels
   };
   struct Example {
     int flight;
@@ -176,6 +180,9 @@ class DemoDataset {
   void append_context(const Example& e, const Draw& d, const Normalizer& norm, core::Rng* rng,
                       Batch* out) const;
   const uint8_t* frame(const Flight& f, int step) const;
+  /// Dimension `d` of the label at `row`: the recorded one, or the reactive agent's with or
+  /// without the goal.
+  float label(const Flight& f, int row, int d, bool goal) const;
   int subgoal_at(const Flight& f, int step) const;
   /// The row at which the goal view of step `step` was reached (the last row at the latest).
   int goal_row(const Flight& f, int step, const Draw& d) const;

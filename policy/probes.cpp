@@ -226,6 +226,52 @@ void summarize(std::vector<ProbeScores>& folds, ProbeReport* r) {
   }
 }
 
+// The means of each channel over a grid × grid partition of channels-first planes
+// [channels][size][size], appended channel-major, then row-major.
+void cell_means(const float* planes, int channels, int size, int grid, std::vector<float>* out) {
+  const int cell = size / grid;
+  for (int c = 0; c < channels; ++c)
+    for (int gy = 0; gy < grid; ++gy)
+      for (int gx = 0; gx < grid; ++gx) {
+        double sum = 0;
+        for (int v = gy * cell; v < (gy + 1) * cell; ++v)
+          for (int u = gx * cell; u < (gx + 1) * cell; ++u)
+            sum += planes[(static_cast<size_t>(c) * size + v) * size + u];
+        out->push_back(static_cast<float>(sum / (cell * cell)));
+      }
+}
+
+// The ceiling probe's privileged inputs and targets, one row a window.
+struct CeilingWindows {
+  static constexpr int kDepthGrid = 8, kPixelGrid = 16;
+  std::vector<int> flight;
+  std::vector<float> goal, motion, depth, pixels, chunk, residual;
+};
+
+CeilingWindows ceiling_windows(const DemoDataset& data, int windows) {
+  const Normalizer raw = data.fit_normalizer(false), relative = data.fit_normalizer(true);
+  CeilingWindows w;
+  const size_t n = data.examples();
+  const int size = data.image_size();
+  for (int i = 0; i < windows; ++i) {
+    const size_t e = static_cast<size_t>(i) * n / windows;
+    Batch a, r;
+    data.fill(e, true, false, 0, raw, &a);
+    data.fill(e, true, false, 0, relative, &r);
+    if (a.depth.empty())
+      throw core::InputError("--data", "the ceiling probe needs the flights' depth planes");
+    const auto [flight, step] = data.example_at(e);
+    w.flight.push_back(flight);
+    w.goal.insert(w.goal.end(), a.state.begin() + 6, a.state.begin() + 9);  // gx gy gz
+    for (int c : {0, 1, 5})                                                 // vx vy wz
+      w.motion.push_back(data.flight_steps(flight).at(step, kVelocityColumn + c));
+    cell_means(a.depth.data(), 1, size, CeilingWindows::kDepthGrid, &w.depth);
+    cell_means(a.view.data(), 3, size, CeilingWindows::kPixelGrid, &w.pixels);
+    w.chunk.insert(w.chunk.end(), a.actions.begin(), a.actions.end());
+    w.residual.insert(w.residual.end(), r.actions.begin(), r.actions.end());
+  }
+  return w;
+}
 }  // namespace
 
 ProbeReport run_probes(const std::string& checkpoint, const DemoDataset& data,
@@ -349,6 +395,43 @@ GoalProbeScores goal_probe(const std::string& checkpoint, const DemoDataset& dat
         .image = error(torch::cat(located[0])),
         .unrelated = error(torch::cat(located[1])),
         .median = error(std::get<0>(truth.median(0, true)).expand_as(truth))};
+  }
+  return out;
+}
+
+CeilingScores ceiling_probe(const DemoDataset& data, const ProbeOptions& o) {
+  if (data.flights() < 10) throw core::InputError("--data", "probes need at least 10 flights");
+  if (o.windows < 20) throw core::InputError("--windows", "the ceiling probe needs at least 20");
+  if (data.image_size() % CeilingWindows::kPixelGrid != 0)
+    throw core::InputError("--image-size", "the ceiling probe needs a multiple of 16");
+  torch::manual_seed(o.seed);
+  CeilingWindows w = ceiling_windows(data, o.windows);
+  const torch::Tensor test = held_out(w.flight, 1, 0), train = test.logical_not();
+  CeilingScores out{
+      .train_windows = train.sum().item<int>(), .test_windows = test.sum().item<int>(), .rows = {}};
+  if (out.train_windows == 0 || out.test_windows == 0)
+    throw core::InputError("--data", "too few flights for the ceiling probe's held-out fifth");
+  constexpr int kCells = CeilingWindows::kDepthGrid * CeilingWindows::kDepthGrid;
+  constexpr int kPixels = 3 * CeilingWindows::kPixelGrid * CeilingWindows::kPixelGrid;
+  constexpr int kChunkValues = ModelConfig::kChunk * ModelConfig::kActionDims;
+  const torch::Tensor goal = rows(w.goal, 3), motion = rows(w.motion, 3);
+  const torch::Tensor depth = rows(w.depth, kCells), pixels = rows(w.pixels, kPixels);
+  const torch::Tensor chunk = rows(w.chunk, kChunkValues);
+  const torch::Tensor residual = rows(w.residual, kChunkValues);
+  const std::pair<const char*, torch::Tensor> inputs[] = {
+      {"goal vector", goal},
+      {"goal vector, motion", torch::cat({goal, motion}, 1)},
+      {"goal vector, true depth", torch::cat({goal, depth}, 1)},
+      {"goal vector, true depth, motion", torch::cat({goal, depth, motion}, 1)},
+      {"true depth alone", depth},
+      {"goal vector, pixels", torch::cat({goal, pixels}, 1)},
+      {"goal vector, pixels, motion", torch::cat({goal, pixels, motion}, 1)}};
+  for (const auto& [name, x] : inputs) {
+    auto fit = [&](const torch::Tensor& y) {
+      return fit_mlp(x.index({train}), y.index({train}), x.index({test}), y.index({test}),
+                     o.mlp_steps);
+    };
+    out.rows.push_back({.input = name, .chunk = fit(chunk), .residual = fit(residual)});
   }
   return out;
 }

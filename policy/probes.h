@@ -35,6 +35,14 @@
 // of the current view: the point goal with another window's view in place of the window's own
 // ("blind"). When it scores as well as the goal vector with the right view, the policy's commands
 // do not depend on what it sees.
+//
+// Ceiling probe (`ceiling_probe`): no policy. The shortcut probe's MLP, fitted on privileged
+// inputs of every fifth flight held out, says how much of the expert's chunk each input could
+// explain at all: the goal vector alone, with the drone's motion, with the view's true depth
+// (8 × 8 cells of the renderer's depth plane), and with the view's pixels (16² colour). It is
+// scored against the chunk and against its residual over the goal follower's command
+// (ModelConfig::residual). When the true depth adds nothing over the goal vector, no policy can
+// learn the detour from what it sees, whatever its vision pathway.
 #pragma once
 
 #include <functional>
@@ -97,6 +105,22 @@ struct GoalProbeScores {
   };
   std::optional<GoalPoseErrors> goal_pose;
 };
+
+/// One input of the ceiling probe and its held-out scores against the expert's chunk and against
+/// the chunk's residual over the goal follower's command.
+struct CeilingRow {
+  std::string input;
+  double chunk = 0, residual = 0;
+};
+struct CeilingScores {
+  int train_windows = 0, test_windows = 0;
+  std::vector<CeilingRow> rows;
+};
+
+/// `data` must carry the depth planes (ExampleExtras::depth); throws core::InputError when it
+/// does not, when it has fewer than 10 flights, or when `windows` < 20. Uses options.windows,
+/// mlp_steps and seed.
+CeilingScores ceiling_probe(const DemoDataset& data, const ProbeOptions& options);
 
 /// Works on a full or a deployed checkpoint. `data` must be at its image size; throws
 /// core::InputError when it is not, or when `windows` < 2.

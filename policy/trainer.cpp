@@ -280,9 +280,10 @@ TrainSummary train(const Config& config, const TrainOptions& options,
   if (!from.resume && !options.encoder.empty()) learner->load_encoder(options.encoder);
   if (!from.path.empty()) {
     learner->load(from.path);
-    // Fine-tuning a non-residual run into a residual one (or back) keeps its weights, but its
-    // action range is the other kind's.
-    if (from.resume || from.meta.normalizer.residual == config.model.residual)
+    // Fine-tuning a non-residual run into a residual one (or back), or onto other labels, keeps
+    // its weights, but its action range is the other kind's.
+    if (from.resume || (from.meta.normalizer.residual == config.model.residual &&
+                        from.meta.config.train.labels == config.train.labels))
       meta.normalizer = from.meta.normalizer;
     if (from.resume) start = static_cast<int>(from.meta.step);
   }

@@ -24,12 +24,15 @@ struct ProbeArgs {
   std::string data;
   int image_size = 64;
   int windows = 3000;
+  int mlp_steps = 400;
   uint64_t seed = 0;
   std::string encoder;
   bool depth = false;
   std::string renderer = "auto";
   int splits = 1;
   bool goals = false;
+  bool ceiling = false;
+  std::string labels = "expert";
 };
 
 // The depth probe's targets: each window's view rendered again from its scene at the recorded
@@ -90,14 +93,35 @@ class SceneDepth {
   Progress bar_;  // per window: the probes skip a few, so it may stop short of its total
 };
 
+void print_ceiling(const ProbeArgs& a, const policy::CeilingScores& c) {
+  std::printf(
+      "ceiling probe on %s (%s labels): %d training and %d held-out windows (every fifth flight), "
+      "a 2-layer "
+      "MLP from privileged inputs\nscore: 1 - l1 / l1 of the training mean (0: the mean, 1: "
+      "exact)\n\n| input | the expert's chunk | its residual over goal-follower "
+      "|\n|---|---:|---:|\n",
+      a.data.c_str(), a.labels.c_str(), c.train_windows, c.test_windows);
+  for (const policy::CeilingRow& r : c.rows)
+    std::printf("| %s | %.3f | %.3f |\n", r.input.c_str(), r.chunk, r.residual);
+}
+
 void run_probe(const ProbeArgs& a) {
+  if (a.checkpoint.empty() && !a.ceiling)
+    throw core::InputError("--checkpoint", "is required, except with --ceiling alone");
   const render::Backend backend = render::parse_backend(a.renderer);  // before the slow loading
   const std::vector<eval::FlightInfo> flights = eval::list_flights(a.data);
   if (flights.empty()) throw core::InputError(a.data, "holds no demonstrations");
   Progress bar("loading", flights.size(), 5.0);
   const policy::DemoDataset data(flights, a.image_size,
-                                 [&](const eval::FlightInfo& f) { bar.step(f.episode_id); });
+                                 [&](const eval::FlightInfo& f) { bar.step(f.episode_id); },
+                                 {.depth = a.ceiling, .reactive_labels = a.labels == "reactive"});
   bar.finish();
+  if (a.ceiling) {
+    print_ceiling(a, policy::ceiling_probe(
+                         data, {.windows = a.windows, .mlp_steps = a.mlp_steps, .seed = a.seed}));
+    if (a.checkpoint.empty()) return;
+    std::printf("\n");
+  }
   if (a.goals) {
     const policy::GoalProbeScores g = policy::goal_probe(a.checkpoint, data, a.windows, a.seed);
     std::printf(
@@ -127,8 +151,11 @@ void run_probe(const ProbeArgs& a) {
   std::unique_ptr<SceneDepth> depth;
   if (a.depth)
     depth = std::make_unique<SceneDepth>(flights, data, a.image_size, backend, a.windows);
-  policy::ProbeOptions options{
-      .windows = a.windows, .seed = a.seed, .encoder = a.encoder, .splits = a.splits};
+  policy::ProbeOptions options{.windows = a.windows,
+                               .mlp_steps = a.mlp_steps,
+                               .seed = a.seed,
+                               .encoder = a.encoder,
+                               .splits = a.splits};
   if (depth)
     options.depth = [&](int flight, int step, int grid) { return (*depth)(flight, step, grid); };
   const policy::ProbeReport r = policy::run_probes(a.checkpoint, data, options);
@@ -176,14 +203,18 @@ void add_probe_command(CLI::App& app) {
       "probe",
       "Shortcut, displacement and (--depth) depth probes of a trained policy's frozen features");
   p->add_option("--checkpoint", pa.checkpoint,
-                "A full checkpoint (RUN/checkpoint.pt), or a deployed one with --goals")
-      ->required();
+                "A full checkpoint (RUN/checkpoint.pt), or a deployed one with --goals; not "
+                "needed with --ceiling");
   p->add_option("--data", pa.data, "Demonstration folder")->required();
   p->add_option("--image-size", pa.image_size, "The checkpoint's image size")
       ->check(CLI::Range(16, 256))
       ->capture_default_str();
   p->add_option("--windows", pa.windows, "Windows drawn from the demonstrations")
       ->check(CLI::Range(20, 1000000))
+      ->capture_default_str();
+  p->add_option("--mlp-steps", pa.mlp_steps,
+                "Adam steps of the MLP probes (the shortcut and ceiling probes)")
+      ->check(CLI::Range(1, 1000000))
       ->capture_default_str();
   p->add_option("--seed", pa.seed, "Probe seed")->capture_default_str();
   p->add_option("--encoder", pa.encoder,
@@ -198,6 +229,14 @@ void add_probe_command(CLI::App& app) {
   p->add_flag("--goals", pa.goals,
               "First the goal-input probe: how well the deployed chunk matches the expert's with "
               "each goal input (works on a deployed checkpoint too, which has only this probe)");
+  p->add_flag("--ceiling", pa.ceiling,
+              "First the ceiling probe, which needs no policy: how much of the expert's chunk an "
+              "MLP explains from the goal vector, the motion, the view's true depth or its pixels");
+  p->add_option("--labels", pa.labels,
+                "The chunk the probes score against: the recorded expert's, or the reactive depth "
+                "agent's (train.labels of the checkpoint)")
+      ->check(CLI::IsMember({"expert", "reactive"}))
+      ->capture_default_str();
   p->add_option("--renderer", pa.renderer, "Renderer for --depth: auto, cpu or gl")
       ->capture_default_str();
   p->callback([] { run_probe(pa); });

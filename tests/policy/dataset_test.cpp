@@ -10,6 +10,7 @@
 
 #include "engine/core/error.h"
 #include "engine/eval/goal_follower.h"
+#include "policy/reactive_labels.h"
 #include "tests/policy/demo_fixture.h"
 
 namespace skytopia::policy {
@@ -165,6 +166,49 @@ TEST(DemoDataset, ResidualLabelsAreTheExpertsMinusTheGoalFollowersCommand) {
       }
     }
   }
+}
+
+TEST(ReactiveLabels, ReadTheStoredDecimetresAndTheSkyAsNothing) {
+  eval::FlightSteps steps;
+  steps.rows = 2;
+  steps.values.assign(2 * eval::kDemoColumns, 0.f);
+  for (int row = 0; row < 2; ++row) {
+    steps.values[row * eval::kDemoColumns + eval::demo_column("qw")] = 1.f;  // level, yaw 0
+    steps.values[row * eval::kDemoColumns + eval::demo_column("gx")] = 5.f;  // 5 m ahead
+  }
+  std::vector<uint8_t> depth(2 * 16 * 16, 255);                 // row 0: the sky
+  std::fill(depth.begin() + 16 * 16, depth.end(), uint8_t{4});  // row 1: a wall 0.4 m ahead
+  const std::vector<float> l = reactive_labels(depth.data(), 16, steps);
+  ASSERT_EQ(l.size(), 2u * 2 * 3);
+  EXPECT_FLOAT_EQ(l[0], 1.f);  // open: cruise at the goal, with it and without
+  EXPECT_NEAR(l[2], 0.f, 1e-6f);
+  EXPECT_FLOAT_EQ(l[3], 1.f);
+  EXPECT_EQ(l[6], 0.f);  // walled in: it stops and turns to look for a way
+  EXPECT_NE(l[8], 0.f);
+}
+
+TEST(DemoDataset, ReactiveLabelsFollowTheGoalUnlessTheExampleIsGoalFree) {
+  const std::string dir = demo_dir("ds_reactive", 2, 30);
+  const DemoDataset expert(eval::list_flights(dir), 32);
+  const DemoDataset reactive(eval::list_flights(dir), 32, {}, {.reactive_labels = true});
+  const Normalizer a = expert.fit_normalizer(), r = reactive.fit_normalizer();
+  EXPECT_NE(a.action_max, r.action_max);
+  int free_differs = 0;
+  for (size_t index = 0; index < reactive.examples(); index += 5) {
+    Batch point, image, free, recorded;
+    reactive.fill(index, true, false, 0, r, &point);
+    reactive.fill(index, false, true, 0, r, &image);
+    reactive.fill(index, false, false, 0, r, &free);
+    expert.fill(index, true, false, 0, a, &recorded);
+    EXPECT_EQ(point.actions, image.actions) << index;  // both know where the goal is
+    free_differs += point.actions != free.actions;
+    for (float u : point.actions) {
+      EXPECT_GE(u, -1.f - 1e-5f);
+      EXPECT_LE(u, 1.f + 1e-5f);
+    }
+    EXPECT_NE(recorded.actions, point.actions) << index;
+  }
+  EXPECT_GT(free_differs, 0);
 }
 
 TEST(DemoDataset, FlightsThatArrivedGiveStopExamplesToTheirLastStep) {

@@ -363,6 +363,32 @@ TEST(DepthProbe, ReadsADepthTheViewShowsAndNotOneItDoesNot) {
         core::InputError);
 }
 
+TEST(CeilingProbe, TheMotionThatTheCommandsEchoExplainsMoreThanTheGoalVectorAlone) {
+  const std::string demos = ::testing::TempDir() + "/ceiling_demos";
+  testing::write_demonstrations(demos, 10, 60);  // probes need 10 flights
+  // The fixture's state carries each step's command as its body velocity and yaw rate, so the
+  // motion explains the chunk's first command exactly and the rest of it in part.
+  const DemoDataset data(eval::list_flights(demos), 16, {}, {.depth = true});
+  const CeilingScores c = ceiling_probe(data, {.windows = 300, .mlp_steps = 300});
+  ASSERT_EQ(c.rows.size(), 7u);
+  EXPECT_EQ(c.train_windows + c.test_windows, 300);
+  EXPECT_GT(c.test_windows, 0);
+  EXPECT_EQ(c.rows[0].input, "goal vector");
+  EXPECT_EQ(c.rows[1].input, "goal vector, motion");
+  for (const CeilingRow& r : c.rows)
+    for (double s : {r.chunk, r.residual}) {
+      EXPECT_TRUE(std::isfinite(s)) << r.input;
+      EXPECT_LT(s, 1) << r.input;
+    }
+  EXPECT_GT(c.rows[1].chunk, c.rows[0].chunk + 0.2);
+  // The residual is another target: the goal follower's command is taken out of it.
+  EXPECT_NE(c.rows[0].residual, c.rows[0].chunk);
+
+  const DemoDataset no_depth(eval::list_flights(demos), 16);
+  EXPECT_THROW(ceiling_probe(no_depth, {.windows = 300}), core::InputError);
+  EXPECT_THROW(ceiling_probe(data, {.windows = 10}), core::InputError);
+}
+
 TEST(GoalProbe, ScoresEachGoalInputTheSameOnTheFullAndTheDeployedCheckpoint) {
   const Config c = testing::tiny_config();
   const std::string out = run_dir("goal_probe");

@@ -84,6 +84,20 @@ TEST_F(PolicyCli, TrainsResumesProbesAndFliesTheResult) {
   EXPECT_NE(r.out.find("2 splits"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find(" ± "), std::string::npos) << r.out;
 
+  // The ceiling probe needs no policy; every other probe needs --checkpoint.
+  r = run("probe --data '" + demos_.string() + "' --image-size 16 --windows 60 --ceiling");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("| goal vector, true depth | "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("(expert labels)"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("| h_k alone | "), std::string::npos) << r.out;
+  r = run("probe --data '" + demos_.string() + "' --image-size 16 --windows 60 --ceiling --labels "
+          "reactive");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("(reactive labels)"), std::string::npos) << r.out;
+  r = run("probe --data '" + demos_.string() + "' --image-size 16 --windows 60");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--checkpoint"), std::string::npos) << r.err;
+
   // The goal-input probe alone on the deployed checkpoint; the other probes refuse it.
   const std::string deployed = (dir_ / "run" / "deployed.pt").string();
   r = run("probe --checkpoint '" + deployed + "' --data '" + demos_.string() +
