@@ -103,6 +103,7 @@ void model_fields(Visitor& v, ModelConfig* m) {
   v.boolean("motion_state", &m->motion_state);
   v.boolean("head_goal", &m->head_goal);
   v.boolean("residual", &m->residual);
+  v.boolean("conv_stem", &m->conv_stem);
   v.integer("encoder_patch", &m->encoder_patch, 2, 64);
   v.integer("encoder_width", &m->encoder_width, 16, 1024);
   v.integer("encoder_layers", &m->encoder_layers, 0, 24);
@@ -183,6 +184,8 @@ void parse_model(const nlohmann::json& j, const std::string& source, ModelConfig
                                          "model.image_size (" + std::to_string(whole) + ")");
   };
   divides(m->patch, m->image_size, "patch");
+  if (m->conv_stem && (m->patch & (m->patch - 1)) != 0)
+    throw core::InputError(source, "'model.patch' must be a power of two with model.conv_stem");
   divides(m->encoder_patch, m->image_size, "encoder_patch");
   if (m->width % m->heads != 0 || m->head_width % m->heads != 0 || m->encoder_width % m->heads != 0)
     throw core::InputError(source, "'model.heads' must divide width, head_width and encoder_width");

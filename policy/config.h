@@ -10,9 +10,11 @@
 // so a typo never trains the wrong model silently.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 namespace skytopia::policy {
 
@@ -51,6 +53,11 @@ struct ModelConfig {
   /// (eval::goal_follower_command), which deployment adds back: zero wherever flying at the
   /// goal (or straight ahead, without a point goal) is right, so that only the view explains it.
   bool residual = false;
+  /// The view's tokens from log2(patch) 3×3 stride-2 convolutions (GELU between, channels
+  /// doubling up to width) in place of one linear P×P patch embedding: early convolutions give a
+  /// transformer the local image statistics (edges, texture gradients) that depth is read from
+  /// (Xiao et al. 2021). patch must be a power of two.
+  bool conv_stem = false;
 
   // Frozen video encoder f_φ: tubelet-2 patches of an 8-frame clip, a small transformer.
   int encoder_patch = 8;    ///< px per latent token side
@@ -77,6 +84,14 @@ struct ModelConfig {
   static constexpr int kTransitions = kStates - 1;        ///< K = 3
 
   int view_tokens() const { return (image_size / patch) * (image_size / patch); }
+  /// With conv_stem: the channels into and out of each convolution, 3 first and width last.
+  std::vector<int> stem_channels() const {
+    std::vector<int> c = {3};
+    int layers = 0;
+    while ((2 << layers) <= patch) ++layers;
+    for (int k = layers - 1; k >= 0; --k) c.push_back(std::max(16, width >> k));
+    return c;
+  }
   int latent_tokens() const { return (image_size / encoder_patch) * (image_size / encoder_patch); }
 };
 

@@ -9,9 +9,18 @@ int64_t backbone_flops(const ModelConfig& m, bool goal_view, bool prediction) {
   const int64_t goal_tokens = goal_view ? (m.pooled_goal ? 1 : m.view_tokens()) : 0;
   const int64_t tokens = m.view_tokens() + goal_tokens + 1 + m.control_queries +
                          (prediction ? ModelConfig::kTransitions * m.queries_per_transition : 0);
-  int64_t f = linear_flops(m.view_tokens(), 3 * m.patch * m.patch, m.width);
+  int64_t view = linear_flops(m.view_tokens(), 3 * m.patch * m.patch, m.width);
+  if (m.conv_stem) {
+    const std::vector<int> ch = m.stem_channels();
+    view = 0;
+    for (size_t k = 0; k + 1 < ch.size(); ++k) {
+      const int64_t side = m.image_size >> (k + 1);
+      view += conv_flops(side * side, ch[k], ch[k + 1], 9);
+    }
+  }
+  int64_t f = view;
   if (goal_view)
-    f += linear_flops(m.view_tokens(), (m.stacked_goal ? 6 : 3) * m.patch * m.patch, m.width);
+    f += m.stacked_goal ? linear_flops(m.view_tokens(), 6 * m.patch * m.patch, m.width) : view;
   f += linear_flops(1, kStateInputs, m.width);
   f += m.layers * block_flops(tokens, m.width);
   return f;

@@ -54,8 +54,18 @@ torch::Tensor BlockImpl::forward(torch::Tensor x, const torch::Tensor& mask) {
 
 BackboneImpl::BackboneImpl(const ModelConfig& c) : config(c) {
   const int d = c.width;
-  patchify = register_module(
-      "patchify", torch::nn::Conv2d(torch::nn::Conv2dOptions(3, d, c.patch).stride(c.patch)));
+  if (c.conv_stem) {
+    const std::vector<int> ch = c.stem_channels();
+    stem = register_module("stem", torch::nn::Sequential());
+    for (size_t k = 0; k + 1 < ch.size(); ++k) {
+      if (k > 0) stem->push_back(torch::nn::GELU());
+      stem->push_back(
+          torch::nn::Conv2d(torch::nn::Conv2dOptions(ch[k], ch[k + 1], 3).stride(2).padding(1)));
+    }
+  } else {
+    patchify = register_module(
+        "patchify", torch::nn::Conv2d(torch::nn::Conv2dOptions(3, d, c.patch).stride(c.patch)));
+  }
   view_position = register_parameter("view_position", small_random({1, c.view_tokens(), d}));
   goal_position = register_parameter("goal_position", small_random({1, c.view_tokens(), d}));
   view_type = register_parameter("view_type", small_random({1, 1, d}));
@@ -77,7 +87,8 @@ BackboneOutput BackboneImpl::forward(const torch::Tensor& view, const torch::Ten
                                      const torch::Tensor& prediction_queries) {
   const int64_t b = view.size(0);
   auto tokens = [&](const torch::Tensor& image) {
-    return patchify(image).flatten(2).transpose(1, 2);  // [B, S²/P², D]
+    const torch::Tensor map = config.conv_stem ? stem->forward(image) : patchify(image);
+    return map.flatten(2).transpose(1, 2);  // [B, S²/P², D]
   };
   std::vector<torch::Tensor> parts = {tokens(view) + view_position + view_type};
   int64_t goal_tokens = 0;

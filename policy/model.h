@@ -53,6 +53,7 @@ struct BackboneImpl : torch::nn::Module {
                          const torch::Tensor& prediction_queries = {});
   ModelConfig config;
   torch::nn::Conv2d patchify{nullptr};
+  torch::nn::Sequential stem{nullptr};       ///< with conv_stem, in place of patchify
   torch::nn::Conv2d goal_patchify{nullptr};  ///< with stacked_goal only: [o^g, o_t] → goal tokens
   torch::Tensor view_position, goal_position, view_type, goal_type, control_queries;
   torch::nn::Linear state_in{nullptr};

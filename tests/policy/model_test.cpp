@@ -8,6 +8,7 @@
 #include "engine/core/error.h"
 #include "policy/checkpoint.h"
 #include "policy/deployed.h"
+#include "policy/flops.h"
 #include "tests/policy/tiny_config.h"
 
 namespace skytopia::policy {
@@ -130,6 +131,35 @@ TEST(Backbone, AStackedGoalViewIsPatchifiedWithTheCurrentView) {
   }
   EXPECT_FALSE(
       torch::allclose(stacked(in.view, in.goal, in.state, in.modes).control, z, 1e-3, 1e-3));
+}
+
+TEST(Backbone, AConvStemGivesAsManyTokensAndSeesAcrossPatchBorders) {
+  torch::manual_seed(7);
+  Config c = testing::tiny_config();
+  c.model.conv_stem = true;
+  EXPECT_EQ(c.model.stem_channels(), (std::vector<int>{3, 16, 32}));  // patch 4: two halvings
+  Backbone b(c.model);
+  EXPECT_FALSE(b->patchify);
+  Inputs in;
+  const BackboneOutput z = b(in.view, in.goal, in.state, in.modes);
+  EXPECT_EQ(z.view.sizes(), (std::vector<int64_t>{kB, c.model.view_tokens(), c.model.width}));
+  // The last column of the first patch reaches the stem's cell of the second patch, which one
+  // linear patch embedding never does.
+  torch::NoGradGuard no_grad;
+  torch::Tensor nudged = in.view.clone();
+  nudged.select(3, 3).select(2, 0).add_(1.f);  // pixel (row 0, column 3) of every channel
+  const torch::Tensor cell = b->stem->forward(in.view).select(3, 1).select(2, 0);
+  EXPECT_FALSE(torch::allclose(b->stem->forward(nudged).select(3, 1).select(2, 0), cell));
+  // Its FLOPs are the convolutions' in place of the patch embedding's.
+  Config plain = testing::tiny_config();
+  const int64_t patch_embedding = linear_flops(plain.model.view_tokens(), 3 * 4 * 4, 32);
+  const int64_t convolutions = conv_flops(8 * 8, 3, 16, 9) + conv_flops(4 * 4, 16, 32, 9);
+  EXPECT_EQ(query_flops(c.model, false).backbone_control -
+                query_flops(plain.model, false).backbone_control,
+            convolutions - patch_embedding);
+  c.model.patch = 6;
+  c.model.image_size = 24;
+  EXPECT_THROW(parse_config(config_json(c), "c.json"), core::InputError);  // not a power of two
 }
 
 TEST(ActionHead, WithoutHeadGoalTheGoalReachesItOnlyThroughTheControlTokens) {
