@@ -10,12 +10,13 @@
 
 namespace skytopia::eval::testing {
 
-/// A 10 x 10 x 4 m room, bounds 0.5 m inside the SDF grid, with a wall filling x in [6, 6.5]:
-/// only the SDF and the spec, no Gaussians.
-inline scene::Scene walled_room() {
+/// A 10 x 10 x 4 m room "room" with `bounds`, whose SDF grid (0.1 m cells from the origin) holds
+/// `distance` of each cell's (x, y): only the SDF and the spec, no Gaussians.
+template <class Distance>
+scene::Scene room(const scene::Aabb& bounds, Distance distance) {
   scene::Scene s;
   s.spec.id = "room";
-  s.spec.bounds = {{0.5f, 0.5f, 0.f}, {9.5f, 9.5f, 4.f}};
+  s.spec.bounds = bounds;
   s.spec.flight_z_min = 0.8f;
   s.spec.flight_z_max = 2.f;
   const float h = 0.1f;
@@ -23,13 +24,16 @@ inline scene::Scene walled_room() {
   std::vector<float> v(static_cast<size_t>(dims.prod()));
   for (int k = 0; k < dims.z(); ++k)
     for (int j = 0; j < dims.y(); ++j)
-      for (int i = 0; i < dims.x(); ++i) {
-        const float x = h * i;
-        // Signed distance to the slab 6 <= x <= 6.5.
-        v[static_cast<size_t>(i + dims.x() * (j + dims.y() * k))] = std::max(6.f - x, x - 6.5f);
-      }
+      for (int i = 0; i < dims.x(); ++i)
+        v[static_cast<size_t>(i + dims.x() * (j + dims.y() * k))] = distance(h * i, h * j);
   s.sdf = scene::Sdf(Eigen::Vector3f::Zero(), h, dims, std::move(v));
   return s;
+}
+
+/// The room, bounds 0.5 m inside the SDF grid, with a wall filling x in [6, 6.5].
+inline scene::Scene walled_room() {
+  return room({{0.5f, 0.5f, 0.f}, {9.5f, 9.5f, 4.f}},
+              [](float x, float) { return std::max(6.f - x, x - 6.5f); });
 }
 
 /// An episode in walled_room from `start` to `goal` with a straight reference path.

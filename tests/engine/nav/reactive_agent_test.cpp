@@ -110,23 +110,10 @@ class SdfDepthRenderer : public render::Renderer {
 
 // A 1 m square pillar at x, y ∈ [4.5, 5.5], the whole room high, in a 10 m room.
 scene::Scene pillar_room() {
-  scene::Scene s;
-  s.spec.id = "room";
-  s.spec.bounds = {{0.f, 0.f, 0.f}, {10.f, 10.f, 4.f}};
-  s.spec.flight_z_min = 0.8f;
-  s.spec.flight_z_max = 2.f;
-  const float h = 0.1f;
-  const Eigen::Vector3i dims(101, 101, 41);
-  std::vector<float> v(static_cast<size_t>(dims.prod()));
-  for (int k = 0; k < dims.z(); ++k)
-    for (int j = 0; j < dims.y(); ++j)
-      for (int i = 0; i < dims.x(); ++i) {
-        const Eigen::Vector2f q(std::abs(h * i - 5.f) - 0.5f, std::abs(h * j - 5.f) - 0.5f);
-        const float outside = q.cwiseMax(0.f).norm(), inside = std::min(q.maxCoeff(), 0.f);
-        v[static_cast<size_t>(i + dims.x() * (j + dims.y() * k))] = outside + inside;
-      }
-  s.sdf = scene::Sdf(Eigen::Vector3f::Zero(), h, dims, std::move(v));
-  return s;
+  return eval::testing::room({{0.f, 0.f, 0.f}, {10.f, 10.f, 4.f}}, [](float x, float y) {
+    const Eigen::Vector2f q(std::abs(x - 5.f) - 0.5f, std::abs(y - 5.f) - 0.5f);
+    return q.cwiseMax(0.f).norm() + std::min(q.maxCoeff(), 0.f);
+  });
 }
 
 TEST(ReactiveAgent, FliesAroundAPillarThatTheGoalFollowerHits) {
