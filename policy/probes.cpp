@@ -241,11 +241,24 @@ void cell_means(const float* planes, int channels, int size, int grid, std::vect
       }
 }
 
+// The nearest depth in each of `columns` bands of columns over the middle third of the rows of a
+// [size][size] plane: the free space ahead at the drone's height, as a reactive rule reads it.
+void depth_profile(const float* plane, int size, int columns, std::vector<float>* out) {
+  const int width = size / columns;
+  for (int c = 0; c < columns; ++c) {
+    float nearest = 1.f;
+    for (int v = size / 3; v < 2 * size / 3; ++v)
+      for (int u = c * width; u < (c + 1) * width; ++u)
+        nearest = std::min(nearest, plane[static_cast<size_t>(v) * size + u]);
+    out->push_back(nearest);
+  }
+}
+
 // The ceiling probe's privileged inputs and targets, one row a window.
 struct CeilingWindows {
-  static constexpr int kDepthGrid = 8, kPixelGrid = 16;
+  static constexpr int kDepthGrid = 8, kPixelGrid = 16, kProfileColumns = 16;
   std::vector<int> flight;
-  std::vector<float> goal, motion, depth, pixels, chunk, residual;
+  std::vector<float> goal, motion, depth, profile, pixels, chunk, residual;
 };
 
 CeilingWindows ceiling_windows(const DemoDataset& data, int windows) {
@@ -266,6 +279,7 @@ CeilingWindows ceiling_windows(const DemoDataset& data, int windows) {
     for (int c : {0, 1, 5})                                                 // vx vy wz
       w.motion.push_back(data.flight_steps(flight).at(step, kVelocityColumn + c));
     cell_means(a.depth.data(), 1, size, CeilingWindows::kDepthGrid, &w.depth);
+    depth_profile(a.depth.data(), size, CeilingWindows::kProfileColumns, &w.profile);
     cell_means(a.view.data(), 3, size, CeilingWindows::kPixelGrid, &w.pixels);
     w.chunk.insert(w.chunk.end(), a.actions.begin(), a.actions.end());
     w.residual.insert(w.residual.end(), r.actions.begin(), r.actions.end());
@@ -416,6 +430,7 @@ CeilingScores ceiling_probe(const DemoDataset& data, const ProbeOptions& o) {
   constexpr int kChunkValues = ModelConfig::kChunk * ModelConfig::kActionDims;
   const torch::Tensor goal = rows(w.goal, 3), motion = rows(w.motion, 3);
   const torch::Tensor depth = rows(w.depth, kCells), pixels = rows(w.pixels, kPixels);
+  const torch::Tensor profile = rows(w.profile, CeilingWindows::kProfileColumns);
   const torch::Tensor chunk = rows(w.chunk, kChunkValues);
   const torch::Tensor residual = rows(w.residual, kChunkValues);
   const std::pair<const char*, torch::Tensor> inputs[] = {
@@ -424,6 +439,8 @@ CeilingScores ceiling_probe(const DemoDataset& data, const ProbeOptions& o) {
       {"goal vector, true depth", torch::cat({goal, depth}, 1)},
       {"goal vector, true depth, motion", torch::cat({goal, depth, motion}, 1)},
       {"true depth alone", depth},
+      {"goal vector, true depth profile", torch::cat({goal, profile}, 1)},
+      {"goal vector, true depth profile, motion", torch::cat({goal, profile, motion}, 1)},
       {"goal vector, pixels", torch::cat({goal, pixels}, 1)},
       {"goal vector, pixels, motion", torch::cat({goal, pixels, motion}, 1)}};
   for (const auto& [name, x] : inputs) {

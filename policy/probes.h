@@ -39,7 +39,9 @@
 // Ceiling probe (`ceiling_probe`): no policy. The shortcut probe's MLP, fitted on privileged
 // inputs of every fifth flight held out, says how much of the expert's chunk each input could
 // explain at all: the goal vector alone, with the drone's motion, with the view's true depth
-// (8 × 8 cells of the renderer's depth plane), and with the view's pixels (16² colour). It is
+// (8 × 8 cells of the renderer's depth plane, or the nearest depth in 16 bands of columns over the
+// middle third of the rows, the free space ahead at the drone's height), and with the view's
+// pixels (16² colour). It is
 // scored against the chunk and against its residual over the goal follower's command
 // (ModelConfig::residual). When the true depth adds nothing over the goal vector, no policy can
 // learn the detour from what it sees, whatever its vision pathway.

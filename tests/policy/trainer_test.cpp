@@ -370,7 +370,7 @@ TEST(CeilingProbe, TheMotionThatTheCommandsEchoExplainsMoreThanTheGoalVectorAlon
   // motion explains the chunk's first command exactly and the rest of it in part.
   const DemoDataset data(eval::list_flights(demos), 16, {}, {.depth = true});
   const CeilingScores c = ceiling_probe(data, {.windows = 300, .mlp_steps = 300});
-  ASSERT_EQ(c.rows.size(), 7u);
+  ASSERT_EQ(c.rows.size(), 9u);
   EXPECT_EQ(c.train_windows + c.test_windows, 300);
   EXPECT_GT(c.test_windows, 0);
   EXPECT_EQ(c.rows[0].input, "goal vector");
