@@ -128,6 +128,7 @@ class DemoDataset {
   /// Every step of a flight that arrived; the steps with a full clip ahead of the others.
   size_t examples() const { return examples_.size(); }
   int image_size() const { return size_; }
+  const ExampleExtras& extras() const { return extras_; }
 
   /// Which flight and step example `index` is, and that flight's recorded rows (for probes).
   std::pair<int, int> example_at(size_t index) const {

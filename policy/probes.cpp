@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "engine/core/error.h"
+#include "engine/nav/reactive_agent.h"
 #include "policy/checkpoint.h"
 #include "policy/deployed.h"
 #include "policy/model.h"
@@ -451,6 +452,99 @@ CeilingScores ceiling_probe(const DemoDataset& data, const ProbeOptions& o) {
     out.rows.push_back({.input = name, .chunk = fit(chunk), .residual = fit(residual)});
   }
   return out;
+}
+
+namespace {
+
+// The reactive rule's first command at `step` of `flight` on a predicted depth plane [S][S] in
+// D_δ's units (log(1 + d) / log(1 + 25.5 m); 1 is the sky or farther), with or without the goal.
+std::array<float, 3> rule_on(const DemoDataset& data, int flight, int step, const float* unit,
+                             bool goal) {
+  const int size = data.image_size();
+  const eval::FlightSteps& s = data.flight_steps(flight);
+  render::Frame view = render::Frame::sized(size, size, true, false);
+  for (size_t p = 0; p < view.depth.size(); ++p)
+    view.depth[p] = unit[p] > 0.99f ? 0.f : std::expm1(unit[p] * std::log1p(25.5f));
+  constexpr int kQw = eval::demo_column("qw"), kGoal = eval::demo_column("gx");
+  const Eigen::Quaternionf attitude(s.at(step, kQw), s.at(step, kQw + 1), s.at(step, kQw + 2),
+                                    s.at(step, kQw + 3));
+  nav::ReactiveOptions options;
+  options.stride = 1;
+  std::optional<Eigen::Vector2f> g;
+  if (goal) g = Eigen::Vector2f(s.at(step, kGoal), s.at(step, kGoal + 1));
+  const physics::Command c =
+      nav::reactive_command(nav::obstacle_points(view, attitude, options), g,
+                            std::atan(options.camera.tan_half_fov_x()), options);
+  return {c.vx, c.vy, c.yaw_rate};
+}
+
+}  // namespace
+
+DepthRuleScores depth_rule_probe(const std::string& checkpoint, const DemoDataset& data,
+                                 int windows) {
+  const CheckpointMeta meta = read_meta(checkpoint);
+  if (meta.deployed || meta.config.train.lambda_depth <= 0)
+    throw core::InputError(checkpoint,
+                           "the depth-rule probe needs a full checkpoint that trained "
+                           "the depth head (train.lambda_depth > 0)");
+  if (data.image_size() != meta.config.model.image_size)
+    throw core::InputError(checkpoint,
+                           "expects " + std::to_string(meta.config.model.image_size) + "² views");
+  if (windows < 2) throw core::InputError("--windows", "the depth-rule probe needs at least 2");
+  if (!data.extras().reactive_labels || !data.extras().depth)
+    throw core::InputError("--data", "the depth-rule probe needs the reactive labels and depth");
+  SkytopiaModel model(meta.config.model);
+  load_checkpoint(checkpoint, model);
+  model->eval();
+  torch::NoGradGuard no_grad;
+  const Normalizer unit;  // actions in m/s and rad/s: the labels as they are
+  const int size = data.image_size();
+  // [0]: with the goal, [1]: goal-free
+  std::vector<float> predicted[2], open[2], truth[2], labels[2];
+  const std::vector<float> empty(static_cast<size_t>(size) * size, 1.f);
+  const size_t n = data.examples();
+  for (int i = 0; i < windows; i += 64) {  // in slices, to bound memory
+    const int j = std::min(i + 64, windows);
+    Batch in;
+    for (int w = i; w < j; ++w) {
+      const size_t e = static_cast<size_t>(w) * n / windows;
+      data.fill(e, true, false, 0, meta.normalizer, &in);
+      for (bool goal : {true, false}) {
+        Batch l;
+        data.fill(e, goal, false, 0, unit, &l);
+        labels[goal ? 0 : 1].insert(labels[goal ? 0 : 1].end(), l.actions.begin(),
+                                    l.actions.begin() + 3);
+      }
+    }
+    const BatchTensors t = to_tensors(in);
+    const torch::Tensor depth =
+        model->depth_head(model->backbone(t.view, torch::Tensor(), t.state, t.modes).view)
+            .contiguous();
+    for (int w = i; w < j; ++w) {
+      const auto [flight, step] = data.example_at(static_cast<size_t>(w) * n / windows);
+      const float* plane = depth[w - i].data_ptr<float>();
+      const float* true_plane = in.depth.data() + static_cast<size_t>(w - i) * size * size;
+      for (int k = 0; k < 2; ++k) {
+        const std::array<float, 3> p = rule_on(data, flight, step, plane, k == 0);
+        const std::array<float, 3> o = rule_on(data, flight, step, empty.data(), k == 0);
+        const std::array<float, 3> r = rule_on(data, flight, step, true_plane, k == 0);
+        predicted[k].insert(predicted[k].end(), p.begin(), p.end());
+        open[k].insert(open[k].end(), o.begin(), o.end());
+        truth[k].insert(truth[k].end(), r.begin(), r.end());
+      }
+    }
+  }
+  auto scored = [&](std::vector<float>& commands, int k) {
+    const torch::Tensor target = rows(labels[k], 3);
+    return score(rows(commands, 3), target, target);
+  };
+  return {.windows = windows,
+          .predicted = scored(predicted[0], 0),
+          .open = scored(open[0], 0),
+          .truth = scored(truth[0], 0),
+          .predicted_free = scored(predicted[1], 1),
+          .open_free = scored(open[1], 1),
+          .truth_free = scored(truth[1], 1)};
 }
 
 }  // namespace skytopia::policy

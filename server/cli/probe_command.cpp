@@ -32,6 +32,7 @@ struct ProbeArgs {
   int splits = 1;
   bool goals = false;
   bool ceiling = false;
+  bool depth_rule = false;
   std::string labels = "expert";
 };
 
@@ -114,13 +115,26 @@ void run_probe(const ProbeArgs& a) {
   Progress bar("loading", flights.size(), 5.0);
   const policy::DemoDataset data(flights, a.image_size,
                                  [&](const eval::FlightInfo& f) { bar.step(f.episode_id); },
-                                 {.depth = a.ceiling, .reactive_labels = a.labels == "reactive"});
+                                 {.depth = a.ceiling || a.depth_rule,
+                                  .reactive_labels = a.labels == "reactive" || a.depth_rule});
   bar.finish();
   if (a.ceiling) {
     print_ceiling(a, policy::ceiling_probe(
                          data, {.windows = a.windows, .mlp_steps = a.mlp_steps, .seed = a.seed}));
     if (a.checkpoint.empty()) return;
     std::printf("\n");
+  }
+  if (a.depth_rule) {
+    const policy::DepthRuleScores d = policy::depth_rule_probe(a.checkpoint, data, a.windows);
+    std::printf(
+        "depth-rule probe of %s on %s: %d windows, the reactive rule on D_delta's predicted depth "
+        "against the rule on the true depth\nscore: 1 - l1 / l1 of the windows' mean command\n\n"
+        "| the rule's depth | with the goal | goal-free |\n|---|---:|---:|\n"
+        "| predicted by D_delta | %.3f | %.3f |\n| none (an empty view) | %.3f | %.3f |\n"
+        "| the true depth (a check of the probe) | %.3f | %.3f |\n",
+        a.checkpoint.c_str(), a.data.c_str(), d.windows, d.predicted, d.predicted_free, d.open,
+        d.open_free, d.truth, d.truth_free);
+    return;
   }
   if (a.goals) {
     const policy::GoalProbeScores g = policy::goal_probe(a.checkpoint, data, a.windows, a.seed);
@@ -232,6 +246,9 @@ void add_probe_command(CLI::App& app) {
   p->add_flag("--ceiling", pa.ceiling,
               "First the ceiling probe, which needs no policy: how much of the expert's chunk an "
               "MLP explains from the goal vector, the motion, the view's true depth or its pixels");
+  p->add_flag("--depth-rule", pa.depth_rule,
+              "Only the depth-rule probe of a full checkpoint that trained D_delta: the reactive "
+              "agent's rule on its predicted depth against the rule on the true depth");
   p->add_option("--labels", pa.labels,
                 "The chunk the probes score against: the recorded expert's, or the reactive depth "
                 "agent's (train.labels of the checkpoint)")

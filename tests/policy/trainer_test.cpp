@@ -184,6 +184,21 @@ TEST(Train, TheDepthHeadLearnsTheViewsDepthWhenItsLambdaIsSet) {
   torch::serialize::InputArchive nested;
   EXPECT_FALSE(deployed.try_read("depth_head", nested));
   EXPECT_TRUE(read_meta(out + "/deployed.pt").deployed);
+
+  // The depth-rule probe flies the reactive rule on D_δ's depth; on the true depth it gives the
+  // labels back, which checks its path.
+  const DemoDataset data(eval::list_flights(demo_dir()), c.model.image_size, {},
+                         {.depth = true, .reactive_labels = true});
+  const DepthRuleScores rule = depth_rule_probe(out + "/checkpoint.pt", data, 40);
+  EXPECT_EQ(rule.windows, 40);
+  EXPECT_GT(rule.truth, 0.99);
+  EXPECT_GT(rule.truth_free, 0.99);
+  for (double s : {rule.predicted, rule.open, rule.predicted_free, rule.open_free})
+    EXPECT_TRUE(std::isfinite(s) && s < 1) << s;
+  EXPECT_THROW(depth_rule_probe(out + "/deployed.pt", data, 40), core::InputError);
+  const DemoDataset expert_labels(eval::list_flights(demo_dir()), c.model.image_size, {},
+                                  {.depth = true});
+  EXPECT_THROW(depth_rule_probe(out + "/checkpoint.pt", expert_labels, 40), core::InputError);
 }
 
 TEST(Train, AResumedRunEqualsAnUninterruptedOne) {
