@@ -86,6 +86,9 @@ EpisodeResult EpisodeRunner::run(const Episode& episode, Agent& agent, GoalMode 
     throw core::InputError("episode " + episode.episode_id,
                            "agent " + agent.name() + " needs a renderer");
 
+  if (agent.uses_depth() && remote != nullptr)
+    throw core::InputError("agent " + agent.name(),
+                           "reads its view's true depth, which a remote vehicle's views lack");
   std::optional<SimVehicle> local;
   RunnerOptions vehicle_options = options_;
   vehicle_options.render_depth |= agent.uses_depth();

@@ -79,7 +79,8 @@ class EpisodeRunner {
   EpisodeRunner(const scene::Scene& scene, render::Renderer* renderer, RunnerOptions options = {});
 
   /// Throws core::InputError naming the episode when it belongs to another scene or its start is
-  /// inside an obstacle or out of bounds. `on_step` may return false to stop the episode
+  /// inside an obstacle or out of bounds, and naming the agent when it reads the true depth
+  /// (Agent::uses_depth) and `remote` is given. `on_step` may return false to stop the episode
   /// (Termination::kStopped). `remote` flies another vehicle instead of the simulated one (its
   /// views replace the renderer's; the renderer still draws image-goal views, when there is one).
   EpisodeResult run(const Episode& episode, Agent& agent, GoalMode mode, uint64_t seed,

@@ -140,6 +140,16 @@ TEST(ReactiveAgent, FliesAroundAPillarThatTheGoalFollowerHits) {
   const eval::EpisodeResult free = short_runner.run(e, seeing, eval::GoalMode::kFree, 0);
   EXPECT_EQ(free.outcome.termination, eval::Termination::kTimeout);
 
+  // A remote vehicle's views carry no true depth: refused before the flight.
+  struct Remote : eval::Vehicle {
+    void reset(const eval::Episode&) override {}
+    physics::State state() const override { return {}; }
+    physics::Contact step(const physics::Command&) override { return physics::Contact::kNone; }
+    physics::Command command() const override { return {}; }
+    render::Frame view() override { return render::Frame::sized(8, 8, false, false); }
+  } remote;
+  EXPECT_THROW(runner.run(e, seeing, eval::GoalMode::kPoint, 0, {}, &remote), core::InputError);
+
   eval::Observation no_depth;
   render::Frame colour_only = render::Frame::sized(8, 8, false, false);
   no_depth.image = &colour_only;
