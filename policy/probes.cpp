@@ -4,12 +4,12 @@
 #include <cmath>
 
 #include "engine/core/error.h"
-#include "engine/nav/reactive_agent.h"
 #include "policy/checkpoint.h"
 #include "policy/deployed.h"
 #include "policy/model.h"
 #include "policy/objective.h"
 #include "policy/optical_flow.h"
+#include "policy/reactive_labels.h"
 
 namespace skytopia::policy {
 namespace {
@@ -456,26 +456,15 @@ CeilingScores ceiling_probe(const DemoDataset& data, const ProbeOptions& o) {
 
 namespace {
 
-// The reactive rule's first command at `step` of `flight` on a predicted depth plane [S][S] in
-// D_δ's units (log(1 + d) / log(1 + 25.5 m); 1 is the sky or farther), with or without the goal.
+// The reactive rule's first command at `step` of `flight` on a depth plane [S][S] in D_δ's units
+// (log(1 + d) / log(1 + 25.5 m); 1 is the sky or farther), with or without the goal.
 std::array<float, 3> rule_on(const DemoDataset& data, int flight, int step, const float* unit,
                              bool goal) {
   const int size = data.image_size();
-  const eval::FlightSteps& s = data.flight_steps(flight);
   render::Frame view = render::Frame::sized(size, size, true, false);
   for (size_t p = 0; p < view.depth.size(); ++p)
     view.depth[p] = unit[p] > 0.99f ? 0.f : std::expm1(unit[p] * std::log1p(25.5f));
-  constexpr int kQw = eval::demo_column("qw"), kGoal = eval::demo_column("gx");
-  const Eigen::Quaternionf attitude(s.at(step, kQw), s.at(step, kQw + 1), s.at(step, kQw + 2),
-                                    s.at(step, kQw + 3));
-  nav::ReactiveOptions options;
-  options.stride = 1;
-  std::optional<Eigen::Vector2f> g;
-  if (goal) g = Eigen::Vector2f(s.at(step, kGoal), s.at(step, kGoal + 1));
-  const physics::Command c =
-      nav::reactive_command(nav::obstacle_points(view, attitude, options), g,
-                            std::atan(options.camera.tan_half_fov_x()), options);
-  return {c.vx, c.vy, c.yaw_rate};
+  return reactive_label(view, data.flight_steps(flight), step, goal);
 }
 
 }  // namespace

@@ -8,12 +8,20 @@
 //   l[(row * 2 + 1) * 3 + d]   // without a goal (goal-free)
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
 #include "engine/eval/demonstrations.h"
+#include "engine/render/frame.h"
 
 namespace skytopia::policy {
+
+/// The reactive rule's command (vx, vy, yaw rate) on `view`'s depth plane (metres, 0 where
+/// nothing was drawn), seen from the attitude of row `row` of `steps`, toward that row's goal
+/// vector when `goal`, else without one.
+std::array<float, 3> reactive_label(const render::Frame& view, const eval::FlightSteps& steps,
+                                    int row, bool goal);
 
 /// `depth` holds the flight's rows of size × size decimetres (255: 25.5 m or more, or the sky), as
 /// collection stores them. Returns [rows][2][3]: vx, vy and the yaw rate, with and without the

@@ -96,11 +96,10 @@ class SceneDepth {
 
 void print_ceiling(const ProbeArgs& a, const policy::CeilingScores& c) {
   std::printf(
-      "ceiling probe on %s (%s labels): %d training and %d held-out windows (every fifth flight), "
-      "a 2-layer "
-      "MLP from privileged inputs\nscore: 1 - l1 / l1 of the training mean (0: the mean, 1: "
-      "exact)\n\n| input | the expert's chunk | its residual over goal-follower "
-      "|\n|---|---:|---:|\n",
+      "ceiling probe on %s (%s labels): %d training and %d held-out windows (every fifth "
+      "flight), a 2-layer MLP from privileged inputs\n"
+      "score: 1 - l1 / l1 of the training mean (0: the mean, 1: exact)\n\n"
+      "| input | the expert's chunk | its residual over goal-follower |\n|---|---:|---:|\n",
       a.data.c_str(), a.labels.c_str(), c.train_windows, c.test_windows);
   for (const policy::CeilingRow& r : c.rows)
     std::printf("| %s | %.3f | %.3f |\n", r.input.c_str(), r.chunk, r.residual);

@@ -90,7 +90,8 @@ TEST_F(PolicyCli, TrainsResumesProbesAndFliesTheResult) {
   EXPECT_NE(r.out.find("| goal vector, true depth | "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("(expert labels)"), std::string::npos) << r.out;
   EXPECT_EQ(r.out.find("| h_k alone | "), std::string::npos) << r.out;
-  r = run("probe --data '" + demos_.string() + "' --image-size 16 --windows 60 --ceiling --labels "
+  r = run("probe --data '" + demos_.string() +
+          "' --image-size 16 --windows 60 --ceiling --labels "
           "reactive");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("(reactive labels)"), std::string::npos) << r.out;
