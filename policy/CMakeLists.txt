@@ -28,6 +28,9 @@ add_library(skytopia_policy STATIC
   policy_bench.cpp
   probes.cpp
   encoder_pretraining.cpp
+  depth_net.cpp
+  depth_training.cpp
+  mono_depth_agent.cpp
   optical_flow.cpp
   threads.cpp
 )

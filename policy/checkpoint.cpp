@@ -154,4 +154,62 @@ void load_encoder(const std::string& path, VideoEncoder& encoder) {
   read_module(archive, path, "encoder", encoder.get());
 }
 
+namespace {
+constexpr const char* kDepthFormat = "skytopia-depth-net-1";
+}  // namespace
+
+void save_depth_net(const std::string& path, DepthNet& net, const DepthNetMeta& m) {
+  const nlohmann::json j = {
+      {"format", kDepthFormat}, {"image_size", m.image_size}, {"width", m.width},
+      {"step", m.step},         {"steps", m.steps},           {"val_scenes", m.val_scenes},
+      {"val_loss", m.val_loss}, {"prior_loss", m.prior_loss}, {"data", m.data}};
+  torch::serialize::OutputArchive archive;
+  archive.write("meta", c10::IValue(j.dump()));
+  write_module(&archive, "net", *net);
+  save(path, archive);
+}
+
+DepthNetMeta read_depth_meta(const std::string& path) {
+  torch::serialize::InputArchive archive = open(path);
+  c10::IValue text;
+  if (!archive.try_read("meta", text) || !text.isString())
+    throw core::InputError(path, "not a depth-net file (no meta)");
+  const nlohmann::json j = core::parse_json(text.toStringRef(), path + " meta");
+  const core::JsonReader r(j, path + " meta");
+  if (!r.has("format") || r.str("format") != kDepthFormat)
+    throw core::InputError(path, "not a depth-net file (it is no skytopia-depth-net-1)");
+  DepthNetMeta m{.image_size = static_cast<int>(r.count("image_size")),
+                 .width = static_cast<int>(r.count("width")),
+                 .step = static_cast<int>(r.count("step")),
+                 .steps = static_cast<int>(r.count("steps")),
+                 .val_scenes = {},
+                 .val_loss = r.num("val_loss"),
+                 .prior_loss = r.num("prior_loss"),
+                 .data = r.str("data")};
+  if (m.image_size < 16 || m.image_size % 16 != 0 || m.width < 1 || m.width > 256)
+    throw core::InputError(path, "has a depth-net shape that cannot be built");
+  for (const nlohmann::json& s : r.at("val_scenes"))
+    if (s.is_string()) m.val_scenes.push_back(s.get<std::string>());
+  return m;
+}
+
+bool is_depth_net_file(const std::string& path) {
+  try {
+    read_depth_meta(path);
+    return true;
+  } catch (const core::InputError&) {
+    return false;
+  }
+}
+
+DepthNet load_depth_net(const std::string& path) {
+  const DepthNetMeta m = read_depth_meta(path);
+  DepthNet net(DepthNetConfig{.image_size = m.image_size, .width = m.width});
+  torch::serialize::InputArchive archive = open(path);
+  torch::NoGradGuard no_grad;
+  read_module(archive, path, "net", net.get());
+  net->eval();
+  return net;
+}
+
 }  // namespace skytopia::policy

@@ -18,6 +18,8 @@
 
 #include "policy/checkpoint_meta.h"
 #include "policy/dataset.h"
+#include "policy/depth_net.h"
+#include "policy/depth_training.h"
 #include "policy/model.h"
 
 namespace skytopia::policy {
@@ -43,5 +45,12 @@ void save_encoder(const std::string& path, VideoEncoder& encoder, const ModelCon
 /// Throws core::InputError naming `path` when it is not an encoder file or was made for another
 /// image size, patch, width or depth.
 void load_encoder(const std::string& path, VideoEncoder& encoder);
+
+/// A monocular depth network (policy/depth_net.h) and what it says of itself: "meta" (JSON with
+/// "format": "skytopia-depth-net-1") and "net". read_depth_meta (depth_training.h) reads the meta.
+void save_depth_net(const std::string& path, DepthNet& net, const DepthNetMeta& meta);
+/// A network of the file's shape with its weights; throws core::InputError naming `path` when
+/// it is not a depth-net file.
+DepthNet load_depth_net(const std::string& path);
 
 }  // namespace skytopia::policy

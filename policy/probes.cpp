@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cmath>
+#include <functional>
 
 #include "engine/core/error.h"
 #include "policy/checkpoint.h"
@@ -460,32 +461,14 @@ namespace {
 // (log(1 + d) / log(1 + 25.5 m); 1 is the sky or farther), with or without the goal.
 std::array<float, 3> rule_on(const DemoDataset& data, int flight, int step, const float* unit,
                              bool goal) {
-  const int size = data.image_size();
-  render::Frame view = render::Frame::sized(size, size, true, false);
-  for (size_t p = 0; p < view.depth.size(); ++p)
-    view.depth[p] = unit[p] > 0.99f ? 0.f : std::expm1(unit[p] * std::log1p(25.5f));
-  return reactive_label(view, data.flight_steps(flight), step, goal);
+  return reactive_label(depth_view_from_units(unit, data.image_size()), data.flight_steps(flight),
+                        step, goal);
 }
 
-}  // namespace
+// [n, S, S] in D_δ's units for the examples at these indices.
+using DepthPredictor = std::function<torch::Tensor(const std::vector<size_t>& examples)>;
 
-DepthRuleScores depth_rule_probe(const std::string& checkpoint, const DemoDataset& data,
-                                 int windows) {
-  const CheckpointMeta meta = read_meta(checkpoint);
-  if (meta.deployed || meta.config.train.lambda_depth <= 0)
-    throw core::InputError(checkpoint,
-                           "the depth-rule probe needs a full checkpoint that trained "
-                           "the depth head (train.lambda_depth > 0)");
-  if (data.image_size() != meta.config.model.image_size)
-    throw core::InputError(checkpoint,
-                           "expects " + std::to_string(meta.config.model.image_size) + "² views");
-  if (windows < 2) throw core::InputError("--windows", "the depth-rule probe needs at least 2");
-  if (!data.extras().reactive_labels || !data.extras().depth)
-    throw core::InputError("--data", "the depth-rule probe needs the reactive labels and depth");
-  SkytopiaModel model(meta.config.model);
-  load_checkpoint(checkpoint, model);
-  model->eval();
-  torch::NoGradGuard no_grad;
+DepthRuleScores rule_scores(const DemoDataset& data, int windows, const DepthPredictor& predict) {
   const Normalizer unit;  // actions in m/s and rad/s: the labels as they are
   const int size = data.image_size();
   // [0]: with the goal, [1]: goal-free
@@ -493,33 +476,27 @@ DepthRuleScores depth_rule_probe(const std::string& checkpoint, const DemoDatase
   const std::vector<float> empty(static_cast<size_t>(size) * size, 1.f);
   const size_t n = data.examples();
   for (int i = 0; i < windows; i += 64) {  // in slices, to bound memory
-    const int j = std::min(i + 64, windows);
-    Batch in;
-    for (int w = i; w < j; ++w) {
-      const size_t e = static_cast<size_t>(w) * n / windows;
-      data.fill(e, true, false, 0, meta.normalizer, &in);
-      for (bool goal : {true, false}) {
-        Batch l;
-        data.fill(e, goal, false, 0, unit, &l);
-        labels[goal ? 0 : 1].insert(labels[goal ? 0 : 1].end(), l.actions.begin(),
-                                    l.actions.begin() + 3);
-      }
-    }
-    const BatchTensors t = to_tensors(in);
-    const torch::Tensor depth =
-        model->depth_head(model->backbone(t.view, torch::Tensor(), t.state, t.modes).view)
-            .contiguous();
-    for (int w = i; w < j; ++w) {
-      const auto [flight, step] = data.example_at(static_cast<size_t>(w) * n / windows);
-      const float* plane = depth[w - i].data_ptr<float>();
-      const float* true_plane = in.depth.data() + static_cast<size_t>(w - i) * size * size;
+    std::vector<size_t> examples;
+    for (int w = i; w < std::min(i + 64, windows); ++w)
+      examples.push_back(static_cast<size_t>(w) * n / windows);
+    Batch l[2];
+    for (size_t e : examples)
+      for (int k = 0; k < 2; ++k) data.fill(e, k == 0, false, 0, unit, &l[k]);
+    const torch::Tensor depth = predict(examples).contiguous();
+    for (size_t w = 0; w < examples.size(); ++w) {
+      const auto [flight, step] = data.example_at(examples[w]);
+      const float* plane = depth[static_cast<int64_t>(w)].data_ptr<float>();
+      const float* true_plane = l[0].depth.data() + w * size * size;
       for (int k = 0; k < 2; ++k) {
-        const std::array<float, 3> p = rule_on(data, flight, step, plane, k == 0);
-        const std::array<float, 3> o = rule_on(data, flight, step, empty.data(), k == 0);
-        const std::array<float, 3> r = rule_on(data, flight, step, true_plane, k == 0);
-        predicted[k].insert(predicted[k].end(), p.begin(), p.end());
-        open[k].insert(open[k].end(), o.begin(), o.end());
-        truth[k].insert(truth[k].end(), r.begin(), r.end());
+        const auto add = [&](std::vector<float>* to, const float* from) {
+          const std::array<float, 3> c = rule_on(data, flight, step, from, k == 0);
+          to->insert(to->end(), c.begin(), c.end());
+        };
+        const auto label = l[k].actions.begin() + w * ModelConfig::kChunk * 3;
+        labels[k].insert(labels[k].end(), label, label + 3);
+        add(&predicted[k], plane);
+        add(&open[k], empty.data());
+        add(&truth[k], true_plane);
       }
     }
   }
@@ -534,6 +511,47 @@ DepthRuleScores depth_rule_probe(const std::string& checkpoint, const DemoDatase
           .predicted_free = scored(predicted[1], 1),
           .open_free = scored(open[1], 1),
           .truth_free = scored(truth[1], 1)};
+}
+
+DepthRuleScores depth_net_rule(const std::string& path, const DemoDataset& data, int windows) {
+  const DepthNetMeta meta = read_depth_meta(path);
+  if (data.image_size() != meta.image_size)
+    throw core::InputError(path, "expects " + std::to_string(meta.image_size) + "² views");
+  DepthNet net = load_depth_net(path);
+  torch::NoGradGuard no_grad;
+  return rule_scores(data, windows, [&](const std::vector<size_t>& examples) {
+    Batch in;
+    for (size_t e : examples) data.fill(e, false, false, 0, Normalizer{}, &in);
+    return net(to_tensors(in).view);
+  });
+}
+
+}  // namespace
+
+DepthRuleScores depth_rule_probe(const std::string& checkpoint, const DemoDataset& data,
+                                 int windows) {
+  if (windows < 2) throw core::InputError("--windows", "the depth-rule probe needs at least 2");
+  if (!data.extras().reactive_labels || !data.extras().depth)
+    throw core::InputError("--data", "the depth-rule probe needs the reactive labels and depth");
+  if (is_depth_net_file(checkpoint)) return depth_net_rule(checkpoint, data, windows);
+  const CheckpointMeta meta = read_meta(checkpoint);
+  if (meta.deployed || meta.config.train.lambda_depth <= 0)
+    throw core::InputError(checkpoint,
+                           "the depth-rule probe needs a depth-net file or a full checkpoint "
+                           "that trained the depth head (train.lambda_depth > 0)");
+  if (data.image_size() != meta.config.model.image_size)
+    throw core::InputError(checkpoint,
+                           "expects " + std::to_string(meta.config.model.image_size) + "² views");
+  SkytopiaModel model(meta.config.model);
+  load_checkpoint(checkpoint, model);
+  model->eval();
+  torch::NoGradGuard no_grad;
+  return rule_scores(data, windows, [&](const std::vector<size_t>& examples) {
+    Batch in;
+    for (size_t e : examples) data.fill(e, true, false, 0, meta.normalizer, &in);
+    const BatchTensors t = to_tensors(in);
+    return model->depth_head(model->backbone(t.view, torch::Tensor(), t.state, t.modes).view);
+  });
 }
 
 }  // namespace skytopia::policy

@@ -125,17 +125,19 @@ struct CeilingScores {
 CeilingScores ceiling_probe(const DemoDataset& data, const ProbeOptions& options);
 
 /// The depth-rule probe (`depth_rule_probe`): no fitting. The reactive depth agent's rule
-/// (engine/nav/reactive_agent.h) is applied to the depth that a checkpoint's D_δ predicts from each
-/// window's view, and its command scored against the same rule on the stored true depth (the
-/// reactive labels), with the goal and goal-free. The rule on an empty view (no obstacles) is the
-/// floor: where the prediction scores no better, D_δ does not see the geometry the rule needs. The
-/// rule on the true depth through the same path (D_δ's units) is the check: close to 1.
+/// (engine/nav/reactive_agent.h) is applied to the depth that a checkpoint's D_δ, or a depth net,
+/// predicts from each window's view, and its command scored against the same rule on the stored
+/// true depth (the reactive labels), with the goal and goal-free. The rule on an empty view (no
+/// obstacles) is the floor: where the prediction scores no better, D_δ does not see the geometry
+/// the rule needs. The rule on the true depth through the same path (D_δ's units) is the check:
+/// close to 1.
 struct DepthRuleScores {
   int windows = 0;
   double predicted = 0, open = 0, truth = 0;                 ///< with the goal vector
   double predicted_free = 0, open_free = 0, truth_free = 0;  ///< without a goal
 };
-/// A full checkpoint that trained D_δ (train.lambda_depth > 0), `data` at its image size and with
+/// `checkpoint`: a depth-net file (policy/depth_training.h), whose network predicts the depth, or a
+/// full checkpoint that trained D_δ (train.lambda_depth > 0). `data` at its image size and with
 /// ExampleExtras::reactive_labels and depth; throws core::InputError otherwise, or when `windows`
 /// < 2.
 DepthRuleScores depth_rule_probe(const std::string& checkpoint, const DemoDataset& data,

@@ -21,6 +21,13 @@ std::array<float, 3> reactive_label(const render::Frame& view, const eval::Fligh
   return {c.vx, c.vy, c.yaw_rate};
 }
 
+render::Frame depth_view_from_units(const float* unit, int size) {
+  render::Frame view = render::Frame::sized(size, size, true, false);
+  for (size_t p = 0; p < view.depth.size(); ++p)
+    view.depth[p] = unit[p] > 0.99f ? 0.f : std::expm1(unit[p] * std::log1p(25.5f));
+  return view;
+}
+
 std::vector<float> reactive_labels(const uint8_t* depth, int size, const eval::FlightSteps& steps) {
   render::Frame view = render::Frame::sized(size, size, true, false);
   std::vector<float> out;

@@ -23,6 +23,10 @@ namespace skytopia::policy {
 std::array<float, 3> reactive_label(const render::Frame& view, const eval::FlightSteps& steps,
                                     int row, bool goal);
 
+/// A depth plane in Batch::depth's units (log(1 + d) / log(1 + 25.5 m); above 0.99 the sky or
+/// farther) as a size × size view with its depth in metres (0: nothing drawn), the rule's input.
+render::Frame depth_view_from_units(const float* unit, int size);
+
 /// `depth` holds the flight's rows of size × size decimetres (255: 25.5 m or more, or the sky), as
 /// collection stores them. Returns [rows][2][3]: vx, vy and the yaw rate, with and without the
 /// goal.

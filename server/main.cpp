@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   server::cli::add_serve_command(app);
   server::cli::add_train_command(app);
   server::cli::add_pretrain_encoder_command(app);
+  server::cli::add_train_depth_command(app);
   server::cli::add_bench_command(app);
   server::cli::add_probe_command(app);
   server::cli::add_sim_node_command(app);

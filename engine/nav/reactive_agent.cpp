@@ -95,16 +95,20 @@ physics::Command reactive_command(const std::vector<Eigen::Vector2f>& points,
                {.yaw_gain = o.yaw_gain, .max_yaw_rate = o.max_yaw_rate});
 }
 
-std::vector<physics::Command> ReactiveAgent::act(const eval::Observation& obs) {
-  if (obs.image == nullptr || obs.image->depth.empty())
-    throw core::InternalError("reactive-depth was given a view without its depth plane");
+physics::Command reactive_command(const render::Frame& view, const eval::Observation& obs,
+                                  const ReactiveOptions& options) {
   const Eigen::Quaternionf attitude(obs.state[9], obs.state[10], obs.state[11], obs.state[12]);
   std::optional<Eigen::Vector2f> goal;
   if (obs.point_goal) goal = Eigen::Vector2f(obs.state[6], obs.state[7]);
-  const float half_fov = std::atan(options_.camera.tan_half_fov_x());
-  const physics::Command c =
-      reactive_command(obstacle_points(*obs.image, attitude, options_), goal, half_fov, options_);
-  return std::vector<physics::Command>(eval::kChunkSize, c);
+  const float half_fov = std::atan(options.camera.tan_half_fov_x());
+  return reactive_command(obstacle_points(view, attitude, options), goal, half_fov, options);
+}
+
+std::vector<physics::Command> ReactiveAgent::act(const eval::Observation& obs) {
+  if (obs.image == nullptr || obs.image->depth.empty())
+    throw core::InternalError("reactive-depth was given a view without its depth plane");
+  return std::vector<physics::Command>(eval::kChunkSize,
+                                       reactive_command(*obs.image, obs, options_));
 }
 
 }  // namespace skytopia::nav

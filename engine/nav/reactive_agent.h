@@ -62,6 +62,11 @@ physics::Command reactive_command(const std::vector<Eigen::Vector2f>& points,
                                   const std::optional<Eigen::Vector2f>& goal, float half_fov,
                                   const ReactiveOptions& options);
 
+/// The command for `obs` (its attitude, and its goal vector in point-goal mode) on the depth plane
+/// of `view`: obs.image itself, or a depth predicted from it (policy/mono_depth_agent.h).
+physics::Command reactive_command(const render::Frame& view, const eval::Observation& obs,
+                                  const ReactiveOptions& options);
+
 class ReactiveAgent : public eval::Agent {
  public:
   explicit ReactiveAgent(ReactiveOptions options = {}) : options_(options) {}

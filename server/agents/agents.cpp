@@ -11,12 +11,18 @@
 #include "policy/baselines/baselines.h"
 #include "policy/checkpoint_meta.h"
 #include "policy/config.h"
+#include "policy/mono_depth_agent.h"
 
 namespace skytopia::server::agents {
 namespace fs = std::filesystem;
 namespace {
 
 constexpr const char* kPolicyAgent = "skytopia";
+constexpr const char* kMonoAgent = "reactive-mono";  // its --checkpoint is a depth-net file
+
+fs::path bundled_depth_net() {
+  return fs::path(SKYTOPIA_ASSETS_DIR) / "depth" / (std::string(kMonoAgent) + ".pt");
+}
 
 // Whether `name` is a learned method's (Skytopia or a baseline), which can fly any checkpoint of
 // it.
@@ -68,6 +74,11 @@ const std::vector<AgentInfo>& list() {
          "map, no memory; the depth is a privileged sensor)",
          true},
     };
+    if (fs::is_regular_file(bundled_depth_net()))
+      builtin.push_back({kMonoAgent,
+                         "flies the reactive rule on the depth a learned network sees in its "
+                         "camera view (no map, no memory, no privileged input)",
+                         false, bundled_depth_net().string()});
     // The bundled policy first, as the default; other learned policies after the built-ins.
     a.insert(a.begin() + (bundled ? 1 : 0), builtin.begin(), builtin.end());
     return a;
@@ -87,6 +98,10 @@ void check_agent_name(const std::string& name, const std::string& input) {
   for (const std::string& n : names())
     if (n == name) return;
   const bool flag = input.rfind("--", 0) == 0;
+  if (name == kMonoAgent)
+    throw core::InputError(
+        input, "'" + name + "' has no depth net: " + bundled_depth_net().string() + " is missing" +
+                   (flag ? "; pass --checkpoint FILE from train-depth" : ""));
   if (is_method(name))
     throw core::InputError(input, "'" + name + "' has no checkpoint: " + SKYTOPIA_ASSETS_DIR +
                                       "/policy/" + name + ".pt is missing" +
@@ -99,9 +114,10 @@ void check_agent_name(const std::string& name, const std::string& input) {
 void check_agent(const std::string& name, const AgentOverrides& overrides, const std::string& input,
                  const std::string& checkpoint_input) {
   if (overrides.checkpoint.empty()) return check_agent_name(name, input);
-  if (!is_method(name)) {
+  if (name != kMonoAgent && !is_method(name)) {
     std::string methods;
     for (const char* m : policy::kMethods) methods += std::string(methods.empty() ? "" : ", ") + m;
+    methods += std::string(", ") + kMonoAgent + " with a depth net";
     throw core::InputError(checkpoint_input, "only learned policies (" + input + " " + methods +
                                                  ") take a checkpoint, not '" + name + "'");
   }
@@ -110,6 +126,9 @@ void check_agent(const std::string& name, const AgentOverrides& overrides, const
 std::unique_ptr<eval::Agent> make_agent(const std::string& name, const scene::Scene& scene,
                                         const AgentOverrides& overrides) {
   check_agent(name, overrides);
+  if (name == kMonoAgent)
+    return std::make_unique<policy::MonoDepthAgent>(
+        overrides.checkpoint.empty() ? bundled_depth_net().string() : overrides.checkpoint);
   if (!overrides.checkpoint.empty()) {
     return policy::baselines::make_learned_agent(
         {.checkpoint = overrides.checkpoint, .rtc_frozen = overrides.rtc_frozen, .method = name});

@@ -13,6 +13,7 @@ add_library(skytopia_cli STATIC
   serve_command.cpp
   train_command.cpp
   pretrain_encoder_command.cpp
+  train_depth_command.cpp
   bench_command.cpp
   probe_command.cpp
   sim_node_command.cpp

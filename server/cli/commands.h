@@ -28,6 +28,9 @@ void add_serve_command(CLI::App& app);
 void add_train_command(CLI::App& app);
 /// `pretrain-encoder`: f_phi on demonstration video (policy/encoder_pretraining.h).
 void add_pretrain_encoder_command(CLI::App& app);
+/// `train-depth`: the monocular depth network that reactive-mono flies by
+/// (policy/depth_training.h).
+void add_train_depth_command(CLI::App& app);
 /// `bench policy`: what the deployed policy costs against the full training model.
 void add_bench_command(CLI::App& app);
 /// `probe`: the shortcut, displacement, depth and goal-input probes (policy/probes.h).

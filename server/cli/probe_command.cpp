@@ -11,6 +11,7 @@
 #include "engine/render/renderer.h"
 #include "engine/scene/scene_folder.h"
 #include "engine/scene/scene_generator.h"
+#include "policy/depth_training.h"
 #include "policy/probes.h"
 #include "server/cli/args.h"
 #include "server/cli/commands.h"
@@ -105,12 +106,26 @@ void print_ceiling(const ProbeArgs& a, const policy::CeilingScores& c) {
     std::printf("| %s | %.3f | %.3f |\n", r.input.c_str(), r.chunk, r.residual);
 }
 
+// A depth net is probed on the flights of the scenes it was not trained on.
+std::vector<eval::FlightInfo> held_out(const ProbeArgs& a,
+                                       const std::vector<eval::FlightInfo>& flights) {
+  const std::vector<std::string> scenes = policy::read_depth_meta(a.checkpoint).val_scenes;
+  std::vector<eval::FlightInfo> out;
+  for (const eval::FlightInfo& f : flights)
+    if (std::find(scenes.begin(), scenes.end(), f.scene_id) != scenes.end()) out.push_back(f);
+  if (out.empty())
+    throw core::InputError(a.data, "has no flights in the scenes the depth net held out");
+  std::printf("the depth net's held-out scenes: %zu flights\n", out.size());
+  return out;
+}
+
 void run_probe(const ProbeArgs& a) {
   if (a.checkpoint.empty() && !a.ceiling)
     throw core::InputError("--checkpoint", "is required, except with --ceiling alone");
   const render::Backend backend = render::parse_backend(a.renderer);  // before the slow loading
-  const std::vector<eval::FlightInfo> flights = eval::list_flights(a.data);
+  std::vector<eval::FlightInfo> flights = eval::list_flights(a.data);
   if (flights.empty()) throw core::InputError(a.data, "holds no demonstrations");
+  if (a.depth_rule && policy::is_depth_net_file(a.checkpoint)) flights = held_out(a, flights);
   Progress bar("loading", flights.size(), 5.0);
   const policy::DemoDataset data(flights, a.image_size,
                                  [&](const eval::FlightInfo& f) { bar.step(f.episode_id); },
@@ -126,10 +141,10 @@ void run_probe(const ProbeArgs& a) {
   if (a.depth_rule) {
     const policy::DepthRuleScores d = policy::depth_rule_probe(a.checkpoint, data, a.windows);
     std::printf(
-        "depth-rule probe of %s on %s: %d windows, the reactive rule on D_delta's predicted depth "
+        "depth-rule probe of %s on %s: %d windows, the reactive rule on the predicted depth "
         "against the rule on the true depth\nscore: 1 - l1 / l1 of the windows' mean command\n\n"
         "| the rule's depth | with the goal | goal-free |\n|---|---:|---:|\n"
-        "| predicted by D_delta | %.3f | %.3f |\n| none (an empty view) | %.3f | %.3f |\n"
+        "| predicted | %.3f | %.3f |\n| none (an empty view) | %.3f | %.3f |\n"
         "| the true depth (a check of the probe) | %.3f | %.3f |\n",
         a.checkpoint.c_str(), a.data.c_str(), d.windows, d.predicted, d.predicted_free, d.open,
         d.open_free, d.truth, d.truth_free);
@@ -245,9 +260,11 @@ void add_probe_command(CLI::App& app) {
   p->add_flag("--ceiling", pa.ceiling,
               "First the ceiling probe, which needs no policy: how much of the expert's chunk an "
               "MLP explains from the goal vector, the motion, the view's true depth or its pixels");
-  p->add_flag("--depth-rule", pa.depth_rule,
-              "Only the depth-rule probe of a full checkpoint that trained D_delta: the reactive "
-              "agent's rule on its predicted depth against the rule on the true depth");
+  p->add_flag(
+      "--depth-rule", pa.depth_rule,
+      "Only the depth-rule probe of a depth net (train-depth, on its held-out scenes) or of "
+      "a full checkpoint that trained D_delta: the reactive agent's rule on the predicted "
+      "depth against the rule on the true depth");
   p->add_option("--labels", pa.labels,
                 "The chunk the probes score against: the recorded expert's, or the reactive depth "
                 "agent's (train.labels of the checkpoint)")

@@ -7,6 +7,7 @@ sky_test(dataset_test SOURCES dataset_test.cpp LIBS skytopia_policy LABELS unit)
 # The torch unit suites share one binary, compiled as one unit (SKYTOPIA_UNITY_TORCH).
 sky_test(policy_model_test
   SOURCES model_test.cpp flow_matching_test.cpp skytopia_agent_test.cpp optical_flow_test.cpp
+          depth_net_test.cpp
   LIBS skytopia_policy LABELS unit)
 set_target_properties(policy_model_test PROPERTIES
   UNITY_BUILD ${SKYTOPIA_UNITY_TORCH} UNITY_BUILD_BATCH_SIZE 0)

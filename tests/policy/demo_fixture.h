@@ -32,15 +32,16 @@ inline render::Frame synthetic_view(float phase, float forward) {
 /// `flights` flights of `steps` steps of 32² views in DIR (replaced), in the shards `skytopia
 /// collect` writes. Each flight has three subgoals: subgoal g is shown up to row (g+1)·steps/3 and
 /// its view is the frame there (the last: the final row's). With `hold_steps`, the flights arrive
-/// that many rows before their end and hold still there, with zero commands.
-inline void write_demonstrations(const std::string& dir, int flights, int steps,
-                                 int hold_steps = 0) {
+/// that many rows before their end and hold still there, with zero commands. Flight i is in scene
+/// indoor-0(1 + i % scenes).
+inline void write_demonstrations(const std::string& dir, int flights, int steps, int hold_steps = 0,
+                                 int scenes = 1) {
   std::filesystem::remove_all(dir);
   eval::DemoWriter w(dir, 32, /*flights_per_shard=*/4);
   for (int i = 0; i < flights; ++i) {
     eval::Flight f;
-    f.episode.episode_id = "indoor-01/" + std::to_string(i);
-    f.episode.scene_id = "indoor-01";
+    f.episode.scene_id = "indoor-0" + std::to_string(1 + i % scenes);
+    f.episode.episode_id = f.episode.scene_id + "/" + std::to_string(i);
     f.episode.geodesic_distance = 3.f;
     f.index = i;
     f.image_size = 32;

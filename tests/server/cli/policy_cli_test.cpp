@@ -49,7 +49,8 @@ class PolicyCli : public skytopia::testing::CliTest {
 };
 
 TEST_F(PolicyCli, HelpOnEveryVerb) {
-  for (const std::string verb : {"train ", "pretrain-encoder ", "probe ", "bench policy "}) {
+  for (const std::string verb :
+       {"train ", "pretrain-encoder ", "train-depth ", "probe ", "bench policy "}) {
     const Result r = run(verb + "--help");
     EXPECT_EQ(r.code, 0) << verb;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << verb << r.out;
@@ -146,6 +147,48 @@ TEST_F(PolicyCli, TrainsResumesProbesAndFliesTheResult) {
                              steps.at(t, skytopia::eval::demo_column("e_vx")));
   }
   EXPECT_GT(disagreement, 0.0);  // the labels are the expert's, not what the learner flew
+}
+
+// train-depth holds out a scene, resumes, and its file flies as reactive-mono and feeds the
+// depth-rule probe.
+TEST_F(PolicyCli, TrainsADepthNetThatReactiveMonoFliesBy) {
+  const fs::path scenes = dir_ / "scenes";
+  skytopia::policy::testing::write_demonstrations(scenes.string(), 10, 40, 0, 5);
+  const fs::path net = dir_ / "depth" / "net.pt";  // its folder is made
+  const std::string train = "train-depth --data '" + scenes.string() + "' --out '" + net.string() +
+                            "' --image-size 32 --width 4 --threads 1 --steps ";
+  Result r = run(train + "6");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("held-out scenes: indoor-05)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("depth net: 6 steps on 8 flights"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("train depth ["), std::string::npos) << r.err;  // the progress bar
+  r = run(train + "9");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("resumed from step 6"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("depth net: 9 steps"), std::string::npos) << r.out;
+
+  r = run("probe --checkpoint '" + net.string() + "' --data '" + scenes.string() +
+          "' --image-size 32 --windows 20 --depth-rule");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("held-out scenes: 2 flights"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("| predicted | "), std::string::npos) << r.out;
+
+  const fs::path episodes = sample_episode();
+  r = run("eval --agent reactive-mono --checkpoint '" + net.string() + "' --episodes '" +
+          episodes.string() + "' --modes free --seeds 0 --max-steps 30 --out '" +
+          (dir_ / "mono").string() + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("| reactive-mono |"), std::string::npos) << r.out;
+
+  // One scene cannot hold one out; another kind of file is no depth net.
+  r = run("train-depth --data '" + demos_.string() + "' --out '" + (dir_ / "x.pt").string() +
+          "' --steps 2");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("at least two scenes"), std::string::npos) << r.err;
+  r = run("eval --agent reactive-mono --checkpoint '" + config_.string() + "' --episodes '" +
+          episodes.string() + "' --out '" + (dir_ / "bad").string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find(config_.string()), std::string::npos) << r.err;
 }
 
 TEST_F(PolicyCli, TrainsABaselineAndEvalFliesIt) {

@@ -1,0 +1,82 @@
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "engine/core/error.h"
+#include "engine/eval/demonstrations.h"
+#include "policy/depth_training.h"
+#include "server/cli/commands.h"
+#include "server/cli/progress.h"
+
+namespace skytopia::server::cli {
+namespace {
+
+struct TrainDepthArgs {
+  std::string data;
+  std::string out;
+  policy::DepthTrainOptions options;
+};
+
+void run_train_depth(TrainDepthArgs a) {
+  // The file's folder is made before the long run, so a bad --out fails now, not after it.
+  namespace fs = std::filesystem;
+  const fs::path folder = fs::absolute(a.out).parent_path();
+  std::error_code ec;
+  fs::create_directories(folder, ec);
+  if (ec || !fs::is_directory(folder) || fs::is_directory(a.out))
+    throw core::InputError(a.out,
+                           "cannot write the depth-net file there (not a file path in a "
+                           "folder that can be created)");
+  const std::vector<eval::FlightInfo> flights = eval::list_flights(a.data);
+  if (flights.empty()) throw core::InputError(a.data, "holds no demonstrations");
+  a.options.out = a.out;
+  std::printf("loading %zu flights at %d px (the held-out scenes:", flights.size(),
+              a.options.image_size);
+  for (const std::string& s : policy::held_out_scenes(flights)) std::printf(" %s", s.c_str());
+  std::printf(")\n");
+  Progress bar("train depth", a.options.steps, 10.0);
+  char detail[64];
+  const policy::DepthTrainSummary s =
+      policy::train_depth_net(flights, a.data, a.options, [&](const policy::DepthTrainProgress& p) {
+        std::snprintf(detail, sizeof detail, "loss %.4f", p.loss);
+        bar.step(detail);
+      });
+  bar.finish();
+  if (s.resumed_from > 0) std::printf("resumed from step %d\n", s.resumed_from);
+  std::printf(
+      "depth net: %d steps on %d flights; training loss %.4f; on %d flights of %zu held-out "
+      "scenes %.4f (the per-pixel mean depth: %.4f)\n%s\n",
+      s.meta.step, s.train_flights, s.train_loss, s.val_flights, s.meta.val_scenes.size(),
+      s.meta.val_loss, s.meta.prior_loss, a.out.c_str());
+}
+
+}  // namespace
+
+void add_train_depth_command(CLI::App& app) {
+  static TrainDepthArgs ta;
+  CLI::App* t = app.add_subcommand(
+      "train-depth",
+      "Train the monocular depth network that reactive-mono flies by, on the depth planes of "
+      "demonstrations");
+  t->add_option("--data", ta.data, "Demonstration folder")->required();
+  t->add_option("--out", ta.out, "Depth-net file to write; an existing one is resumed")->required();
+  t->add_option("--steps", ta.options.steps, "Optimizer steps")
+      ->check(CLI::Range(1, 10'000'000))
+      ->capture_default_str();
+  t->add_option("--batch", ta.options.batch, "Views per step")
+      ->check(CLI::Range(2, 4096))
+      ->capture_default_str();
+  t->add_option("--width", ta.options.width, "Channels at full resolution")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  t->add_option("--image-size", ta.options.image_size, "View side in pixels (a multiple of 16)")
+      ->check(CLI::Range(16, 512))
+      ->capture_default_str();
+  t->add_option("--threads", ta.options.threads, "Torch threads (0 = all cores)")
+      ->check(CLI::Range(0, 256));
+  t->callback([] { run_train_depth(ta); });
+}
+
+}  // namespace skytopia::server::cli
