@@ -23,14 +23,18 @@ MonoDepthAgent::MonoDepthAgent(const std::string& depth_net) : net_(std::make_un
 
 MonoDepthAgent::~MonoDepthAgent() = default;
 
-std::vector<physics::Command> MonoDepthAgent::act(const eval::Observation& obs) {
-  if (obs.image == nullptr) throw core::InternalError("reactive-mono was given no view");
+render::Frame MonoDepthAgent::see(const render::Frame& view) {
   const int s = net_->size;
-  resize_to_unit(*obs.image, s, net_->view.data());
+  resize_to_unit(view, s, net_->view.data());
   torch::NoGradGuard no_grad;
   const torch::Tensor unit =
       net_->net(torch::from_blob(net_->view.data(), {1, 3, s, s}, torch::kFloat)).contiguous();
-  depth_ = depth_view_from_units(unit.data_ptr<float>(), s);
+  return depth_view_from_units(unit.data_ptr<float>(), s);
+}
+
+std::vector<physics::Command> MonoDepthAgent::act(const eval::Observation& obs) {
+  if (obs.image == nullptr) throw core::InternalError("reactive-mono was given no view");
+  depth_ = see(*obs.image);
   return std::vector<physics::Command>(eval::kChunkSize,
                                        nav::reactive_command(depth_, obs, options_));
 }

@@ -8,6 +8,7 @@
 //   policy::MonoDepthAgent agent("assets/depth/reactive-mono.pt");  // eval's "reactive-mono"
 //   runner.run(episode, agent, eval::GoalMode::kFree, seed);
 //   const render::Frame& seen = agent.last_depth();   // what it believed at its last query
+//   render::Frame depth = agent.see(view);             // the same for any view
 //
 // This header is torch-free.
 #pragma once
@@ -34,6 +35,8 @@ class MonoDepthAgent : public eval::Agent {
   std::vector<physics::Command> act(const eval::Observation& observation) override;
   /// The depth plane (metres, 0: nothing within 25.5 m) predicted at the last act.
   const render::Frame& last_depth() const { return depth_; }
+  /// The network's depth of `view` (any size) as an S×S frame, the way act() sees it.
+  render::Frame see(const render::Frame& view);
 
  private:
   struct Net;

@@ -17,6 +17,7 @@ add_library(skytopia_render
   reference_renderer.cpp
   image_io.cpp
   top_down_map.cpp
+  depth_picture.cpp
   # GL backend
   gl_context.cpp
   gl_renderer.cpp

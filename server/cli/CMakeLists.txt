@@ -20,7 +20,7 @@ add_library(skytopia_cli STATIC
   worker_command.cpp
 )
 # Where the frozen benchmarks, the shipped configs and the built web client are.
-set_source_files_properties(benchmarks.cpp PROPERTIES COMPILE_DEFINITIONS
+set_source_files_properties(benchmarks.cpp scene_render.cpp PROPERTIES COMPILE_DEFINITIONS
   "SKYTOPIA_ASSETS_DIR=\"${PROJECT_SOURCE_DIR}/assets\"")
 set_source_files_properties(train_command.cpp pretrain_encoder_command.cpp bench_command.cpp
   PROPERTIES COMPILE_DEFINITIONS "SKYTOPIA_POLICY_CONFIGS=\"${PROJECT_SOURCE_DIR}/policy/configs\"")

@@ -10,12 +10,15 @@
 #include <vector>
 
 #include "engine/core/error.h"
+#include "engine/render/depth_picture.h"
 #include "engine/render/image_io.h"
 #include "engine/render/renderer.h"
 #include "engine/render/top_down_map.h"
 #include "engine/scene/catalogue.h"
 #include "engine/scene/scene_folder.h"
 #include "engine/scene/scene_generator.h"
+#include "policy/depth_training.h"
+#include "policy/mono_depth_agent.h"
 #include "server/cli/args.h"
 #include "server/cli/progress.h"
 
@@ -52,12 +55,25 @@ struct RenderArgs {
   float radius = 0.f;
   std::string out;
   std::string depth;
+  std::string seen;
+  std::string depth_net = std::string(SKYTOPIA_ASSETS_DIR) + "/depth/reactive-mono.pt";
 };
 
-void write_view(render::Renderer& r, const render::Camera& cam, const std::string& out,
-                const std::string& depth_out) {
+// The view, the renderer's depth and the depth net's, side by side in one colour PNG.
+void write_seen(const render::Frame& f, const RenderArgs& a) {
+  policy::MonoDepthAgent net(a.depth_net);
+  const render::Frame truth = render::depth_picture(f);
+  const render::Frame predicted = render::depth_picture(net.see(f));
+  render::write_png(render::side_by_side({&f, &truth, &predicted}), a.seen);
+  std::printf("wrote %s (the view, its depth and what %s sees; bright is near)\n", a.seen.c_str(),
+              a.depth_net.c_str());
+}
+
+void write_view(render::Renderer& r, const render::Camera& cam, const RenderArgs& a) {
+  const std::string& out = a.out;
+  const std::string& depth_out = a.depth;
   const auto t0 = std::chrono::steady_clock::now();
-  const render::Frame f = r.render(cam, {.depth = !depth_out.empty()});
+  const render::Frame f = r.render(cam, {.depth = !depth_out.empty() || !a.seen.empty()});
   const double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   render::write_png(f, out);
@@ -67,6 +83,7 @@ void write_view(render::Renderer& r, const render::Camera& cam, const std::strin
     render::write_depth_png(f, depth_out);
     std::printf("wrote %s (16-bit depth, millimetres)\n", depth_out.c_str());
   }
+  if (!a.seen.empty()) write_seen(f, a);
 }
 
 void run_render(const RenderArgs& a) {
@@ -77,8 +94,12 @@ void run_render(const RenderArgs& a) {
   if (a.orbit > 0 && !a.depth.empty()) {
     throw core::InputError("--depth", "goes with --pose; --orbit writes colour views only");
   }
+  if (a.orbit > 0 && !a.seen.empty()) {
+    throw core::InputError("--seen", "goes with --pose; --orbit writes colour views only");
+  }
   if (!(a.fov > 1.f && a.fov < 179.f))
     throw core::InputError("--fov", "must be in (1, 179) degrees");
+  if (!a.seen.empty()) policy::read_depth_meta(a.depth_net);  // a bad file fails before the render
   const auto [width, height] = parse_size(a.size);
   const render::Backend backend = render::parse_backend(a.renderer);
   const render::Intrinsics k = render::Intrinsics::from_fov(a.fov, width, height);
@@ -97,7 +118,7 @@ void run_render(const RenderArgs& a) {
     const render::Camera cam = render::Camera::from_body(
         k, {p[0], p[1], p[2]},
         render::orientation_from_ypr(p[3] * kDegToRad, pitch * kDegToRad, roll * kDegToRad), {});
-    write_view(*r, cam, a.out, a.depth);
+    write_view(*r, cam, a);
     return;
   }
 
@@ -174,6 +195,10 @@ void add_render_commands(CLI::App& scene) {
       ->check(CLI::Range(0.f, 10000.f));
   r->add_option("--out", ra.out, "PNG file (or folder with --orbit)")->required();
   r->add_option("--depth", ra.depth, "Also write the depth as a 16-bit PNG in millimetres");
+  r->add_option("--seen", ra.seen,
+                "Also write the view, its depth and the depth net's depth side by side (PNG)");
+  r->add_option("--depth-net", ra.depth_net, "The depth net for --seen (train-depth's file)")
+      ->capture_default_str();
   r->callback([] { run_render(ra); });
 
   static MapArgs ma;

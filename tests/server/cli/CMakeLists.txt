@@ -3,7 +3,7 @@ find_package(SQLite3 REQUIRED)
 sky_test(scene_cli_test SOURCES scene_cli_test.cpp LIBS skytopia_core skytopia_render LABELS integration)
 sky_test(eval_cli_test SOURCES eval_cli_test.cpp LIBS skytopia_core LABELS integration)
 sky_test(collect_cli_test SOURCES collect_cli_test.cpp LIBS skytopia_core LABELS "integration;slow")
-sky_test(policy_cli_test SOURCES policy_cli_test.cpp LIBS skytopia_core skytopia_eval LABELS integration)
+sky_test(policy_cli_test SOURCES policy_cli_test.cpp LIBS skytopia_core skytopia_eval skytopia_render LABELS integration)
 target_compile_definitions(collect_cli_test PRIVATE
   SKYTOPIA_SHARD_READER="${PROJECT_SOURCE_DIR}/scripts/read_shards.py")
 sky_test(serve_cli_test SOURCES serve_cli_test.cpp LIBS skytopia_station sky_ws_test_client SQLite::SQLite3 LABELS integration)

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <string>
 
+#include "engine/render/image_io.h"
 #include "tests/policy/demo_fixture.h"
 #include "tests/server/cli/cli_test_util.h"
 
@@ -179,6 +180,21 @@ TEST_F(PolicyCli, TrainsADepthNetThatReactiveMonoFliesBy) {
           (dir_ / "mono").string() + "'");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("| reactive-mono |"), std::string::npos) << r.out;
+
+  // What the net sees, beside the view and its true depth: three panels of the view's height.
+  const std::string render = "scene render indoor-01 --pose 2,2,1.4,0 --size 64 --out '" +
+                             (dir_ / "view.png").string() + "' --seen '" +
+                             (dir_ / "seen.png").string() + "' --depth-net ";
+  r = run(render + "'" + net.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const skytopia::render::Frame seen = skytopia::render::read_png((dir_ / "seen.png").string());
+  EXPECT_EQ(seen.width, 3 * 64);
+  EXPECT_EQ(seen.height, 64);
+  fs::remove(dir_ / "view.png");
+  r = run(render + "'" + config_.string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find(config_.string()), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "view.png"));  // refused before rendering
 
   // One scene cannot hold one out; another kind of file is no depth net.
   r = run("train-depth --data '" + demos_.string() + "' --out '" + (dir_ / "x.pt").string() +
