@@ -1,6 +1,7 @@
 #include "server/cli/args.h"
 
 #include <cmath>
+#include <filesystem>
 #include <optional>
 #include <sstream>
 
@@ -45,6 +46,16 @@ std::vector<eval::GoalMode> parse_modes(const std::string& text, const std::stri
   }
   if (modes.empty()) throw core::InputError(input, "give at least one mode");
   return modes;
+}
+
+void make_file_folder(const std::string& path, const std::string& what) {
+  namespace fs = std::filesystem;
+  const fs::path folder = fs::absolute(path).parent_path();
+  std::error_code ec;
+  fs::create_directories(folder, ec);
+  if (ec || !fs::is_directory(folder) || fs::is_directory(path))
+    throw core::InputError(path, "cannot write the " + what +
+                                     " there (not a file path in a folder that can be created)");
 }
 
 }  // namespace skytopia::server::cli

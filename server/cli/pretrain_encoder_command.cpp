@@ -1,6 +1,5 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
-#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -9,6 +8,7 @@
 #include "policy/config.h"
 #include "policy/dataset.h"
 #include "policy/encoder_pretraining.h"
+#include "server/cli/args.h"
 #include "server/cli/commands.h"
 #include "server/cli/progress.h"
 
@@ -25,15 +25,7 @@ struct PretrainArgs {
 
 void run_pretrain(const PretrainArgs& a) {
   const policy::Config config = policy::read_config(a.config);
-  // The encoder file's folder is made before the long run, so a bad --out fails now, not after it.
-  namespace fs = std::filesystem;
-  const fs::path folder = fs::absolute(a.out).parent_path();
-  std::error_code ec;
-  fs::create_directories(folder, ec);
-  if (ec || !fs::is_directory(folder) || fs::is_directory(a.out))
-    throw core::InputError(a.out,
-                           "cannot write the encoder file there (not a file path in a "
-                           "folder that can be created)");
+  make_file_folder(a.out, "encoder file");
   const std::vector<eval::FlightInfo> flights = eval::list_flights(a.data);
   if (flights.empty()) throw core::InputError(a.data, "holds no demonstrations");
   Progress loading("loading", flights.size(), 5.0);

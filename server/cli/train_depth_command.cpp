@@ -1,12 +1,12 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
-#include <filesystem>
 #include <string>
 #include <vector>
 
 #include "engine/core/error.h"
 #include "engine/eval/demonstrations.h"
 #include "policy/depth_training.h"
+#include "server/cli/args.h"
 #include "server/cli/commands.h"
 #include "server/cli/progress.h"
 
@@ -20,15 +20,7 @@ struct TrainDepthArgs {
 };
 
 void run_train_depth(TrainDepthArgs a) {
-  // The file's folder is made before the long run, so a bad --out fails now, not after it.
-  namespace fs = std::filesystem;
-  const fs::path folder = fs::absolute(a.out).parent_path();
-  std::error_code ec;
-  fs::create_directories(folder, ec);
-  if (ec || !fs::is_directory(folder) || fs::is_directory(a.out))
-    throw core::InputError(a.out,
-                           "cannot write the depth-net file there (not a file path in a "
-                           "folder that can be created)");
+  make_file_folder(a.out, "depth-net file");
   const std::vector<eval::FlightInfo> flights = eval::list_flights(a.data);
   if (flights.empty()) throw core::InputError(a.data, "holds no demonstrations");
   a.options.out = a.out;
