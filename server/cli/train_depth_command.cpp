@@ -1,5 +1,6 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -28,14 +29,16 @@ void run_train_depth(TrainDepthArgs a) {
               a.options.image_size);
   for (const std::string& s : policy::held_out_scenes(flights)) std::printf(" %s", s.c_str());
   std::printf(")\n");
-  Progress bar("train depth", a.options.steps, 10.0);
+  std::fflush(stdout);  // before the bar on stderr, in a log too
+  std::unique_ptr<Progress> bar;  // made at the first step: a resumed run counts what is left
   char detail[64];
   const policy::DepthTrainSummary s =
       policy::train_depth_net(flights, a.data, a.options, [&](const policy::DepthTrainProgress& p) {
-        std::snprintf(detail, sizeof detail, "loss %.4f", p.loss);
-        bar.step(detail);
+        if (!bar) bar = std::make_unique<Progress>("train depth", p.steps - p.step + 1, 10.0);
+        std::snprintf(detail, sizeof detail, "step %d, loss %.4f", p.step, p.loss);
+        bar->step(detail);
       });
-  bar.finish();
+  if (bar) bar->finish();
   if (s.resumed_from > 0) std::printf("resumed from step %d\n", s.resumed_from);
   std::printf(
       "depth net: %d steps on %d flights; training loss %.4f; on %d flights of %zu held-out "
