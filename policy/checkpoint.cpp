@@ -169,8 +169,9 @@ void save_depth_net(const std::string& path, DepthNet& net, const DepthNetMeta& 
   save(path, archive);
 }
 
-DepthNetMeta read_depth_meta(const std::string& path) {
-  torch::serialize::InputArchive archive = open(path);
+namespace {
+
+DepthNetMeta depth_meta(torch::serialize::InputArchive& archive, const std::string& path) {
   c10::IValue text;
   if (!archive.try_read("meta", text) || !text.isString())
     throw core::InputError(path, "not a depth-net file (no meta)");
@@ -193,6 +194,13 @@ DepthNetMeta read_depth_meta(const std::string& path) {
   return m;
 }
 
+}  // namespace
+
+DepthNetMeta read_depth_meta(const std::string& path) {
+  torch::serialize::InputArchive archive = open(path);
+  return depth_meta(archive, path);
+}
+
 bool is_depth_net_file(const std::string& path) {
   try {
     read_depth_meta(path);
@@ -203,9 +211,9 @@ bool is_depth_net_file(const std::string& path) {
 }
 
 DepthNet load_depth_net(const std::string& path) {
-  const DepthNetMeta m = read_depth_meta(path);
+  torch::serialize::InputArchive archive = open(path);  // read once, for the meta and the weights
+  const DepthNetMeta m = depth_meta(archive, path);
   DepthNet net(DepthNetConfig{.image_size = m.image_size, .width = m.width});
-  torch::serialize::InputArchive archive = open(path);
   torch::NoGradGuard no_grad;
   read_module(archive, path, "net", net.get());
   net->eval();

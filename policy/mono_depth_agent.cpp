@@ -10,21 +10,20 @@ namespace skytopia::policy {
 
 struct MonoDepthAgent::Net {
   DepthNet net{nullptr};
-  int size = 0;
   std::vector<float> view;  ///< [3][S][S], the current view resized
 };
 
 MonoDepthAgent::MonoDepthAgent(const std::string& depth_net) : net_(std::make_unique<Net>()) {
   net_->net = load_depth_net(depth_net);
-  net_->size = net_->net->config.image_size;
-  net_->view.resize(3 * static_cast<size_t>(net_->size) * net_->size);
+  const size_t s = net_->net->config.image_size;
+  net_->view.resize(3 * s * s);
   options_.stride = 1;  // the predicted plane is small: read every pixel
 }
 
 MonoDepthAgent::~MonoDepthAgent() = default;
 
 render::Frame MonoDepthAgent::see(const render::Frame& view) {
-  const int s = net_->size;
+  const int s = net_->net->config.image_size;
   resize_to_unit(view, s, net_->view.data());
   torch::NoGradGuard no_grad;
   const torch::Tensor unit =

@@ -514,10 +514,10 @@ DepthRuleScores rule_scores(const DemoDataset& data, int windows, const DepthPre
 }
 
 DepthRuleScores depth_net_rule(const std::string& path, const DemoDataset& data, int windows) {
-  const DepthNetMeta meta = read_depth_meta(path);
-  if (data.image_size() != meta.image_size)
-    throw core::InputError(path, "expects " + std::to_string(meta.image_size) + "² views");
   DepthNet net = load_depth_net(path);
+  const int size = net->config.image_size;
+  if (data.image_size() != size)
+    throw core::InputError(path, "expects " + std::to_string(size) + "² views");
   torch::NoGradGuard no_grad;
   return rule_scores(data, windows, [&](const std::vector<size_t>& examples) {
     Batch in;

@@ -29,7 +29,7 @@ void run_train_depth(TrainDepthArgs a) {
               a.options.image_size);
   for (const std::string& s : policy::held_out_scenes(flights)) std::printf(" %s", s.c_str());
   std::printf(")\n");
-  std::fflush(stdout);  // before the bar on stderr, in a log too
+  std::fflush(stdout);            // before the bar on stderr, in a log too
   std::unique_ptr<Progress> bar;  // made at the first step: a resumed run counts what is left
   char detail[64];
   const policy::DepthTrainSummary s =
