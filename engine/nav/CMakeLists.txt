@@ -1,6 +1,7 @@
 # skytopia::nav: occupancy grid, A*, path smoothing, geodesic distance, episode sampler and the
-# privileged expert, the reactive depth agent, the waypoint tracker waypoint policies share with it, and the scene cache
-# (a scene with its grid and renderer) that every flight loads its scene from.
+# privileged expert, the reactive depth agent, the flight map and the navigator that plans on it,
+# the waypoint tracker waypoint policies share with the expert, and the scene cache (a scene with
+# its grid and renderer) that every flight loads its scene from.
 add_library(skytopia_nav
   occupancy_grid.cpp
   planner.cpp
@@ -9,6 +10,8 @@ add_library(skytopia_nav
   episode_sampler.cpp
   expert_agent.cpp
   reactive_agent.cpp
+  flight_map.cpp
+  map_navigator.cpp
   scene_cache.cpp
   waypoint_tracker.cpp
 )

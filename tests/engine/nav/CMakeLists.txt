@@ -8,3 +8,5 @@ sky_test(expert_agent_test SOURCES expert_agent_test.cpp LIBS skytopia_nav skyto
 sky_test(waypoint_tracker_test SOURCES waypoint_tracker_test.cpp LIBS skytopia_nav LABELS unit)
 sky_test(scene_cache_test SOURCES scene_cache_test.cpp LIBS skytopia_nav skytopia_scene LABELS unit)
 sky_test(reactive_agent_test SOURCES reactive_agent_test.cpp LIBS skytopia_nav skytopia_eval skytopia_scene LABELS unit)
+sky_test(flight_map_test SOURCES flight_map_test.cpp LIBS skytopia_nav LABELS unit)
+sky_test(map_navigator_test SOURCES map_navigator_test.cpp LIBS skytopia_nav skytopia_eval skytopia_scene LABELS unit)

@@ -10,8 +10,8 @@
 #include "engine/core/error.h"
 #include "engine/eval/episode_runner.h"
 #include "engine/eval/goal_follower.h"
-#include "engine/render/renderer.h"
 #include "tests/engine/eval/eval_test_util.h"
+#include "tests/engine/nav/sdf_depth_renderer.h"
 
 namespace skytopia::nav {
 namespace {
@@ -76,38 +76,6 @@ TEST(ReactiveCommand, FliesAtAnOpenGoalAndAroundABlockedOne) {
   EXPECT_FLOAT_EQ(reactive_command({}, std::nullopt, half_fov, o).vx, o.cruise_speed);
 }
 
-// Depth only: each pixel's ray marched through the scene's SDF until it is within 1 cm of a
-// surface (0 where it leaves the bounds).
-class SdfDepthRenderer : public render::Renderer {
- public:
-  explicit SdfDepthRenderer(const scene::Scene& s) : scene_(s) {}
-  std::string name() const override { return "sdf"; }
-  void set_cloud(const scene::GaussianCloud&, const scene::Transform&) override {}
-  render::Frame render(const render::Camera& camera, const render::RenderOptions&) override {
-    const render::Intrinsics& k = camera.intrinsics();
-    render::Frame f = render::Frame::sized(k.width, k.height, true, false);
-    const Eigen::Vector3f axis = camera.world_from_camera().linear().col(2);
-    for (int v = 0; v < k.height; ++v)
-      for (int u = 0; u < k.width; ++u) {
-        const Eigen::Vector3f ray = camera.ray(u + 0.5f, v + 0.5f);
-        float t = 0.f;
-        for (int i = 0; i < 200 && t < 10.f; ++i) {
-          const Eigen::Vector3f p = camera.position() + t * ray;
-          const float d = scene_.sdf.value(p);
-          if (d < 0.01f) {
-            f.depth[static_cast<size_t>(v) * k.width + u] = t * ray.dot(axis);
-            break;
-          }
-          t += std::max(d, 0.01f);
-        }
-      }
-    return f;
-  }
-
- private:
-  const scene::Scene& scene_;
-};
-
 // A 1 m square pillar at x, y ∈ [4.5, 5.5], the whole room high, in a 10 m room.
 scene::Scene pillar_room() {
   return eval::testing::room({{0.f, 0.f, 0.f}, {10.f, 10.f, 4.f}}, [](float x, float y) {
@@ -118,7 +86,7 @@ scene::Scene pillar_room() {
 
 TEST(ReactiveAgent, FliesAroundAPillarThatTheGoalFollowerHits) {
   const scene::Scene s = pillar_room();
-  SdfDepthRenderer renderer(s);
+  testing::SdfDepthRenderer renderer(s);
   eval::RunnerOptions runner_options;
   runner_options.camera = render::Intrinsics::from_fov(render::kDefaultFovDeg, 48, 48);
   runner_options.max_steps = 1500;

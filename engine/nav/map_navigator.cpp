@@ -1,0 +1,66 @@
+#include "engine/nav/map_navigator.h"
+
+#include <Eigen/Geometry>
+#include <cmath>
+
+#include "engine/core/error.h"
+
+namespace skytopia::nav {
+
+void MapNavigator::reset() {
+  map_.reset();
+  plan_.reset();
+}
+
+Eigen::Vector2f point_along(const Path& path, float distance) {
+  SKY_DEMAND(!path.points.empty());
+  for (size_t i = 1; i < path.points.size(); ++i) {
+    const Eigen::Vector2f leg = path.points[i] - path.points[i - 1];
+    const float length = leg.norm();
+    if (distance <= length) return path.points[i - 1] + leg * (distance / length);
+    distance -= length;
+  }
+  return path.points.back();
+}
+
+// The point the rule flies at: a lookahead along the plan on the most cautious inflation that
+// finds one, else the goal itself (the map's origin).
+Eigen::Vector2f MapNavigator::target(const Eigen::Vector2f& position) {
+  for (const float inflation : options_.inflations) {
+    plan_ = plan_path(map_->grid(inflation), position, Eigen::Vector2f::Zero());
+    if (plan_) return point_along(*plan_, options_.lookahead);
+  }
+  return Eigen::Vector2f::Zero();
+}
+
+physics::Command MapNavigator::command(const render::Frame& view, const eval::Observation& obs) {
+  const ReactiveOptions& r = options_.reactive;
+  const Eigen::Quaternionf attitude =
+      Eigen::Quaternionf(obs.state[9], obs.state[10], obs.state[11], obs.state[12]).normalized();
+  const std::vector<Eigen::Vector2f> points = obstacle_points(view, attitude, r);
+  const float half_fov = std::atan(r.camera.tan_half_fov_x());
+  if (!obs.point_goal) return reactive_command(points, std::nullopt, half_fov, r);
+
+  // The goal is the origin, so the drone sits at minus the goal vector turned into the world.
+  const Eigen::Vector3f goal_in_world =
+      attitude * Eigen::Vector3f(obs.state[6], obs.state[7], obs.state[8]);
+  const Eigen::Vector2f position = -goal_in_world.head<2>();
+  const Eigen::Matrix3f body = attitude.toRotationMatrix();
+  const float yaw = std::atan2(body(1, 0), body(0, 0));
+  if (!map_) {
+    map_.emplace(Eigen::Vector2f::Zero(), position.norm() + options_.extent_margin, options_.map);
+    map_->clear(Eigen::Vector2f::Zero(), options_.known_free);
+  }
+  map_->add_view(points, position, yaw, half_fov);
+  map_->clear(position, options_.known_free);
+  const Eigen::Vector2f ahead = Eigen::Rotation2Df(-yaw) * (target(position) - position);
+  return reactive_command(points, ahead, half_fov, r);
+}
+
+std::vector<physics::Command> MapAgent::act(const eval::Observation& obs) {
+  if (obs.image == nullptr || obs.image->depth.empty())
+    throw core::InternalError("map-depth was given a view without its depth plane");
+  return std::vector<physics::Command>(eval::kChunkSize, navigator_.command(*obs.image, obs));
+}
+
+}  // namespace skytopia::nav

@@ -1,0 +1,78 @@
+// A navigator with a memory: it keeps a map of what its depth views showed (nav::FlightMap),
+// plans on it toward the goal with A*, taking what it has not seen as free, and flies the reactive
+// rule (nav::reactive_command) toward a point a little way along that plan. Where the plan runs
+// into a wall it has not seen yet, it sees it, marks it and plans again, so it finds its way
+// around walls that a memoryless rule stays stuck behind.
+//
+//   nav::MapNavigator navigator;                            // one per flight: reset() between
+//   physics::Command c = navigator.command(view, observation);  // view: any frame with depth
+//   const nav::FlightMap* seen = navigator.map();            // null until the first point goal
+//
+//   nav::MapAgent agent;   // eval, serve and compare know it as "map-depth": the true depth
+//
+// It reads only the observation's state: in point-goal mode the body-frame goal vector and the
+// attitude give its position relative to the goal, so its map is anchored at the goal (a GPS-like
+// fix, not the vehicle's privileged state). Without a point goal it has no position and flies the
+// memoryless rule.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "engine/eval/agent.h"
+#include "engine/nav/flight_map.h"
+#include "engine/nav/planner.h"
+#include "engine/nav/reactive_agent.h"
+
+namespace skytopia::nav {
+
+struct MapOptions {
+  ReactiveOptions reactive;
+  FlightMapOptions map;
+  float extent_margin = 12.f;  ///< m of map beyond the start's distance to the goal
+  std::array<float, 2> inflations = {0.35f, 0.2f};  ///< m kept from seen surfaces, tried in turn
+  float lookahead = 1.5f;   ///< m along the plan to the point the rule flies at
+  float known_free = 0.2f;  ///< m around the drone, and around the goal, known to be free
+};
+
+class MapNavigator {
+ public:
+  explicit MapNavigator(MapOptions options = {}) : options_(options) {}
+  /// Forgets the map and the plan, for the next flight.
+  void reset();
+  /// The command for `obs` on the depth plane of `view` (the true depth, or a predicted one).
+  physics::Command command(const render::Frame& view, const eval::Observation& obs);
+  /// The map so far, in the goal-centred world frame; null before the first point-goal query.
+  const FlightMap* map() const { return map_ ? &*map_ : nullptr; }
+  /// The last plan, from the drone to the goal (nullopt when none was found).
+  const std::optional<Path>& plan() const { return plan_; }
+
+ private:
+  Eigen::Vector2f target(const Eigen::Vector2f& position);
+
+  MapOptions options_;
+  std::optional<FlightMap> map_;
+  std::optional<Path> plan_;
+};
+
+/// The point `distance` along `path` (its end when it is shorter).
+Eigen::Vector2f point_along(const Path& path, float distance);
+
+class MapAgent : public eval::Agent {
+ public:
+  explicit MapAgent(MapOptions options = {}) : navigator_(options) {}
+  std::string name() const override { return "map-depth"; }
+  bool uses_depth() const override { return true; }
+  bool uses_seed() const override { return false; }
+  void reset(const eval::Episode&, eval::GoalMode, uint64_t) override { navigator_.reset(); }
+  /// A chunk of eval::kChunkSize equal commands, from the view's true depth and the state.
+  std::vector<physics::Command> act(const eval::Observation& observation) override;
+  const MapNavigator& navigator() const { return navigator_; }
+
+ private:
+  MapNavigator navigator_;
+};
+
+}  // namespace skytopia::nav
