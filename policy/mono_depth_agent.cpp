@@ -13,11 +13,21 @@ struct MonoDepthAgent::Net {
   std::vector<float> view;  ///< [3][S][S], the current view resized
 };
 
-MonoDepthAgent::MonoDepthAgent(const std::string& depth_net) : net_(std::make_unique<Net>()) {
+MonoDepthAgent::MonoDepthAgent(const std::string& depth_net, bool with_map)
+    : net_(std::make_unique<Net>()) {
   net_->net = load_depth_net(depth_net);
   const size_t s = net_->net->config.image_size;
   net_->view.resize(3 * s * s);
   options_.stride = 1;  // the predicted plane is small: read every pixel
+  if (with_map) {
+    nav::MapOptions m;
+    m.reactive = options_;
+    map_.emplace(m);
+  }
+}
+
+void MonoDepthAgent::reset(const eval::Episode&, eval::GoalMode, uint64_t) {
+  if (map_) map_->reset();
 }
 
 MonoDepthAgent::~MonoDepthAgent() = default;
@@ -32,10 +42,11 @@ render::Frame MonoDepthAgent::see(const render::Frame& view) {
 }
 
 std::vector<physics::Command> MonoDepthAgent::act(const eval::Observation& obs) {
-  if (obs.image == nullptr) throw core::InternalError("reactive-mono was given no view");
+  if (obs.image == nullptr) throw core::InternalError(name() + " was given no view");
   depth_ = see(*obs.image);
-  return std::vector<physics::Command>(eval::kChunkSize,
-                                       nav::reactive_command(depth_, obs, options_));
+  const physics::Command c =
+      map_ ? map_->command(depth_, obs) : nav::reactive_command(depth_, obs, options_);
+  return std::vector<physics::Command>(eval::kChunkSize, c);
 }
 
 }  // namespace skytopia::policy

@@ -10,14 +10,21 @@
 //   const render::Frame& seen = agent.last_depth();   // what it believed at its last query
 //   render::Frame depth = agent.see(view);             // the same for any view
 //
+// With a map (`map-mono`) it flies nav::MapNavigator on the same depth: it remembers what it saw
+// and plans around it, as `map-depth` does on the true depth.
+//
+//   policy::MonoDepthAgent mapping("assets/depth/reactive-mono.pt", /*with_map=*/true);
+//
 // This header is torch-free.
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "engine/eval/agent.h"
+#include "engine/nav/map_navigator.h"
 #include "engine/nav/reactive_agent.h"
 #include "engine/render/frame.h"
 
@@ -26,12 +33,12 @@ namespace skytopia::policy {
 class MonoDepthAgent : public eval::Agent {
  public:
   /// Throws core::InputError naming `depth_net` when it is not a depth-net file.
-  explicit MonoDepthAgent(const std::string& depth_net);
+  explicit MonoDepthAgent(const std::string& depth_net, bool with_map = false);
   ~MonoDepthAgent() override;
-  std::string name() const override { return "reactive-mono"; }
+  std::string name() const override { return map_ ? "map-mono" : "reactive-mono"; }
   bool uses_seed() const override { return false; }
-  void reset(const eval::Episode&, eval::GoalMode, uint64_t) override {}
-  /// A chunk of eval::kChunkSize equal commands from the predicted depth and the goal vector.
+  void reset(const eval::Episode&, eval::GoalMode, uint64_t) override;
+  /// A chunk of eval::kChunkSize equal commands from the predicted depth and the state.
   std::vector<physics::Command> act(const eval::Observation& observation) override;
   /// The depth plane (metres, 0: nothing within 25.5 m) predicted at the last act.
   const render::Frame& last_depth() const { return depth_; }
@@ -42,6 +49,7 @@ class MonoDepthAgent : public eval::Agent {
   struct Net;
   std::unique_ptr<Net> net_;
   nav::ReactiveOptions options_;
+  std::optional<nav::MapNavigator> map_;
   render::Frame depth_;
 };
 

@@ -7,6 +7,7 @@
 #include "engine/core/json_reader.h"
 #include "engine/eval/goal_follower.h"
 #include "engine/nav/expert_agent.h"
+#include "engine/nav/map_navigator.h"
 #include "engine/nav/reactive_agent.h"
 #include "policy/baselines/baselines.h"
 #include "policy/checkpoint_meta.h"
@@ -19,6 +20,9 @@ namespace {
 
 constexpr const char* kPolicyAgent = "skytopia";
 constexpr const char* kMonoAgent = "reactive-mono";  // its --checkpoint is a depth-net file
+constexpr const char* kMonoMapAgent = "map-mono";    // and so is this one's
+
+bool is_mono(const std::string& name) { return name == kMonoAgent || name == kMonoMapAgent; }
 
 fs::path bundled_depth_net() {
   return fs::path(SKYTOPIA_ASSETS_DIR) / "depth" / (std::string(kMonoAgent) + ".pt");
@@ -73,12 +77,21 @@ const std::vector<AgentInfo>& list() {
          "flies through the free space its view's true depth shows toward the goal vector (no "
          "map, no memory; the depth is a privileged sensor)",
          true},
+        {"map-depth",
+         "maps what its view's true depth shows and plans around it toward the point goal "
+         "(the depth is a privileged sensor)",
+         true},
     };
-    if (fs::is_regular_file(bundled_depth_net()))
+    if (fs::is_regular_file(bundled_depth_net())) {
       builtin.push_back({kMonoAgent,
                          "flies the reactive rule on the depth a learned network sees in its "
                          "camera view (no map, no memory, no privileged input)",
                          false, bundled_depth_net().string()});
+      builtin.push_back({kMonoMapAgent,
+                         "maps the depth a learned network sees in its camera view and plans "
+                         "around it toward the point goal (no privileged input)",
+                         false, bundled_depth_net().string()});
+    }
     // The bundled policy first, as the default; other learned policies after the built-ins.
     a.insert(a.begin() + (bundled ? 1 : 0), builtin.begin(), builtin.end());
     return a;
@@ -98,7 +111,7 @@ void check_agent_name(const std::string& name, const std::string& input) {
   for (const std::string& n : names())
     if (n == name) return;
   const bool flag = input.rfind("--", 0) == 0;
-  if (name == kMonoAgent)
+  if (is_mono(name))
     throw core::InputError(
         input, "'" + name + "' has no depth net: " + bundled_depth_net().string() + " is missing" +
                    (flag ? "; pass --checkpoint FILE from train-depth" : ""));
@@ -114,10 +127,10 @@ void check_agent_name(const std::string& name, const std::string& input) {
 void check_agent(const std::string& name, const AgentOverrides& overrides, const std::string& input,
                  const std::string& checkpoint_input) {
   if (overrides.checkpoint.empty()) return check_agent_name(name, input);
-  if (name != kMonoAgent && !is_method(name)) {
+  if (!is_mono(name) && !is_method(name)) {
     std::string methods;
     for (const char* m : policy::kMethods) methods += std::string(methods.empty() ? "" : ", ") + m;
-    methods += std::string(", ") + kMonoAgent + " with a depth net";
+    methods += std::string(", ") + kMonoAgent + " and " + kMonoMapAgent + " with a depth net";
     throw core::InputError(checkpoint_input, "only learned policies (" + input + " " + methods +
                                                  ") take a checkpoint, not '" + name + "'");
   }
@@ -126,9 +139,10 @@ void check_agent(const std::string& name, const AgentOverrides& overrides, const
 std::unique_ptr<eval::Agent> make_agent(const std::string& name, const scene::Scene& scene,
                                         const AgentOverrides& overrides) {
   check_agent(name, overrides);
-  if (name == kMonoAgent)
+  if (is_mono(name))
     return std::make_unique<policy::MonoDepthAgent>(
-        overrides.checkpoint.empty() ? bundled_depth_net().string() : overrides.checkpoint);
+        overrides.checkpoint.empty() ? bundled_depth_net().string() : overrides.checkpoint,
+        name == kMonoMapAgent);
   if (!overrides.checkpoint.empty()) {
     return policy::baselines::make_learned_agent(
         {.checkpoint = overrides.checkpoint, .rtc_frozen = overrides.rtc_frozen, .method = name});
@@ -136,6 +150,7 @@ std::unique_ptr<eval::Agent> make_agent(const std::string& name, const scene::Sc
   if (name == "expert") return std::make_unique<nav::ExpertAgent>(&scene.sdf);
   if (name == "goal-follower") return std::make_unique<eval::GoalFollowerAgent>();
   if (name == "reactive-depth") return std::make_unique<nav::ReactiveAgent>();
+  if (name == "map-depth") return std::make_unique<nav::MapAgent>();
   for (const AgentInfo& a : list())
     if (a.name == name)
       return policy::baselines::make_learned_agent(

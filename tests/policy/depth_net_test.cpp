@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "engine/core/error.h"
+#include "engine/nav/map_navigator.h"
 #include "engine/nav/reactive_agent.h"
 #include "policy/checkpoint.h"
 #include "policy/dataset.h"
@@ -159,6 +160,19 @@ TEST_F(DepthTraining, TheDepthRuleProbeAndReactiveMonoFlyByThePrediction) {
     EXPECT_FLOAT_EQ(k.vy, c.vy);
     EXPECT_FLOAT_EQ(k.yaw_rate, c.yaw_rate);
   }
+
+  // With a map, the same depth goes to the map navigator, which starts its map at the first view.
+  MonoDepthAgent mapping(out_, /*with_map=*/true);
+  EXPECT_EQ(mapping.name(), "map-mono");
+  mapping.reset({}, eval::GoalMode::kPoint, 0);
+  const physics::Command mapped = mapping.act(obs).front();
+  nav::MapOptions m;
+  m.reactive = o;
+  nav::MapNavigator navigator(m);
+  const physics::Command planned = navigator.command(expected_view, obs);
+  EXPECT_FLOAT_EQ(mapped.vx, planned.vx);
+  EXPECT_FLOAT_EQ(mapped.vy, planned.vy);
+  EXPECT_FLOAT_EQ(mapped.yaw_rate, planned.yaw_rate);
 }
 
 }  // namespace

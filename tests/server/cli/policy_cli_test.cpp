@@ -150,8 +150,8 @@ TEST_F(PolicyCli, TrainsResumesProbesAndFliesTheResult) {
   EXPECT_GT(disagreement, 0.0);  // the labels are the expert's, not what the learner flew
 }
 
-// train-depth holds out a scene, resumes, and its file flies as reactive-mono and feeds the
-// depth-rule probe.
+// train-depth holds out a scene, resumes, and its file flies as reactive-mono and map-mono and
+// feeds the depth-rule probe.
 TEST_F(PolicyCli, TrainsADepthNetThatReactiveMonoFliesBy) {
   const fs::path scenes = dir_ / "scenes";
   skytopia::policy::testing::write_demonstrations(scenes.string(), 10, 40, 0, 5);
@@ -180,6 +180,11 @@ TEST_F(PolicyCli, TrainsADepthNetThatReactiveMonoFliesBy) {
           (dir_ / "mono").string() + "'");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("| reactive-mono |"), std::string::npos) << r.out;
+  r = run("eval --agent map-mono --checkpoint '" + net.string() + "' --episodes '" +
+          episodes.string() + "' --modes point --seeds 0 --max-steps 30 --out '" +
+          (dir_ / "map").string() + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("| map-mono |"), std::string::npos) << r.out;
 
   // What the net sees, beside the view and its true depth: three panels of the view's height.
   const std::string render = "scene render indoor-01 --pose 2,2,1.4,0 --size 64 --out '" +
