@@ -55,21 +55,10 @@ void ExpertAgent::set_path(std::vector<Eigen::Vector3f> path) {
 
 bool ExpertAgent::replan(const Eigen::Vector3f& p) {
   const float z = path_.back().z();
-  Eigen::Vector2f from = p.head<2>();
-  if (!grid_->free_at(from)) {
-    // Inside the inflated margin: head for the nearest free cell within a metre first.
-    const Eigen::Vector2i c = grid_->cell_of(from);
-    const int reach = static_cast<int>(std::ceil(1.f / grid_->cell()));
-    float best = std::numeric_limits<float>::infinity();
-    for (int j = c.y() - reach; j <= c.y() + reach; ++j)
-      for (int i = c.x() - reach; i <= c.x() + reach; ++i)
-        if (grid_->free(i, j) && (grid_->centre(i, j) - p.head<2>()).norm() < best) {
-          best = (grid_->centre(i, j) - p.head<2>()).norm();
-          from = grid_->centre(i, j);
-        }
-    if (!std::isfinite(best)) return false;
-  }
-  const std::optional<Path> plan = plan_path(*grid_, from, path_.back().head<2>());
+  // Inside the inflated margin, it heads for the nearest free cell within a metre first.
+  const std::optional<Eigen::Vector2f> from = nearest_free(*grid_, p.head<2>(), 1.f);
+  if (!from) return false;
+  const std::optional<Path> plan = plan_path(*grid_, *from, path_.back().head<2>());
   if (!plan) return false;
   std::vector<Eigen::Vector3f> path{Eigen::Vector3f(p.x(), p.y(), z)};
   for (const Eigen::Vector2f& q : plan->points)

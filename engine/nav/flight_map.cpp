@@ -93,6 +93,8 @@ void FlightMap::clear(const Eigen::Vector2f& p, float radius) {
     }
 }
 
+void FlightMap::forget() { std::fill(score_.begin(), score_.end(), 0); }
+
 size_t FlightMap::occupied_cells() const {
   return static_cast<size_t>(
       std::count_if(score_.begin(), score_.end(), [](int8_t s) { return s > 0; }));

@@ -43,6 +43,8 @@ class FlightMap {
   /// Marks the cells within `radius` of p as known free (the lowest score): where the drone is,
   /// or a goal known to lie in free space.
   void clear(const Eigen::Vector2f& p, float radius);
+  /// Every cell unseen again.
+  void forget();
 
   int nx() const { return n_; }
   int ny() const { return n_; }

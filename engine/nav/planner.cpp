@@ -232,4 +232,22 @@ std::vector<int32_t> connected_regions(const OccupancyGrid& grid) {
   return label;
 }
 
+std::optional<Eigen::Vector2f> nearest_free(const OccupancyGrid& grid, const Eigen::Vector2f& p,
+                                            float reach) {
+  if (grid.free_at(p)) return p;
+  const Eigen::Vector2i c = grid.cell_of(p);
+  const int cells = static_cast<int>(std::ceil(reach / grid.cell()));
+  std::optional<Eigen::Vector2f> best;
+  float best_distance = std::numeric_limits<float>::infinity();
+  for (int j = c.y() - cells; j <= c.y() + cells; ++j)
+    for (int i = c.x() - cells; i <= c.x() + cells; ++i) {
+      const float d = (grid.centre(i, j) - p).norm();
+      if (grid.free(i, j) && d < best_distance) {
+        best = grid.centre(i, j);
+        best_distance = d;
+      }
+    }
+  return best;
+}
+
 }  // namespace skytopia::nav

@@ -5,6 +5,7 @@
 //   if (p) float geodesic = p->length;
 //   nav::DistanceField d = nav::distance_field(grid, start_cell);  // every reachable cell at once
 //   std::vector<int32_t> region = nav::connected_regions(grid);    // reachability, for the browser
+//   std::optional<Eigen::Vector2f> out = nav::nearest_free(grid, p, 1.f);  // out of the margin
 #pragma once
 
 #include <Eigen/Core>
@@ -59,5 +60,11 @@ std::optional<Path> plan_path(const OccupancyGrid& grid, const Eigen::Vector2f& 
                               const Eigen::Vector2f& goal);
 
 float polyline_length(const std::vector<Eigen::Vector2f>& points);
+
+/// The centre of the free cell nearest to p among those within `reach` metres of p's cell in x
+/// and in y (p itself when its cell is free), or nullopt when there is none: where a drone inside
+/// the inflated margin heads first.
+std::optional<Eigen::Vector2f> nearest_free(const OccupancyGrid& grid, const Eigen::Vector2f& p,
+                                            float reach);
 
 }  // namespace skytopia::nav

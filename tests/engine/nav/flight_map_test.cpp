@@ -64,7 +64,7 @@ TEST(FlightMap, AStrayPointFadesWhenItIsSeenThroughOftenEnough) {
   EXPECT_TRUE(occupied_at(map, {2.5f, 0.f}));
 }
 
-TEST(FlightMap, ClearedCellsAreKnownFree) {
+TEST(FlightMap, ClearedCellsAreKnownFreeAndAForgottenMapIsUnseen) {
   FlightMap map({0, 0}, 5.f);
   map.add_view(wall_ahead(2.f, 0.5f), {0, 0}, 0.f, kHalfFov);
   map.clear({2.f, 0.f}, 0.25f);
@@ -72,6 +72,9 @@ TEST(FlightMap, ClearedCellsAreKnownFree) {
   EXPECT_EQ(score_at(map, {2.f, 0.2f}), FlightMapOptions{}.min_score);
   EXPECT_TRUE(occupied_at(map, {2.f, 0.4f}));
   map.clear({50.f, 0.f}, 1.f);  // outside the map: nothing to clear
+  map.forget();
+  EXPECT_EQ(map.occupied_cells(), 0u);
+  EXPECT_EQ(score_at(map, {2.f, 0.2f}), 0);
 }
 
 TEST(FlightMap, ItsGridKeepsClearOfSeenSurfacesAndPlansAroundThem) {

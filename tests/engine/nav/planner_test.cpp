@@ -248,5 +248,20 @@ TEST(Planner, PolylineLength) {
   EXPECT_FLOAT_EQ(polyline_length({{0.f, 0.f}, {3.f, 4.f}, {3.f, 0.f}}), 9.f);
 }
 
+TEST(Planner, NearestFreeIsTheClosestFreeCellWithinReach) {
+  const OccupancyGrid grid = grid_from({
+      "#####",
+      "###..",
+      "#####",
+  });
+  // From the blocked cell (1, 1), the free (3, 1) is 1 m away: out of a 0.5 m reach.
+  EXPECT_FALSE(nearest_free(grid, {0.5f, 0.5f}, 0.5f));
+  const std::optional<Eigen::Vector2f> out = nearest_free(grid, {0.6f, 0.5f}, 1.f);
+  ASSERT_TRUE(out);
+  EXPECT_TRUE(out->isApprox(Eigen::Vector2f(1.5f, 0.5f)));
+  // A free point is its own answer.
+  EXPECT_TRUE(nearest_free(grid, {1.9f, 0.4f}, 1.f)->isApprox(Eigen::Vector2f(1.9f, 0.4f)));
+}
+
 }  // namespace
 }  // namespace skytopia::nav
