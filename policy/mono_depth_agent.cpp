@@ -32,6 +32,10 @@ void MonoDepthAgent::reset(const eval::Episode&, eval::GoalMode, uint64_t) {
 
 MonoDepthAgent::~MonoDepthAgent() = default;
 
+std::optional<render::Frame> MonoDepthAgent::picture() const {
+  return map_ ? map_->picture() : std::nullopt;
+}
+
 render::Frame MonoDepthAgent::see(const render::Frame& view) {
   const int s = net_->net->config.image_size;
   resize_to_unit(view, s, net_->view.data());

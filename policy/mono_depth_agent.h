@@ -40,6 +40,8 @@ class MonoDepthAgent : public eval::Agent {
   void reset(const eval::Episode&, eval::GoalMode, uint64_t) override;
   /// A chunk of eval::kChunkSize equal commands from the predicted depth and the state.
   std::vector<physics::Command> act(const eval::Observation& observation) override;
+  /// map-mono's map, track and plan (nav::MapNavigator::picture); nullopt for reactive-mono.
+  std::optional<render::Frame> picture() const override;
   /// The depth plane (metres, 0: nothing within 25.5 m) predicted at the last act.
   const render::Frame& last_depth() const { return depth_; }
   /// The network's depth of `view` (any size) as an S×S frame, the way act() sees it.

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The monocular depth agent from an empty scene cache: expert flights (whose depth planes are the
 # targets), the depth network, its depth-rule probe on held-out scenes, and reactive-mono flown
-# beside goal-follower on OOD episodes. Every stage resumes (collect skips closed shards,
+# beside goal-follower on OOD episodes; then map-mono and map-depth, which plan on a map of what
+# they saw. Every stage resumes (collect skips closed shards,
 # train-depth resumes from its file). Run it in the background with a log, e.g.
 #   setsid nohup bash scripts/mono_depth.sh all > runs/depth/mono_depth.log 2>&1 &
 set -euo pipefail
@@ -18,12 +19,14 @@ Stages (in this order; each needs the ones above it):
   eval     reactive-mono and goal-follower on EPISODES (default: the OOD benchmark), MODES,
            seed 0 (neither draws from its seed), into RUNS/eval_monoTAG and RUNS/eval_gfTAG,
            as SHARDS parallel shards merged into RUNS/eval_*TAG/table
+  map      map-mono (on RUNS/depth.pt), map-depth and goal-follower the same way, into
+           RUNS/eval_mapmonoTAG, RUNS/eval_mapdepthTAG and RUNS/eval_gfTAG; MODES [point]
   bundle   RUNS/depth.pt as assets/depth/reactive-mono.pt, with its sidecar
   all      data, depth, probe, eval
 
 Environment (defaults in brackets):
   SKYTOPIA [build/dev/bin/skytopia]  DATA [data/vision]  RUNS [runs/depth]  PER_SCENE [2]
-  DART [0.3]  STEPS [3000]  MODES [free]  EPISODES [the benchmark]  SHARD_OF [1/1: all runs;
+  DART [0.3]  STEPS [3000]  MODES [free; point for map]  EPISODES [the benchmark]  SHARD_OF [1/1: all runs;
   I/N flies the runs r with r mod N = I]  SHARDS [2]  TAG []
 
 At the rates of docs/data.md, 178 flights take about 40 minutes and 3000 steps about 15.
@@ -36,7 +39,7 @@ RUNS=${RUNS:-runs/depth}
 PER_SCENE=${PER_SCENE:-2}
 DART=${DART:-0.3}
 STEPS=${STEPS:-3000}
-MODES=${MODES:-free}
+MODES=${MODES:-}
 EPISODES=${EPISODES:-}
 SHARD_OF=${SHARD_OF:-}
 SHARDS=${SHARDS:-2}
@@ -84,10 +87,20 @@ fly() {
 }
 
 stage_eval() {
+  MODES=${MODES:-free}
   stage "eval: reactive-mono and goal-follower, $MODES"
   mkdir -p "$RUNS/eval_mono$TAG" "$RUNS/eval_gf$TAG"
   fly reactive-mono "$RUNS/eval_mono$TAG" --checkpoint "$RUNS/depth.pt"
   fly goal-follower "$RUNS/eval_gf$TAG"
+}
+
+stage_map() {
+  MODES=${MODES:-point}
+  stage "map: map-mono, map-depth and goal-follower, $MODES"
+  mkdir -p "$RUNS/eval_mapmono$TAG" "$RUNS/eval_mapdepth$TAG" "$RUNS/eval_gf$TAG"
+  fly map-mono "$RUNS/eval_mapmono$TAG" --checkpoint "$RUNS/depth.pt"
+  fly goal-follower "$RUNS/eval_gf$TAG"
+  fly map-depth "$RUNS/eval_mapdepth$TAG"
 }
 
 stage_bundle() {
@@ -99,7 +112,7 @@ stage_bundle() {
 [ $# -gt 0 ] || { usage; exit 2; }
 for s in "$@"; do
   case "$s" in
-    data | depth | probe | eval | bundle) "stage_$s" ;;
+    data | depth | probe | eval | map | bundle) "stage_$s" ;;
     all) stage_data; stage_depth; stage_probe; stage_eval ;;
     -h | --help) usage ;;
     *) echo "mono_depth: unknown stage '$s'" >&2; usage >&2; exit 2 ;;

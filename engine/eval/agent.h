@@ -67,6 +67,9 @@ class Agent {
   virtual void reset(const Episode& episode, GoalMode mode, uint64_t seed) = 0;
   /// The next commands, at least one. The runner executes all of them before asking again.
   virtual std::vector<physics::Command> act(const Observation& observation) = 0;
+  /// What the agent made of its last flight, as a picture (a map agent's map and track), or
+  /// nullopt for agents that keep nothing to show: `eval --pictures` writes it beside the results.
+  virtual std::optional<render::Frame> picture() const { return std::nullopt; }
 };
 
 }  // namespace skytopia::eval

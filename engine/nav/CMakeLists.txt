@@ -12,6 +12,7 @@ add_library(skytopia_nav
   reactive_agent.cpp
   flight_map.cpp
   map_navigator.cpp
+  map_picture.cpp
   scene_cache.cpp
   waypoint_tracker.cpp
 )

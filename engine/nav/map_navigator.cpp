@@ -4,12 +4,19 @@
 #include <cmath>
 
 #include "engine/core/error.h"
+#include "engine/nav/map_picture.h"
 
 namespace skytopia::nav {
 
 void MapNavigator::reset() {
   map_.reset();
   plan_.reset();
+  track_.clear();
+}
+
+std::optional<render::Frame> MapNavigator::picture() const {
+  if (!map_) return std::nullopt;
+  return map_picture(*map_, track_, plan_);
 }
 
 Eigen::Vector2f point_along(const Path& path, float distance) {
@@ -24,12 +31,23 @@ Eigen::Vector2f point_along(const Path& path, float distance) {
 }
 
 // The point the rule flies at: a lookahead along the plan on the most cautious inflation that
-// finds one, else the goal itself (the map's origin).
+// finds one, from the nearest cell outside its margin; else the goal itself (the map's origin),
+// on a map forgotten.
 Eigen::Vector2f MapNavigator::target(const Eigen::Vector2f& position) {
   for (const float inflation : options_.inflations) {
-    plan_ = plan_path(map_->grid(inflation), position, Eigen::Vector2f::Zero());
-    if (plan_) return point_along(*plan_, options_.lookahead);
+    const OccupancyGrid grid = map_->grid(inflation);
+    const std::optional<Eigen::Vector2f> from = nearest_free(grid, position, options_.escape);
+    if (!from) continue;
+    plan_ = plan_path(grid, *from, Eigen::Vector2f::Zero());
+    if (!plan_) continue;
+    if (plan_->points.front() != position) {  // inside the margin: out of it first
+      plan_->points.insert(plan_->points.begin(), position);
+      plan_->length = polyline_length(plan_->points);
+    }
+    return point_along(*plan_, options_.lookahead);
   }
+  // The goal is reachable by construction, so a map that shuts the drone in is wrong: start anew.
+  map_->forget();
   return Eigen::Vector2f::Zero();
 }
 
@@ -51,6 +69,7 @@ physics::Command MapNavigator::command(const render::Frame& view, const eval::Ob
     map_.emplace(Eigen::Vector2f::Zero(), position.norm() + options_.extent_margin, options_.map);
     map_->clear(Eigen::Vector2f::Zero(), options_.known_free);
   }
+  track_.push_back(position);
   map_->add_view(points, position, yaw, half_fov);
   map_->clear(position, options_.known_free);
   const Eigen::Vector2f ahead = Eigen::Rotation2Df(-yaw) * (target(position) - position);

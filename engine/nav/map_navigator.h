@@ -7,8 +7,13 @@
 //   nav::MapNavigator navigator;                            // one per flight: reset() between
 //   physics::Command c = navigator.command(view, observation);  // view: any frame with depth
 //   const nav::FlightMap* seen = navigator.map();            // null until the first point goal
+//   std::optional<render::Frame> picture = navigator.picture();  // the map, track and plan
 //
 //   nav::MapAgent agent;   // eval, serve and compare know it as "map-depth": the true depth
+//
+// It plans with the widest margin from seen surfaces that finds a path, narrowing it in turn
+// (`inflations`). When none does, the map must be wrong, since every goal is reachable, and it
+// is forgotten.
 //
 // It reads only the observation's state: in point-goal mode the body-frame goal vector and the
 // attitude give its position relative to the goal, so its map is anchored at the goal (a GPS-like
@@ -32,9 +37,11 @@ struct MapOptions {
   ReactiveOptions reactive;
   FlightMapOptions map;
   float extent_margin = 12.f;  ///< m of map beyond the start's distance to the goal
-  std::array<float, 2> inflations = {0.35f, 0.2f};  ///< m kept from seen surfaces, tried in turn
-  float lookahead = 1.5f;   ///< m along the plan to the point the rule flies at
+  std::array<float, 3> inflations = {0.35f, 0.2f,
+                                     0.1f};  ///< m kept from seen surfaces, tried in turn
+  float lookahead = 1.5f;                    ///< m along the plan to the point the rule flies at
   float known_free = 0.2f;  ///< m around the drone, and around the goal, known to be free
+  float escape = 1.f;       ///< m searched for a way out when the drone is inside the margin
 };
 
 class MapNavigator {
@@ -48,6 +55,10 @@ class MapNavigator {
   const FlightMap* map() const { return map_ ? &*map_ : nullptr; }
   /// The last plan, from the drone to the goal (nullopt when none was found).
   const std::optional<Path>& plan() const { return plan_; }
+  /// Where the drone was at each point-goal query, in the map's frame.
+  const std::vector<Eigen::Vector2f>& track() const { return track_; }
+  /// The map, the track and the plan as nav::map_picture draws them; nullopt without a map.
+  std::optional<render::Frame> picture() const;
 
  private:
   Eigen::Vector2f target(const Eigen::Vector2f& position);
@@ -55,6 +66,7 @@ class MapNavigator {
   MapOptions options_;
   std::optional<FlightMap> map_;
   std::optional<Path> plan_;
+  std::vector<Eigen::Vector2f> track_;
 };
 
 /// The point `distance` along `path` (its end when it is shorter).
@@ -69,6 +81,7 @@ class MapAgent : public eval::Agent {
   void reset(const eval::Episode&, eval::GoalMode, uint64_t) override { navigator_.reset(); }
   /// A chunk of eval::kChunkSize equal commands, from the view's true depth and the state.
   std::vector<physics::Command> act(const eval::Observation& observation) override;
+  std::optional<render::Frame> picture() const override { return navigator_.picture(); }
   const MapNavigator& navigator() const { return navigator_; }
 
  private:

@@ -14,6 +14,7 @@
 #include "engine/eval/evaluation.h"
 #include "engine/eval/results_table.h"
 #include "engine/nav/episode_sampler.h"
+#include "engine/render/image_io.h"
 #include "engine/render/renderer.h"
 #include "engine/scene/catalogue.h"
 #include "engine/scene/scene_folder.h"
@@ -56,6 +57,7 @@ struct EvalArgs {
   std::string workers;  ///< "dds": hand the runs to `skytopia worker`s; empty: fly them here
   std::string vehicle;  ///< "dds:NAME": fly a sim-node's vehicle; empty: simulate one here
   bool fly_every_seed = false;  ///< fly every seed even when the agent draws nothing from it
+  bool pictures = false;        ///< write Agent::picture() beside each episode's JSON
   int domain = 0;
   double worker_timeout_s = 5.0;
   double worker_wait_s = 120.0;
@@ -65,6 +67,14 @@ void write_result(const std::string& out, const eval::EpisodeResult& r, const st
   const std::string path = agents::result_path(out, r);
   fs::create_directories(fs::path(path).parent_path());
   core::write_text_atomic(path, json);
+}
+
+// The agent's picture of its flight, as PNG beside the episode's JSON; nothing for agents without.
+void write_picture(const std::string& out, const eval::EpisodeResult& r, const eval::Agent& agent) {
+  const std::optional<render::Frame> picture = agent.picture();
+  if (!picture) return;
+  fs::path path = agents::result_path(out, r);
+  render::write_png(*picture, path.replace_extension(".png").string());
 }
 
 std::vector<uint64_t> parse_seeds(const std::string& text) {
@@ -83,6 +93,8 @@ std::string check_flags(const EvalArgs& a, const agents::AgentOverrides& overrid
   if (!a.workers.empty() && a.workers != "dds")
     throw core::InputError("--workers", "'" + a.workers + "' is not dds");
   if (!a.workers.empty()) dds::check_domain(a.domain, "--domain");
+  if (!a.workers.empty() && a.pictures)
+    throw core::InputError("--pictures", "the workers keep their agents: not with --workers");
   std::string vehicle;
   if (!a.vehicle.empty()) {
     vehicle = dds::parse_vehicle(a.vehicle, "--vehicle");
@@ -159,6 +171,7 @@ void fly_here(const EvalArgs& a, const std::vector<agents::RunSpec>& runs,
     try {
       eval::EpisodeResult result = cache.fly(run, *agent);
       write_result(a.out, result, eval::format_episode_result(result));
+      if (a.pictures) write_picture(a.out, result, *agent);
       if (seedless) flown.emplace(key, result);
       out->results.push_back(std::move(result));
     } catch (const core::InputError& e) {
@@ -338,6 +351,9 @@ void add_eval_command(CLI::App& app) {
   e->add_flag("--fly-every-seed", ea.fly_every_seed,
               "Fly every seed even for an agent that draws nothing from it (expert, BC, ACT, "
               "ViNT, NavMorph, w/ RH), whose later seeds are otherwise copied from the first");
+  e->add_flag("--pictures", ea.pictures,
+              "Write a PNG beside each episode's JSON of what the agent built in flight: the map, "
+              "track and plan of map-depth and map-mono");
   e->add_option("--domain", ea.domain, "DDS domain of the workers or the vehicle")
       ->check(CLI::Range(0, 230))
       ->capture_default_str();

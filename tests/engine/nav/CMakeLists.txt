@@ -10,3 +10,4 @@ sky_test(scene_cache_test SOURCES scene_cache_test.cpp LIBS skytopia_nav skytopi
 sky_test(reactive_agent_test SOURCES reactive_agent_test.cpp LIBS skytopia_nav skytopia_eval skytopia_scene LABELS unit)
 sky_test(flight_map_test SOURCES flight_map_test.cpp LIBS skytopia_nav LABELS unit)
 sky_test(map_navigator_test SOURCES map_navigator_test.cpp LIBS skytopia_nav skytopia_eval skytopia_scene LABELS unit)
+sky_test(map_picture_test SOURCES map_picture_test.cpp LIBS skytopia_nav LABELS unit)

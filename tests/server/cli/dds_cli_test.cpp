@@ -61,6 +61,7 @@ TEST_F(DdsCli, BadArgumentsExitTwoNamingThem) {
   expect_bad_input(eval_args("x") + " --vehicle ros:drone", "--vehicle");
   expect_bad_input(eval_args("x") + " --vehicle dds:9lives", "--vehicle");
   expect_bad_input(eval_args("x") + " --workers dds --vehicle dds:a", "--vehicle");
+  expect_bad_input(eval_args("x") + " --workers dds --pictures", "--pictures");
   expect_bad_input("sim-node --name no/slash", "--name");
   expect_bad_input("worker --domain 231", "--domain");
   expect_bad_input("serve --vehicle udp:x --port 0", "--vehicle");

@@ -181,10 +181,14 @@ TEST_F(PolicyCli, TrainsADepthNetThatReactiveMonoFliesBy) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("| reactive-mono |"), std::string::npos) << r.out;
   r = run("eval --agent map-mono --checkpoint '" + net.string() + "' --episodes '" +
-          episodes.string() + "' --modes point --seeds 0 --max-steps 30 --out '" +
+          episodes.string() + "' --modes point --seeds 0 --max-steps 30 --pictures --out '" +
           (dir_ / "map").string() + "'");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("| map-mono |"), std::string::npos) << r.out;
+  size_t pictures = 0;  // its map beside each episode's results
+  for (const fs::directory_entry& e : fs::recursive_directory_iterator(dir_ / "map"))
+    if (e.path().extension() == ".png") ++pictures;
+  EXPECT_EQ(pictures, 1u);
 
   // What the net sees, beside the view and its true depth: three panels of the view's height.
   const std::string render = "scene render indoor-01 --pose 2,2,1.4,0 --size 64 --out '" +
