@@ -41,11 +41,11 @@ class Canvas {
         frame_(render::Frame::sized((w.i1 - w.i0 + 1) * scale, (w.j1 - w.j0 + 1) * scale, false,
                                     false)) {}
   // Fills cell (i, j), north (larger j) up.
-  void cell(int i, int j, const Rgb& c, int inset = 0) {
+  void cell(int i, int j, const Rgb& c) {
     if (i < w_.i0 || i > w_.i1 || j < w_.j0 || j > w_.j1) return;
     const int x0 = (i - w_.i0) * scale_, y0 = (w_.j1 - j) * scale_;
-    for (int y = y0 + inset; y < y0 + scale_ - inset; ++y)
-      for (int x = x0 + inset; x < x0 + scale_ - inset; ++x)
+    for (int y = y0; y < y0 + scale_; ++y)
+      for (int x = x0; x < x0 + scale_; ++x)
         std::copy(c.begin(), c.end(),
                   frame_.rgb.begin() + (static_cast<size_t>(y) * frame_.width + x) * 3);
   }
@@ -57,7 +57,7 @@ class Canvas {
       for (int s = 0; s <= steps; ++s) {
         const Eigen::Vector2i q = map.cell_of(points[k - 1] + (points[k] - points[k - 1]) *
                                                                   (static_cast<float>(s) / steps));
-        cell(q.x(), q.y(), c, scale_ / 3);
+        cell(q.x(), q.y(), c);
       }
     }
   }
