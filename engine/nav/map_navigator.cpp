@@ -24,7 +24,7 @@ Eigen::Vector2f point_along(const Path& path, float distance) {
   for (size_t i = 1; i < path.points.size(); ++i) {
     const Eigen::Vector2f leg = path.points[i] - path.points[i - 1];
     const float length = leg.norm();
-    if (distance <= length) return path.points[i - 1] + leg * (distance / length);
+    if (length > 0.f && distance <= length) return path.points[i - 1] + leg * (distance / length);
     distance -= length;
   }
   return path.points.back();

@@ -37,9 +37,9 @@ struct MapOptions {
   ReactiveOptions reactive;
   FlightMapOptions map;
   float extent_margin = 12.f;  ///< m of map beyond the start's distance to the goal
-  std::array<float, 3> inflations = {0.35f, 0.2f,
-                                     0.1f};  ///< m kept from seen surfaces, tried in turn
-  float lookahead = 1.5f;                    ///< m along the plan to the point the rule flies at
+  /// m kept from seen surfaces, tried in turn until one finds a path
+  std::array<float, 3> inflations = {0.35f, 0.2f, 0.1f};
+  float lookahead = 1.5f;   ///< m along the plan to the point the rule flies at
   float known_free = 0.2f;  ///< m around the drone, and around the goal, known to be free
   float escape = 1.f;       ///< m searched for a way out when the drone is inside the margin
 };

@@ -7,10 +7,9 @@
 
 #include <cmath>
 
-#include "engine/core/error.h"
 #include "engine/eval/episode_runner.h"
 #include "tests/engine/eval/eval_test_util.h"
-#include "tests/engine/nav/sdf_depth_renderer.h"
+#include "tests/engine/nav/depth_testing.h"
 
 namespace skytopia::nav {
 namespace {
@@ -104,10 +103,7 @@ TEST(MapAgent, FindsItsWayRoundAWallThatTheReactiveRuleStaysCaughtIn) {
   const Eigen::Vector2i back = map.cell_of(Eigen::Vector2f(5.6f, 5.f) - Eigen::Vector2f(8.5f, 5.f));
   EXPECT_TRUE(map.occupied(back.x(), back.y()));
 
-  eval::Observation no_depth;
-  render::Frame colour_only = render::Frame::sized(8, 8, false, false);
-  no_depth.image = &colour_only;
-  EXPECT_THROW(mapping.act(no_depth), core::InternalError);
+  EXPECT_TRUE(testing::refuses_views_without_depth(mapping));
 }
 
 }  // namespace

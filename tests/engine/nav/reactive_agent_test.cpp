@@ -11,7 +11,7 @@
 #include "engine/eval/episode_runner.h"
 #include "engine/eval/goal_follower.h"
 #include "tests/engine/eval/eval_test_util.h"
-#include "tests/engine/nav/sdf_depth_renderer.h"
+#include "tests/engine/nav/depth_testing.h"
 
 namespace skytopia::nav {
 namespace {
@@ -118,10 +118,7 @@ TEST(ReactiveAgent, FliesAroundAPillarThatTheGoalFollowerHits) {
   } remote;
   EXPECT_THROW(runner.run(e, seeing, eval::GoalMode::kPoint, 0, {}, &remote), core::InputError);
 
-  eval::Observation no_depth;
-  render::Frame colour_only = render::Frame::sized(8, 8, false, false);
-  no_depth.image = &colour_only;
-  EXPECT_THROW(seeing.act(no_depth), core::InternalError);
+  EXPECT_TRUE(testing::refuses_views_without_depth(seeing));
 }
 
 }  // namespace

@@ -1,13 +1,17 @@
-// A renderer of depth alone for the navigators' tests: each pixel's ray is marched through the
-// scene's SDF, so a test scene needs no Gaussians.
+// Helpers for the tests of the agents that fly by depth: a renderer of depth alone, whose rays are
+// marched through the scene's SDF so that a test scene needs no Gaussians, and the check that an
+// agent refuses a view without its depth plane.
 //
 //   nav::testing::SdfDepthRenderer renderer(scene);
 //   eval::EpisodeRunner runner(scene, &renderer, options);
+//   EXPECT_TRUE(nav::testing::refuses_views_without_depth(agent));
 #pragma once
 
 #include <algorithm>
 #include <string>
 
+#include "engine/core/error.h"
+#include "engine/eval/agent.h"
 #include "engine/render/renderer.h"
 #include "engine/scene/scene_folder.h"
 
@@ -44,5 +48,18 @@ class SdfDepthRenderer : public render::Renderer {
  private:
   const scene::Scene& scene_;
 };
+
+/// Whether `agent` refuses a view that carries no depth plane, as an internal error.
+inline bool refuses_views_without_depth(eval::Agent& agent) {
+  render::Frame colour_only = render::Frame::sized(8, 8, false, false);
+  eval::Observation obs;
+  obs.image = &colour_only;
+  try {
+    agent.act(obs);
+  } catch (const core::InternalError&) {
+    return true;
+  }
+  return false;
+}
 
 }  // namespace skytopia::nav::testing
