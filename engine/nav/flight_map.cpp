@@ -18,12 +18,7 @@ FlightMap::FlightMap(const Eigen::Vector2f& centre, float half_extent, FlightMap
 }
 
 Eigen::Vector2i FlightMap::cell_of(const Eigen::Vector2f& p) const {
-  const auto axis = [&](float v, float org) {
-    const double u = std::floor((static_cast<double>(v) - org) / options_.cell + 0.5);
-    if (std::isnan(u)) return -1;
-    return static_cast<int>(std::clamp(u, -1.0, static_cast<double>(n_)));
-  };
-  return {axis(p.x(), origin_.x()), axis(p.y(), origin_.y())};
+  return nearest_cell(p, origin_, options_.cell, n_, n_);
 }
 
 void FlightMap::add(const Eigen::Vector2i& c, int delta) {
@@ -100,13 +95,20 @@ size_t FlightMap::occupied_cells() const {
       std::count_if(score_.begin(), score_.end(), [](int8_t s) { return s > 0; }));
 }
 
-OccupancyGrid FlightMap::grid(float inflation) const {
+std::vector<float> FlightMap::clearance() const {
   std::vector<float> d(score_.size(), scene::kEdtFar);
   for (size_t c = 0; c < score_.size(); ++c)
     if (score_[c] > 0) d[c] = 0.f;
   scene::squared_distance_transform(&d, {n_, n_, 1}, /*threads=*/1);
   for (float& v : d) v = std::max(0.f, (std::sqrt(v) - 0.5f) * options_.cell);
-  return OccupancyGrid(origin_, options_.cell, n_, n_, std::move(d), inflation);
+  return d;
+}
+
+OccupancyGrid FlightMap::grid(float inflation) const { return grid(clearance(), inflation); }
+
+OccupancyGrid FlightMap::grid(std::vector<float> clearance, float inflation) const {
+  SKY_DEMAND(clearance.size() == score_.size());
+  return OccupancyGrid(origin_, options_.cell, n_, n_, std::move(clearance), inflation);
 }
 
 }  // namespace skytopia::nav

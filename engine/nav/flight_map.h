@@ -58,9 +58,12 @@ class FlightMap {
   bool occupied(int i, int j) const { return inside(i, j) && score(i, j) > 0; }
   size_t occupied_cells() const;
 
-  /// The map as a planning grid: a cell's clearance is its distance to the nearest occupied
-  /// cell's edge, so unseen cells are free and the search is optimistic about them.
+  /// Each cell's distance to the nearest occupied cell's edge ([ny][nx], metres).
+  std::vector<float> clearance() const;
+  /// The map as a planning grid on that clearance, so unseen cells are free and the search is
+  /// optimistic about them. The second form takes clearance() computed once for several margins.
   OccupancyGrid grid(float inflation) const;
+  OccupancyGrid grid(std::vector<float> clearance, float inflation) const;
 
  private:
   void add(const Eigen::Vector2i& c, int delta);

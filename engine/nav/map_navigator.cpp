@@ -34,8 +34,9 @@ Eigen::Vector2f point_along(const Path& path, float distance) {
 // finds one, from the nearest cell outside its margin; else the goal itself (the map's origin),
 // on a map forgotten.
 Eigen::Vector2f MapNavigator::target(const Eigen::Vector2f& position) {
+  const std::vector<float> clearance = map_->clearance();
   for (const float inflation : options_.inflations) {
-    const OccupancyGrid grid = map_->grid(inflation);
+    const OccupancyGrid grid = map_->grid(clearance, inflation);
     const std::optional<Eigen::Vector2f> from = nearest_free(grid, position, options_.escape);
     if (!from) continue;
     plan_ = plan_path(grid, *from, Eigen::Vector2f::Zero());

@@ -40,15 +40,20 @@ OccupancyGrid::OccupancyGrid(Eigen::Vector2f origin, float cell, int nx, int ny,
   for (size_t c = 0; c < clearance_.size(); ++c) free_[c] = clearance_[c] >= inflation ? 1 : 0;
 }
 
-Eigen::Vector2i OccupancyGrid::cell_of(const Eigen::Vector2f& p) const {
+Eigen::Vector2i nearest_cell(const Eigen::Vector2f& p, const Eigen::Vector2f& origin, float cell,
+                             int nx, int ny) {
   // Clamped to a range well outside the grid so that far-away or non-finite points land on some
   // cell that `inside` rejects, instead of overflowing the integer conversion.
   const auto axis = [&](float v, float org, int n) {
-    const double u = std::floor((static_cast<double>(v) - org) / cell_ + 0.5);
+    const double u = std::floor((static_cast<double>(v) - org) / cell + 0.5);
     if (std::isnan(u)) return -1;
     return static_cast<int>(std::clamp(u, -1.0, static_cast<double>(n)));
   };
-  return {axis(p.x(), origin_.x(), nx_), axis(p.y(), origin_.y(), ny_)};
+  return {axis(p.x(), origin.x(), nx), axis(p.y(), origin.y(), ny)};
+}
+
+Eigen::Vector2i OccupancyGrid::cell_of(const Eigen::Vector2f& p) const {
+  return nearest_cell(p, origin_, cell_, nx_, ny_);
 }
 
 bool OccupancyGrid::free_at(const Eigen::Vector2f& p) const {

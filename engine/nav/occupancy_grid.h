@@ -24,6 +24,12 @@ namespace skytopia::nav {
 /// Body radius (0.1 m) plus a 0.15 m margin.
 inline constexpr float kDefaultInflation = 0.25f;
 
+/// The cell (i, j) of an nx × ny grid of `cell` metres, whose cell (0, 0) is centred at `origin`,
+/// whose centre is nearest to p. Far-away or non-finite points land on a cell just outside the
+/// grid (-1 or n on an axis), never on an overflowed integer.
+Eigen::Vector2i nearest_cell(const Eigen::Vector2f& p, const Eigen::Vector2f& origin, float cell,
+                             int nx, int ny);
+
 class OccupancyGrid {
  public:
   OccupancyGrid() = default;
