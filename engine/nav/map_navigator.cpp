@@ -19,6 +19,10 @@ std::optional<render::Frame> MapNavigator::picture() const {
   return map_picture(*map_, track_, plan_);
 }
 
+Eigen::Quaternionf observed_attitude(const eval::Observation& obs) {
+  return Eigen::Quaternionf(obs.state[9], obs.state[10], obs.state[11], obs.state[12]).normalized();
+}
+
 Eigen::Vector2f point_along(const Path& path, float distance) {
   SKY_DEMAND(!path.points.empty());
   for (size_t i = 1; i < path.points.size(); ++i) {
@@ -52,14 +56,10 @@ Eigen::Vector2f MapNavigator::target(const Eigen::Vector2f& position) {
   return Eigen::Vector2f::Zero();
 }
 
-physics::Command MapNavigator::command(const render::Frame& view, const eval::Observation& obs) {
-  const ReactiveOptions& r = options_.reactive;
-  const Eigen::Quaternionf attitude =
-      Eigen::Quaternionf(obs.state[9], obs.state[10], obs.state[11], obs.state[12]).normalized();
-  const std::vector<Eigen::Vector2f> points = obstacle_points(view, attitude, r);
-  const float half_fov = std::atan(r.camera.tan_half_fov_x());
-  if (!obs.point_goal) return reactive_command(points, std::nullopt, half_fov, r);
-
+std::optional<Eigen::Vector2f> MapNavigator::aim(const std::vector<Eigen::Vector2f>& points,
+                                                 const eval::Observation& obs) {
+  if (!obs.point_goal) return std::nullopt;
+  const Eigen::Quaternionf attitude = observed_attitude(obs);
   // The goal is the origin, so the drone sits at minus the goal vector turned into the world.
   const Eigen::Vector3f goal_in_world =
       attitude * Eigen::Vector3f(obs.state[6], obs.state[7], obs.state[8]);
@@ -71,10 +71,15 @@ physics::Command MapNavigator::command(const render::Frame& view, const eval::Ob
     map_->clear(Eigen::Vector2f::Zero(), options_.known_free);
   }
   track_.push_back(position);
-  map_->add_view(points, position, yaw, half_fov);
+  map_->add_view(points, position, yaw, std::atan(options_.reactive.camera.tan_half_fov_x()));
   map_->clear(position, options_.known_free);
-  const Eigen::Vector2f ahead = Eigen::Rotation2Df(-yaw) * (target(position) - position);
-  return reactive_command(points, ahead, half_fov, r);
+  return Eigen::Rotation2Df(-yaw) * (target(position) - position);
+}
+
+physics::Command MapNavigator::command(const render::Frame& view, const eval::Observation& obs) {
+  const ReactiveOptions& r = options_.reactive;
+  const std::vector<Eigen::Vector2f> points = obstacle_points(view, observed_attitude(obs), r);
+  return reactive_command(points, aim(points, obs), std::atan(r.camera.tan_half_fov_x()), r);
 }
 
 std::vector<physics::Command> MapAgent::act(const eval::Observation& obs) {

@@ -51,6 +51,12 @@ class MapNavigator {
   void reset();
   /// The command for `obs` on the depth plane of `view` (the true depth, or a predicted one).
   physics::Command command(const render::Frame& view, const eval::Observation& obs);
+  /// Adds the obstacle points of a view (nav::obstacle_points) to the map and returns where to
+  /// fly: the level body-frame vector (x forward, y left, m) to the point `lookahead` along the
+  /// plan. nullopt without a point goal, as there is then no position to map from. command() is
+  /// the reactive rule toward it.
+  std::optional<Eigen::Vector2f> aim(const std::vector<Eigen::Vector2f>& points,
+                                     const eval::Observation& obs);
   /// The map so far, in the goal-centred world frame; null before the first point-goal query.
   const FlightMap* map() const { return map_ ? &*map_ : nullptr; }
   /// The last plan, from the drone to the goal (nullopt when none was found).
@@ -68,6 +74,9 @@ class MapNavigator {
   std::optional<Path> plan_;
   std::vector<Eigen::Vector2f> track_;
 };
+
+/// The attitude quaternion of the observation's state (w, x, y, z at 9..12), normalised.
+Eigen::Quaternionf observed_attitude(const eval::Observation& obs);
 
 /// The point `distance` along `path` (its end when it is shorter).
 Eigen::Vector2f point_along(const Path& path, float distance);
