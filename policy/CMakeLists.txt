@@ -9,6 +9,7 @@ add_library(skytopia_policy_files STATIC
   flops.cpp
   checkpoint_meta.cpp
   reactive_labels.cpp
+  subgoal_vectors.cpp
 )
 target_link_libraries(skytopia_policy_files
   PUBLIC skytopia_core skytopia_eval skytopia_nav skytopia_render nlohmann_json::nlohmann_json)

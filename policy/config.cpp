@@ -141,6 +141,8 @@ void train_fields(Visitor& v, TrainConfig* t) {
   v.number("goal_ahead_max_s", &t->goal_ahead_max_s, 0.02, 60);
   v.text("goal_views", &t->goal_views);
   v.text("labels", &t->labels);
+  v.text("goal_vectors", &t->goal_vectors);
+  v.number("subgoal_distance", &t->subgoal_distance, 0.1, 20);
   v.number("motion_dropout", &t->motion_dropout, 0, 1);
   v.integer("checkpoint_every", &t->checkpoint_every, 1, 10'000'000);
   v.integer("threads", &t->threads, 0, 256);
@@ -202,6 +204,9 @@ void parse_train(const nlohmann::json& j, const std::string& source, TrainConfig
   if (t->labels != "expert" && t->labels != "reactive")
     throw core::InputError(
         source, "'train.labels' must be \"expert\" or \"reactive\", got '" + t->labels + "'");
+  if (t->goal_vectors != "goal" && t->goal_vectors != "subgoal")
+    throw core::InputError(source, "'train.goal_vectors' must be \"goal\" or \"subgoal\", got '" +
+                                       t->goal_vectors + "'");
   if (const nlohmann::json* v = s.find("goal_modes")) {
     const std::string what =
         "'train.goal_modes' must be 4 non-negative numbers summing to 1 "

@@ -138,6 +138,11 @@ struct TrainConfig {
   /// reactive depth agent commands at each recorded step from its stored depth plane
   /// (policy/reactive_labels.h): a function of the view and the goal, which the expert's are not.
   std::string labels = "expert";
+  /// What the state's goal vector points at: "goal", the episode's goal; or "subgoal", the point
+  /// `subgoal_distance` m further along the flown path, stretched to the path still to fly
+  /// (policy/subgoal_vectors.h), as a guided pilot is given it (policy/guided_agent.h).
+  std::string goal_vectors = "goal";
+  double subgoal_distance = 1.5;
   double goal_ahead_min_s = 0.5, goal_ahead_max_s = 4.0;  ///< Δ of "ahead" goal views
   double motion_dropout = 0.5;  ///< P(the motion dims are zeroed) when model.motion_state
   int checkpoint_every = 250;   ///< steps

@@ -10,6 +10,7 @@
 #include "engine/core/thread_pool.h"
 #include "engine/eval/goal_follower.h"
 #include "policy/reactive_labels.h"
+#include "policy/subgoal_vectors.h"
 
 namespace skytopia::policy {
 namespace {
@@ -55,12 +56,11 @@ std::array<float, 3> heading_frame_pose(const eval::FlightSteps& steps, int from
 
 // What a chunk's labels are taken relative to at row `t`: the goal follower's command there
 // with a residual normaliser (ModelConfig::residual), zero otherwise.
-std::array<float, kA> action_base(const Normalizer& n, const eval::FlightSteps& steps, int t,
+std::array<float, kA> action_base(const Normalizer& n, const std::array<float, kS>& raw,
                                   bool point_goal) {
   if (!n.residual) return {0.f, 0.f, 0.f};
   const physics::Command c =
-      eval::goal_follower_command(steps.at(t, kStateColumn + kGoalDims[0]),
-                                  steps.at(t, kStateColumn + kGoalDims[1]), point_goal);
+      eval::goal_follower_command(raw[kGoalDims[0]], raw[kGoalDims[1]], point_goal);
   return {c.vx, c.vy, c.yaw_rate};
 }
 
@@ -173,6 +173,8 @@ ExampleExtras example_extras(const Config& config) {
   e.goal_views_ahead = config.train.goal_views == "ahead";
   e.depth = config.train.lambda_depth > 0;
   e.reactive_labels = config.train.labels == "reactive";
+  if (config.train.goal_vectors == "subgoal")
+    e.subgoal_distance = static_cast<float>(config.train.subgoal_distance);
   if (config.method == "vint" || config.method == "navmorph") {
     e.waypoints = config.baseline.waypoints;
     e.waypoint_spacing = std::max(
@@ -196,6 +198,8 @@ DemoDataset::DemoDataset(const std::vector<eval::FlightInfo>& flights, int image
     flights_[i] = load(flights[i], it == shards.end() ? nullptr : it->second);
     if (extras_.reactive_labels)
       flights_[i].reactive = reactive_labels(flights_[i].depth, size_, flights_[i].steps);
+    if (extras_.subgoal_distance > 0)
+      flights_[i].subgoals_ahead = subgoal_vectors(flights_[i].steps, extras_.subgoal_distance);
     std::lock_guard lock(mutex);
     if (on_flight) on_flight(flights[i]);
   });
@@ -280,6 +284,15 @@ int DemoDataset::subgoal_at(const Flight& f, int step) const {
   return std::clamp(g, 0, static_cast<int>(f.subgoals.size()) - 1);
 }
 
+std::array<float, kS> DemoDataset::raw_state(const Flight& f, int row) const {
+  std::array<float, kS> raw;
+  for (int i = 0; i < kS; ++i) raw[i] = f.steps.at(row, kStateColumn + i);
+  if (!f.subgoals_ahead.empty())
+    for (int i = 0; i < 3; ++i)
+      raw[kGoalDims[i]] = f.subgoals_ahead[static_cast<size_t>(row) * 3 + i];
+  return raw;
+}
+
 int DemoDataset::goal_row(const Flight& f, int step, const Draw& d) const {
   const int last = f.steps.rows - 1;
   if (extras_.goal_views_ahead) return std::min(step + d.goal_ahead_steps, last);
@@ -299,8 +312,9 @@ Normalizer DemoDataset::fit_normalizer(bool residual) const {
   size_t rows = 0;
   for (const Flight& f : flights_) {
     for (int t = 0; t < f.steps.rows; ++t) {
+      const std::array<float, kS> raw = raw_state(f, t);
       for (bool point_goal : {true, false}) {
-        const std::array<float, kA> base = action_base(n, f.steps, t, point_goal);
+        const std::array<float, kA> base = action_base(n, raw, point_goal);
         for (int d = 0; d < kA; ++d) {
           const float a = label(f, t, d, point_goal) - base[d];
           n.action_min[d] = std::min(n.action_min[d], a);
@@ -308,7 +322,7 @@ Normalizer DemoDataset::fit_normalizer(bool residual) const {
         }
       }
       for (int d = 0; d < kS; ++d) {
-        const double v = f.steps.at(t, kStateColumn + d);
+        const double v = raw[d];
         sum[d] += v;
         sum2[d] += v * v;
       }
@@ -359,13 +373,12 @@ void DemoDataset::append(const Example& e, const Draw& d, const Normalizer& norm
     out->clip.resize(c + image);
     to_unit(frame(f, e.step + k), size_, out->clip.data() + c);
   }
-  std::array<float, kS> raw;
-  for (int i = 0; i < kS; ++i) raw[i] = f.steps.at(e.step, kStateColumn + i);
+  const std::array<float, kS> raw = raw_state(f, e.step);
   const std::array<float, kS> s = policy_state(norm, raw, d.point_goal, d.drop_motion);
   out->state.insert(out->state.end(), s.begin(), s.end());
   out->modes.push_back(d.point_goal ? 1.f : 0.f);
   out->modes.push_back(d.image_goal ? 1.f : 0.f);
-  const std::array<float, kA> base = action_base(norm, f.steps, e.step, d.point_goal);
+  const std::array<float, kA> base = action_base(norm, raw, d.point_goal);
   for (int n = 0; n < kN; ++n)
     for (int i = 0; i < kA; ++i)
       out->actions.push_back(norm.action_to_unit(

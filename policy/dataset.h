@@ -97,6 +97,9 @@ struct ExampleExtras {
   /// train.labels "reactive": the chunk is what the reactive depth agent commands at each row
   /// (policy/reactive_labels.h), toward the goal unless the example is goal-free.
   bool reactive_labels = false;
+  /// train.goal_vectors "subgoal": the state's goal vector points this far along the flown path
+  /// (policy/subgoal_vectors.h); 0 keeps the episode's goal.
+  float subgoal_distance = 0.f;
 };
 /// The extras a config's method trains on.
 ExampleExtras example_extras(const Config& config);
@@ -157,8 +160,9 @@ class DemoDataset {
     const uint8_t* goals = nullptr;                 ///< [subgoals][S][S][3]
     const uint8_t* depth = nullptr;                 ///< [rows][S][S], decimetres
     std::vector<eval::Subgoal> subgoals;
-    int arrival = -1;             ///< the row from which the drone holds at the goal, or -1
-    std::vector<float> reactive;  ///< [rows][2][3] with ExampleExtras::reactive_labels
+    int arrival = -1;                   ///< the row from which the drone holds at the goal, or -1
+    std::vector<float> reactive;        ///< [rows][2][3] with ExampleExtras::reactive_labels
+    std::vector<float> subgoals_ahead;  ///< [rows][3] with ExampleExtras::subgoal_distance
   };
   struct Example {
     int flight;
@@ -185,6 +189,8 @@ class DemoDataset {
   /// without the goal.
   float label(const Flight& f, int row, int d, bool goal) const;
   int subgoal_at(const Flight& f, int step) const;
+  /// The raw 13-d state at `row`, its goal vector the subgoal one with subgoal_distance.
+  std::array<float, kS> raw_state(const Flight& f, int row) const;
   /// The row at which the goal view of step `step` was reached (the last row at the latest).
   int goal_row(const Flight& f, int step, const Draw& d) const;
   Flight load(const eval::FlightInfo& info,

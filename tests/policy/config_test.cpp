@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "engine/core/error.h"
+#include "policy/dataset.h"
 
 namespace skytopia::policy {
 namespace {
@@ -145,6 +146,16 @@ TEST(PolicyConfig, TheVisionRecipesRowsDifferFromItOnlyInTheirSwitch) {
     c->description = vision.description;
     EXPECT_EQ(config_json(*c), config_json(vision));
   }
+}
+
+TEST(PolicyConfig, GoalVectorsPointAtTheGoalOrAlongTheFlownPath) {
+  EXPECT_EQ(Config{}.train.goal_vectors, "goal");
+  const Config pilot = read_config(std::string(SKYTOPIA_POLICY_CONFIGS) + "/skytopia_subgoal.json");
+  EXPECT_EQ(pilot.train.goal_vectors, "subgoal");
+  EXPECT_EQ(example_extras(pilot).subgoal_distance, 1.5f);
+  EXPECT_EQ(example_extras(Config{}).subgoal_distance, 0.f);
+  EXPECT_THROW(parse(R"({"train": {"goal_vectors": "waypoint"}})"), core::InputError);
+  EXPECT_THROW(parse(R"({"train": {"subgoal_distance": 0}})"), core::InputError);
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include "engine/core/error.h"
 #include "engine/eval/goal_follower.h"
 #include "policy/reactive_labels.h"
+#include "policy/subgoal_vectors.h"
 #include "tests/policy/demo_fixture.h"
 
 namespace skytopia::policy {
@@ -209,6 +210,67 @@ TEST(DemoDataset, ReactiveLabelsFollowTheGoalUnlessTheExampleIsGoalFree) {
     EXPECT_NE(recorded.actions, point.actions) << index;
   }
   EXPECT_GT(free_differs, 0);
+}
+
+// An L-shaped flight: 0.1 m a row east along y = 0 to (2, 0), then north to (2, 2), facing north
+// (yaw π/2) throughout, with its goal at (2, 3).
+eval::FlightSteps l_shaped_flight() {
+  eval::FlightSteps s;
+  const float c = std::cos(std::numbers::pi_v<float> / 4),
+              sn = std::sin(std::numbers::pi_v<float> / 4);
+  for (int t = 0; t <= 40; ++t) {
+    std::array<float, eval::kDemoColumns> row{};
+    const float x = t <= 20 ? 0.1f * t : 2.f, y = t <= 20 ? 0.f : 0.1f * (t - 20);
+    row[eval::demo_column("x")] = x;
+    row[eval::demo_column("y")] = y;
+    row[eval::demo_column("goal_x")] = 2.f;
+    row[eval::demo_column("goal_y")] = 3.f;
+    row[eval::demo_column("qw")] = c;  // yaw π/2 about z
+    row[eval::demo_column("qz")] = sn;
+    row[eval::demo_column("gx")] = 3.f - y;  // the goal seen facing north: x north, y west
+    row[eval::demo_column("gy")] = -(2.f - x);
+    row[eval::demo_column("gz")] = 0.5f;
+    s.values.insert(s.values.end(), row.begin(), row.end());
+    ++s.rows;
+  }
+  return s;
+}
+
+TEST(SubgoalVectors, PointAlongThePathAtTheLengthStillToFly) {
+  const eval::FlightSteps steps = l_shaped_flight();
+  const std::vector<float> g =
+      subgoal_vectors(steps, 0.95f);  // rows lie 0.1 m apart: a little under 1 m
+  ASSERT_EQ(g.size(), 41u * 3);
+  // Row 0 at (0, 0): 1 m along the path is (1, 0), east, which facing north is to the right; the
+  // path still to fly is 2 + 2 + 1 m.
+  EXPECT_NEAR(g[0], 0.f, 1e-4f);
+  EXPECT_NEAR(g[1], -5.f, 1e-4f);
+  EXPECT_NEAR(g[2], 0.5f, 1e-5f);  // the goal's height stays
+  // Row 15 at (1.5, 0): the point is round the corner at (2, 0.5).
+  EXPECT_NEAR(std::atan2(g[15 * 3], -g[15 * 3 + 1]), std::numbers::pi_v<float> / 4, 1e-3f);
+  EXPECT_NEAR(std::hypot(g[15 * 3], g[15 * 3 + 1]), 3.5f, 1e-4f);
+  // Row 35 at (2, 1.5): less than 1 m of the flight is left, so the goal itself, straight ahead.
+  EXPECT_NEAR(g[35 * 3], 1.5f, 1e-4f);
+  EXPECT_NEAR(g[35 * 3 + 1], 0.f, 1e-4f);
+}
+
+TEST(DemoDataset, SubgoalGoalVectorsReplaceTheStatesAndKeepTheLabels) {
+  const std::string dir = demo_dir("ds_subgoal", 2, 30);
+  const DemoDataset goal(eval::list_flights(dir), 16);
+  const DemoDataset ahead(eval::list_flights(dir), 16, {}, {.subgoal_distance = 0.5f});
+  const Normalizer n = goal.fit_normalizer();
+  for (size_t index : {size_t{0}, goal.examples() / 2}) {
+    Batch a, b;
+    goal.fill(index, true, false, 0, n, &a);
+    ahead.fill(index, true, false, 0, n, &b);
+    EXPECT_EQ(a.actions, b.actions);
+    const auto [flight, step] = goal.example_at(index);
+    const std::vector<float> g = subgoal_vectors(goal.flight_steps(flight), 0.5f);
+    for (int i = 0; i < 2; ++i) EXPECT_NE(a.state[6 + i], b.state[6 + i]) << index << " " << i;
+    for (int i = 0; i < 3; ++i)
+      EXPECT_NEAR(b.state[6 + i], n.state_to_unit(6 + i, g[static_cast<size_t>(step) * 3 + i]),
+                  1e-4f);
+  }
 }
 
 TEST(DemoDataset, FlightsThatArrivedGiveStopExamplesToTheirLastStep) {
