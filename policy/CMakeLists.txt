@@ -32,6 +32,7 @@ add_library(skytopia_policy STATIC
   depth_net.cpp
   depth_training.cpp
   mono_depth_agent.cpp
+  guided_agent.cpp
   optical_flow.cpp
   threads.cpp
 )

@@ -2,11 +2,12 @@
 """Bundles the last round of scripts/recipe.sh as a Skytopia agent (by default the default one).
 
 Usage: scripts/bundle_policy.py --commit REV [--name skytopia] [--runs runs/vision]
-                                [--data data/vision] [--round K] [--eval DIR] [--probe FILE]
-                                [--note TEXT]
+                                [--data data/vision] [--round K | --run DIR] [--eval DIR]
+                                [--row AGENT] [--probe FILE] [--note TEXT]
 
-Reads RUNS/roundK (config.json, loss.csv, deployed.pt), the evaluation DIR/table.json (default
-RUNS/eval_ood) and, when given, the goal-input probe's output, then writes
+Reads RUNS/roundK or DIR (config.json, loss.csv, deployed.pt), the evaluation DIR/table.json
+(default RUNS/eval_ood; its rows of AGENT, by default the config's name) and, when given, the
+goal-input probe's output, then writes
 assets/policy/NAME.pt and its sidecar assets/policy/NAME.json: the commands, the data (from
 DATA/manifest.json), the commit and the metrics. NAME is the agent's name in eval and serve; it
 must be the run's config name, which the agent reports, unless it is "skytopia" (the default
@@ -63,7 +64,9 @@ def main():
     p.add_argument("--runs", type=Path, default=Path("runs/vision"))
     p.add_argument("--data", type=Path, default=Path("data/vision"))
     p.add_argument("--round", type=int, default=0)
+    p.add_argument("--run", type=Path, help="the run folder (default RUNS/roundK)")
     p.add_argument("--eval", type=Path, help="the eval folder (default RUNS/eval_ood)")
+    p.add_argument("--row", help="the eval table's agent (default the config's name)")
     p.add_argument("--probe", type=Path, help="a file holding `skytopia probe --goals` output")
     p.add_argument("--command", action="append", default=[],
                    help="a command that made it, in order (repeat); default: the recipe's")
@@ -71,7 +74,7 @@ def main():
     a = p.parse_args()
 
     check_commit(a.commit)
-    run = a.runs / f"round{a.round}"
+    run = a.run or a.runs / f"round{a.round}"
     evaluation = a.eval or a.runs / "eval_ood"
     config = read_json(run / "config.json")
     if config.get("method", "skytopia") != "skytopia":
@@ -82,9 +85,10 @@ def main():
     size_mb = deployed_mb(deployed)
     val, seconds, last_step = losses(run)
     table = read_json(evaluation / "table.json")
-    rows = [r for r in table.get("rows", []) if r.get("agent") == config["name"]]
+    row = a.row or config["name"]
+    rows = [r for r in table.get("rows", []) if r.get("agent") == row]
     if not rows:
-        fail(f"{evaluation}/table.json: no rows of '{config['name']}'")
+        fail(f"{evaluation}/table.json: no rows of '{row}'")
     sidecar = {
         "name": a.name,
         "description": config.get("description", ""),
@@ -103,6 +107,7 @@ def main():
             "validation_losses": val,
             "eval": {
                 "folder": str(evaluation),
+                "agent": row,
                 "modes": {r["mode"]: {"episodes": r["episodes"] // r["seeds"], "seeds": r["seeds"],
                                       "mean": r["mean"], "std_over_seeds": r["std"]}
                           for r in rows},

@@ -2,8 +2,9 @@
 # The monocular depth agent from an empty scene cache: expert flights (whose depth planes are the
 # targets), the depth network, its depth-rule probe on held-out scenes, and reactive-mono flown
 # beside goal-follower on OOD episodes; then map-mono and map-depth, which plan on a map of what
-# they saw. Every stage resumes (collect skips closed shards,
-# train-depth resumes from its file). Run it in the background with a log, e.g.
+# they saw; then a Skytopia pilot trained to follow subgoals, flown by the planner of map-mono
+# (skytopia-map). Every stage resumes (collect skips closed shards, train-depth and train resume
+# from their files). Run it in the background with a log, e.g.
 #   setsid nohup bash scripts/mono_depth.sh all > runs/depth/mono_depth.log 2>&1 &
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -21,15 +22,21 @@ Stages (in this order; each needs the ones above it):
            as SHARDS parallel shards merged into RUNS/eval_*TAG/table
   map      map-mono (on RUNS/depth.pt), map-depth and goal-follower the same way, into
            RUNS/eval_mapmonoTAG, RUNS/eval_mapdepthTAG and RUNS/eval_gfTAG; MODES [point]
+  subgoal  Skytopia on DATA with subgoal goal vectors (policy/configs/skytopia_subgoal.json),
+           SUBGOAL_STEPS steps, into RUNS/subgoal
+  guided   skytopia-map (RUNS/subgoal's pilot, the bundled depth net's eyes), goal-follower-map
+           and goal-follower the same way, into RUNS/eval_guidedTAG, RUNS/eval_gfmapTAG and
+           RUNS/eval_gfTAG; MODES [point]
   bundle   RUNS/depth.pt as assets/depth/reactive-mono.pt, with its sidecar
   all      data, depth, probe, eval
 
 Environment (defaults in brackets):
   SKYTOPIA [build/dev/bin/skytopia]  DATA [data/vision]  RUNS [runs/depth]  PER_SCENE [2]
   DART [0.3]  STEPS [3000]  MODES [free; point for map]  EPISODES [the benchmark]  SHARD_OF [1/1: all runs;
-  I/N flies the runs r with r mod N = I]  SHARDS [2]  TAG []
+  I/N flies the runs r with r mod N = I]  SHARDS [2]  TAG []  SUBGOAL_STEPS [1200]
 
-At the rates of docs/data.md, 178 flights take about 40 minutes and 3000 steps about 15.
+At the rates of docs/data.md, 178 flights take about 40 minutes and 3000 steps about 15; the
+subgoal pilot's 1200 steps take about 15.
 USAGE
 }
 
@@ -44,6 +51,7 @@ EPISODES=${EPISODES:-}
 SHARD_OF=${SHARD_OF:-}
 SHARDS=${SHARDS:-2}
 TAG=${TAG:-}
+SUBGOAL_STEPS=${SUBGOAL_STEPS:-1200}
 mkdir -p "$RUNS"
 
 stage() { echo "== mono_depth: $* ($(date -u +%H:%M:%S))"; }
@@ -103,6 +111,21 @@ stage_map() {
   fly map-depth "$RUNS/eval_mapdepth$TAG"
 }
 
+stage_subgoal() {
+  stage "subgoal: a Skytopia pilot on subgoal goal vectors, $SUBGOAL_STEPS steps"
+  "$B" train --config policy/configs/skytopia_subgoal.json --data "$DATA" --out "$RUNS/subgoal" \
+    --steps "$SUBGOAL_STEPS" --threads 2 | tee -a "$RUNS/subgoal.log"
+}
+
+stage_guided() {
+  MODES=${MODES:-point}
+  stage "guided: skytopia-map, goal-follower-map and goal-follower, $MODES"
+  mkdir -p "$RUNS/eval_guided$TAG" "$RUNS/eval_gfmap$TAG" "$RUNS/eval_gf$TAG"
+  fly skytopia-map "$RUNS/eval_guided$TAG" --checkpoint "$RUNS/subgoal/deployed.pt"
+  fly goal-follower-map "$RUNS/eval_gfmap$TAG"
+  fly goal-follower "$RUNS/eval_gf$TAG"
+}
+
 stage_bundle() {
   stage "bundle: $RUNS/depth.pt as assets/depth/reactive-mono.pt"
   python3 scripts/bundle_depth.py --commit "${COMMIT:-$(git rev-parse --short HEAD)}" \
@@ -112,7 +135,7 @@ stage_bundle() {
 [ $# -gt 0 ] || { usage; exit 2; }
 for s in "$@"; do
   case "$s" in
-    data | depth | probe | eval | map | bundle) "stage_$s" ;;
+    data | depth | probe | eval | map | subgoal | guided | bundle) "stage_$s" ;;
     all) stage_data; stage_depth; stage_probe; stage_eval ;;
     -h | --help) usage ;;
     *) echo "mono_depth: unknown stage '$s'" >&2; usage >&2; exit 2 ;;

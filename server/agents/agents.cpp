@@ -12,6 +12,7 @@
 #include "policy/baselines/baselines.h"
 #include "policy/checkpoint_meta.h"
 #include "policy/config.h"
+#include "policy/guided_agent.h"
 #include "policy/mono_depth_agent.h"
 
 namespace skytopia::server::agents {
@@ -19,13 +20,20 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr const char* kPolicyAgent = "skytopia";
-constexpr const char* kMonoAgent = "reactive-mono";  // its --checkpoint is a depth-net file
-constexpr const char* kMonoMapAgent = "map-mono";    // and so is this one's
+constexpr const char* kMonoAgent = "reactive-mono";       // its --checkpoint is a depth-net file
+constexpr const char* kMonoMapAgent = "map-mono";         // and so is this one's
+constexpr const char* kGuidedAgent = "skytopia-map";      // its --checkpoint is a Skytopia policy's
+constexpr const char* kGuidedPilot = "skytopia-subgoal";  // the policy it flies by default
+constexpr const char* kGuidedFollower = "goal-follower-map";  // skytopia-map's control
 
 bool is_mono(const std::string& name) { return name == kMonoAgent || name == kMonoMapAgent; }
 
 fs::path bundled_depth_net() {
   return fs::path(SKYTOPIA_ASSETS_DIR) / "depth" / (std::string(kMonoAgent) + ".pt");
+}
+
+fs::path bundled_pilot() {
+  return fs::path(SKYTOPIA_ASSETS_DIR) / "policy" / (std::string(kGuidedPilot) + ".pt");
 }
 
 // Whether `name` is a learned method's (Skytopia or a baseline), which can fly any checkpoint of
@@ -91,6 +99,15 @@ const std::vector<AgentInfo>& list() {
                          "maps the depth a learned network sees in its camera view and plans "
                          "around it toward the point goal (no privileged input)",
                          false, bundled_depth_net().string()});
+      builtin.push_back({kGuidedFollower,
+                         "the goal follower flying toward the points map-mono's planner picks "
+                         "on its map: skytopia-map's pilot without eyes of its own",
+                         false, bundled_depth_net().string()});
+      if (fs::is_regular_file(bundled_pilot()))
+        builtin.push_back({kGuidedAgent,
+                           "a Skytopia policy trained to follow a path, flying toward the points "
+                           "map-mono's planner picks on its map (no privileged input)",
+                           false, bundled_pilot().string()});
     }
     // The bundled policy first, as the default; other learned policies after the built-ins.
     a.insert(a.begin() + (bundled ? 1 : 0), builtin.begin(), builtin.end());
@@ -115,6 +132,12 @@ void check_agent_name(const std::string& name, const std::string& input) {
     throw core::InputError(
         input, "'" + name + "' has no depth net: " + bundled_depth_net().string() + " is missing" +
                    (flag ? "; pass --checkpoint FILE from train-depth" : ""));
+  if (name == kGuidedFollower)
+    throw core::InputError(
+        input, "'" + name + "' has no depth net: " + bundled_depth_net().string() + " is missing");
+  if (name == kGuidedAgent)
+    throw core::InputError(input, "'" + name + "' needs " + bundled_depth_net().string() + " and " +
+                                      bundled_pilot().string() + ", and one is missing");
   if (is_method(name))
     throw core::InputError(input, "'" + name + "' has no checkpoint: " + SKYTOPIA_ASSETS_DIR +
                                       "/policy/" + name + ".pt is missing" +
@@ -127,10 +150,11 @@ void check_agent_name(const std::string& name, const std::string& input) {
 void check_agent(const std::string& name, const AgentOverrides& overrides, const std::string& input,
                  const std::string& checkpoint_input) {
   if (overrides.checkpoint.empty()) return check_agent_name(name, input);
-  if (!is_mono(name) && !is_method(name)) {
+  if (!is_mono(name) && !is_method(name) && name != kGuidedAgent) {
     std::string methods;
     for (const char* m : policy::kMethods) methods += std::string(methods.empty() ? "" : ", ") + m;
-    methods += std::string(", ") + kMonoAgent + " and " + kMonoMapAgent + " with a depth net";
+    methods += std::string(", ") + kMonoAgent + " and " + kMonoMapAgent + " with a depth net, " +
+               kGuidedAgent + " with a Skytopia policy";
     throw core::InputError(checkpoint_input, "only learned policies (" + input + " " + methods +
                                                  ") take a checkpoint, not '" + name + "'");
   }
@@ -143,11 +167,24 @@ std::unique_ptr<eval::Agent> make_agent(const std::string& name, const scene::Sc
     return std::make_unique<policy::MonoDepthAgent>(
         overrides.checkpoint.empty() ? bundled_depth_net().string() : overrides.checkpoint,
         name == kMonoMapAgent);
+  if (name == kGuidedAgent) {  // named as the agent, or with --checkpoint as its pilot's run
+    const bool bundled = overrides.checkpoint.empty();
+    return std::make_unique<policy::GuidedAgent>(
+        bundled_depth_net().string(),
+        policy::baselines::make_learned_agent(
+            {.checkpoint = bundled ? bundled_pilot().string() : overrides.checkpoint,
+             .rtc_frozen = overrides.rtc_frozen,
+             .method = kPolicyAgent}),
+        bundled ? kGuidedAgent : "");
+  }
   if (!overrides.checkpoint.empty()) {
     return policy::baselines::make_learned_agent(
         {.checkpoint = overrides.checkpoint, .rtc_frozen = overrides.rtc_frozen, .method = name});
   }
   if (name == "expert") return std::make_unique<nav::ExpertAgent>(&scene.sdf);
+  if (name == kGuidedFollower)
+    return std::make_unique<policy::GuidedAgent>(bundled_depth_net().string(),
+                                                 std::make_unique<eval::GoalFollowerAgent>());
   if (name == "goal-follower") return std::make_unique<eval::GoalFollowerAgent>();
   if (name == "reactive-depth") return std::make_unique<nav::ReactiveAgent>();
   if (name == "map-depth") return std::make_unique<nav::MapAgent>();

@@ -312,7 +312,9 @@ void add_eval_command(CLI::App& app) {
   e->add_option("--checkpoint", ea.checkpoint,
                 "Fly these policy weights (a run's deployed.pt or checkpoint.pt); --agent names "
                 "their method (" +
-                    methods + ")");
+                    methods +
+                    "); reactive-mono and map-mono take a depth net from train-depth, and "
+                    "skytopia-map the Skytopia policy it flies as its pilot");
   e->add_option("--rtc", ea.rtc,
                 "Real-time chunking: commands the Skytopia policy holds back (0-3)")
       ->check(CLI::Range(0, 3))

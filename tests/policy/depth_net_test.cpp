@@ -12,6 +12,7 @@
 #include "policy/checkpoint.h"
 #include "policy/dataset.h"
 #include "policy/depth_training.h"
+#include "policy/guided_agent.h"
 #include "policy/mono_depth_agent.h"
 #include "policy/probes.h"
 #include "policy/reactive_labels.h"
@@ -113,6 +114,18 @@ TEST_F(DepthTraining, OtherFilesAreNotDepthNets) {
   EXPECT_THROW(MonoDepthAgent{out_}, core::InputError);
 }
 
+// A pilot that keeps what it was shown and answers one fixed command.
+class RecordingPilot : public eval::Agent {
+ public:
+  std::string name() const override { return "pilot"; }
+  void reset(const eval::Episode&, eval::GoalMode, uint64_t) override {}
+  std::vector<physics::Command> act(const eval::Observation& o) override {
+    seen.push_back(o);
+    return {{0.1f, 0.2f, 0.3f}};
+  }
+  std::vector<eval::Observation> seen;
+};
+
 TEST_F(DepthTraining, TheDepthRuleProbeAndReactiveMonoFlyByThePrediction) {
   train_depth_net(eval::list_flights(dir_), dir_, options(60));
   const DemoDataset data(eval::list_flights(dir_), 32, {},
@@ -173,6 +186,43 @@ TEST_F(DepthTraining, TheDepthRuleProbeAndReactiveMonoFlyByThePrediction) {
   EXPECT_FLOAT_EQ(mapped.vx, planned.vx);
   EXPECT_FLOAT_EQ(mapped.vy, planned.vy);
   EXPECT_FLOAT_EQ(mapped.yaw_rate, planned.yaw_rate);
+
+  // Guided, a pilot is given the navigator's aim on the same depth as its goal vector, stretched
+  // to the plan's length; its own commands are flown.
+  auto recorder = std::make_unique<RecordingPilot>();
+  RecordingPilot* pilot = recorder.get();
+  GuidedAgent guided(out_, std::move(recorder));
+  EXPECT_EQ(guided.name(), "pilot-map");
+  guided.reset({}, eval::GoalMode::kPoint, 0);
+  const std::vector<physics::Command> flown = guided.act(obs);
+  ASSERT_EQ(flown.size(), 1u);
+  EXPECT_FLOAT_EQ(flown[0].yaw_rate, 0.3f);
+  nav::MapNavigator reference(m);
+  const std::optional<Eigen::Vector2f> aim =
+      reference.aim(nav::obstacle_points(expected_view, nav::observed_attitude(obs), o), obs);
+  ASSERT_TRUE(aim && reference.plan());
+  const float length = std::max(aim->norm(), reference.plan()->length);
+  ASSERT_EQ(pilot->seen.size(), 1u);
+  const eval::Observation& given = pilot->seen[0];
+  EXPECT_TRUE(given.point_goal);
+  EXPECT_NEAR(given.state[6], aim->x() / aim->norm() * length, 1e-4f);
+  EXPECT_NEAR(given.state[7], aim->y() / aim->norm() * length, 1e-4f);
+  EXPECT_NEAR(given.state[8], obs.state[8], 1e-5f);
+  EXPECT_TRUE(guided.picture().has_value());
+
+  // Goal-free, the pilot is sent 4 m along the bearing the reactive rule flies.
+  eval::Observation free = obs;
+  free.point_goal = false;
+  for (int i = 6; i < 9; ++i) free.state[i] = 0.f;
+  guided.act(free);
+  const physics::Command ruled = nav::reactive_command(expected_view, free, o);
+  ASSERT_EQ(pilot->seen.size(), 2u);
+  EXPECT_TRUE(pilot->seen[1].point_goal);
+  EXPECT_NEAR(std::hypot(pilot->seen[1].state[6], pilot->seen[1].state[7]), 4.f, 1e-4f);
+  if (std::hypot(ruled.vx, ruled.vy) > 1e-3f) {
+    EXPECT_NEAR(std::atan2(pilot->seen[1].state[7], pilot->seen[1].state[6]),
+                std::atan2(ruled.vy, ruled.vx), 1e-4f);
+  }
 }
 
 }  // namespace

@@ -127,6 +127,13 @@ TEST_F(PolicyCli, TrainsResumesProbesAndFliesTheResult) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("| tiny |"), std::string::npos) << r.out;
   EXPECT_TRUE(fs::exists(dir_ / "eval" / "episodes" / "tiny" / "image" / "seed0"));
+  // The same weights as skytopia-map's pilot, flown toward the points of the bundled depth net's
+  // map; the row takes the pilot's name.
+  r = run("eval --agent skytopia-map --checkpoint '" + deployed + "' --episodes '" +
+          episodes.string() + "' --modes point --seeds 0 --max-steps 20 --out '" +
+          (dir_ / "guided").string() + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("| tiny-map |"), std::string::npos) << r.out;
 
   // A DAgger round flies the trained policy (β = 0: every chunk), and the expert labels it.
   const fs::path dagger = dir_ / "dagger";
