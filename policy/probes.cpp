@@ -332,6 +332,11 @@ ProbeReport run_probes(const std::string& checkpoint, const DemoDataset& data,
   return r;
 }
 
+float probe_subgoal_distance(const std::string& checkpoint) {
+  if (checkpoint.empty() || is_depth_net_file(checkpoint)) return 0.f;
+  return example_extras(read_meta(checkpoint).config).subgoal_distance;
+}
+
 GoalProbeScores goal_probe(const std::string& checkpoint, const DemoDataset& data, int windows,
                            uint64_t seed) {
   DeployedPolicy policy = DeployedPolicy::load(checkpoint);
@@ -339,6 +344,8 @@ GoalProbeScores goal_probe(const std::string& checkpoint, const DemoDataset& dat
   if (data.image_size() != policy.config().model.image_size)
     throw core::InputError(
         checkpoint, "expects " + std::to_string(policy.config().model.image_size) + "² views");
+  if (data.extras().subgoal_distance != example_extras(policy.config()).subgoal_distance)
+    throw core::InputError(checkpoint, "was trained on other goal vectors than the data shows");
   if (windows < 2) throw core::InputError("--windows", "the goal probe needs at least 2");
   torch::NoGradGuard no_grad;
   torch::manual_seed(seed);

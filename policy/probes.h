@@ -140,11 +140,16 @@ struct DepthRuleScores {
 /// full checkpoint that trained D_δ (train.lambda_depth > 0). `data` at its image size and with
 /// ExampleExtras::reactive_labels and depth; throws core::InputError otherwise, or when `windows`
 /// < 2.
+/// ExampleExtras::subgoal_distance for probing a policy checkpoint: its train.goal_vectors' (0 for
+/// the episode's goal, and for files that are not policy checkpoints).
+float probe_subgoal_distance(const std::string& checkpoint);
+
 DepthRuleScores depth_rule_probe(const std::string& checkpoint, const DemoDataset& data,
                                  int windows);
 
-/// Works on a full or a deployed checkpoint. `data` must be at its image size; throws
-/// core::InputError when it is not, or when `windows` < 2.
+/// Works on a full or a deployed checkpoint. `data` must be at its image size, with the goal
+/// vectors the policy trained on (probe_subgoal_distance); throws core::InputError when it is
+/// not, or when `windows` < 2.
 GoalProbeScores goal_probe(const std::string& checkpoint, const DemoDataset& data, int windows,
                            uint64_t seed);
 

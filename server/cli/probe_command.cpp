@@ -127,10 +127,11 @@ void run_probe(const ProbeArgs& a) {
   if (flights.empty()) throw core::InputError(a.data, "holds no demonstrations");
   if (a.depth_rule && policy::is_depth_net_file(a.checkpoint)) flights = held_out(a, flights);
   Progress bar("loading", flights.size(), 5.0);
-  const policy::DemoDataset data(flights, a.image_size,
-                                 [&](const eval::FlightInfo& f) { bar.step(f.episode_id); },
-                                 {.depth = a.ceiling || a.depth_rule,
-                                  .reactive_labels = a.labels == "reactive" || a.depth_rule});
+  const policy::DemoDataset data(
+      flights, a.image_size, [&](const eval::FlightInfo& f) { bar.step(f.episode_id); },
+      {.depth = a.ceiling || a.depth_rule,
+       .reactive_labels = a.labels == "reactive" || a.depth_rule,
+       .subgoal_distance = policy::probe_subgoal_distance(a.checkpoint)});
   bar.finish();
   if (a.ceiling) {
     print_ceiling(a, policy::ceiling_probe(
