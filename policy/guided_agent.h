@@ -1,15 +1,15 @@
 // A learned policy guided by a map: map-mono's eyes and planner choose where to go, and the policy
-// flies there. Each query, the bundled depth network sees the view, nav::MapNavigator maps what
+// flies there. Each query, the depth network sees the view, nav::MapNavigator maps what
 // it shows and plans toward the point goal, and the pilot (any learned agent) is given the plan's
 // lookahead point as its goal vector, at the distance still to fly, so that it cruises along the
 // plan and stops only at the goal. The pilot's commands are executed as they are: the map never
 // overrides them. It is the hierarchy of ViNT and NoMaD (a planner picks subgoals, the policy
 // reaches them), with a metric map in place of their topological graph.
 //
-//   auto pilot = policy::baselines::make_learned_agent({.checkpoint =
-//   "assets/policy/skytopia.pt"}); policy::GuidedAgent agent("assets/depth/reactive-mono.pt",
-//   std::move(pilot)); runner.run(episode, agent, eval::GoalMode::kPoint, seed);   // eval's
-//   "skytopia-map"
+//   std::unique_ptr<eval::Agent> pilot = policy::baselines::make_learned_agent(
+//       {.checkpoint = "assets/policy/skytopia-subgoal.pt"});
+//   policy::GuidedAgent agent("assets/depth/reactive-mono.pt", std::move(pilot));
+//   runner.run(episode, agent, eval::GoalMode::kPoint, seed);  // eval's "skytopia-map"
 //
 // Without a point goal there is no position to map from: the pilot is sent `free_aim` m along the
 // bearing the reactive rule would fly on the same depth (still a point goal to the pilot, and the
@@ -42,8 +42,6 @@ class GuidedAgent : public eval::Agent {
   std::vector<physics::Command> act(const eval::Observation& observation) override;
   /// The map, the track and the plan (nav::MapNavigator::picture); nullopt before a point goal.
   std::optional<render::Frame> picture() const override { return navigator_.picture(); }
-  /// The level body-frame goal vector (x forward, y left) the pilot was given at the last act.
-  const Eigen::Vector2f& last_aim() const { return aim_; }
 
  private:
   Eigen::Vector2f aim(const render::Frame& depth, const eval::Observation& obs);
@@ -54,7 +52,6 @@ class GuidedAgent : public eval::Agent {
   std::string name_;
   nav::ReactiveOptions reactive_;
   float free_aim_ = 4.f;  ///< m: how far along the open bearing a goal-free pilot is sent
-  Eigen::Vector2f aim_ = Eigen::Vector2f::Zero();
 };
 
 }  // namespace skytopia::policy
