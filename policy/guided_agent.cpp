@@ -64,15 +64,12 @@ Eigen::Vector2f GuidedAgent::aim(const render::Frame& depth, const eval::Observa
 
 std::vector<physics::Command> GuidedAgent::act(const eval::Observation& obs) {
   if (obs.image == nullptr) throw core::InternalError(name() + " was given no view");
-  const bool point_goal = obs.point_goal;
   const Eigen::Vector2f ahead = aim(eyes_.see(*obs.image), obs);
   // The aim is level; the goal vector is in the body frame, and keeps the goal's height.
   const Eigen::Quaternionf attitude = nav::observed_attitude(obs);
-  Eigen::Vector3f world = attitude * Eigen::Vector3f(obs.state[6], obs.state[7], obs.state[8]);
-  const Eigen::Matrix3f body = attitude.toRotationMatrix();
-  const float yaw = std::atan2(body(1, 0), body(0, 0));
-  world.head<2>() = Eigen::Rotation2Df(yaw) * ahead;
-  if (!point_goal) world.z() = 0.f;
+  Eigen::Vector3f world = nav::observed_goal_in_world(obs);
+  world.head<2>() = Eigen::Rotation2Df(nav::yaw_of(attitude.toRotationMatrix())) * ahead;
+  if (!obs.point_goal) world.z() = 0.f;
   const Eigen::Vector3f goal = attitude.conjugate() * world;
   eval::Observation guided = obs;
   guided.point_goal = true;

@@ -23,6 +23,10 @@ Eigen::Quaternionf observed_attitude(const eval::Observation& obs) {
   return Eigen::Quaternionf(obs.state[9], obs.state[10], obs.state[11], obs.state[12]).normalized();
 }
 
+Eigen::Vector3f observed_goal_in_world(const eval::Observation& obs) {
+  return observed_attitude(obs) * Eigen::Vector3f(obs.state[6], obs.state[7], obs.state[8]);
+}
+
 Eigen::Vector2f point_along(const Path& path, float distance) {
   SKY_DEMAND(!path.points.empty());
   for (size_t i = 1; i < path.points.size(); ++i) {
@@ -59,13 +63,9 @@ Eigen::Vector2f MapNavigator::target(const Eigen::Vector2f& position) {
 std::optional<Eigen::Vector2f> MapNavigator::aim(const std::vector<Eigen::Vector2f>& points,
                                                  const eval::Observation& obs) {
   if (!obs.point_goal) return std::nullopt;
-  const Eigen::Quaternionf attitude = observed_attitude(obs);
   // The goal is the origin, so the drone sits at minus the goal vector turned into the world.
-  const Eigen::Vector3f goal_in_world =
-      attitude * Eigen::Vector3f(obs.state[6], obs.state[7], obs.state[8]);
-  const Eigen::Vector2f position = -goal_in_world.head<2>();
-  const Eigen::Matrix3f body = attitude.toRotationMatrix();
-  const float yaw = std::atan2(body(1, 0), body(0, 0));
+  const Eigen::Vector2f position = -observed_goal_in_world(obs).head<2>();
+  const float yaw = yaw_of(observed_attitude(obs).toRotationMatrix());
   if (!map_) {
     map_.emplace(Eigen::Vector2f::Zero(), position.norm() + options_.extent_margin, options_.map);
     map_->clear(Eigen::Vector2f::Zero(), options_.known_free);

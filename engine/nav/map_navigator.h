@@ -77,6 +77,8 @@ class MapNavigator {
 
 /// The attitude quaternion of the observation's state (w, x, y, z at 9..12), normalised.
 Eigen::Quaternionf observed_attitude(const eval::Observation& obs);
+/// The observation's goal vector (state 6..8, body frame) turned into the world's axes.
+Eigen::Vector3f observed_goal_in_world(const eval::Observation& obs);
 
 /// The point `distance` along `path` (its end when it is shorter).
 Eigen::Vector2f point_along(const Path& path, float distance);

@@ -17,7 +17,7 @@ std::vector<Eigen::Vector2f> obstacle_points(const render::Frame& view,
   const float cx = o.camera.cx * scale, cy = o.camera.cy * scale;
   // The camera's axes (OpenCV: x right, y down, z forward) in the level heading frame.
   const Eigen::Matrix3f body = attitude.normalized().toRotationMatrix();
-  const float yaw = std::atan2(body(1, 0), body(0, 0));
+  const float yaw = yaw_of(body);
   Eigen::Matrix3f body_from_opencv;
   body_from_opencv << 0, 0, 1, -1, 0, 0, 0, -1, 0;
   const Eigen::Matrix3f level_from_camera =

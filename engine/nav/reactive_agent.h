@@ -17,6 +17,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
@@ -43,6 +44,10 @@ struct ReactiveOptions {
   float max_yaw_rate = 1.0f;  ///< rad/s
   int stride = 2;             ///< every stride-th pixel row and column is read
 };
+
+/// The yaw (rad, left positive) of a body whose rotation into the world is `body`: where its x
+/// axis points, seen from above.
+inline float yaw_of(const Eigen::Matrix3f& body) { return std::atan2(body(1, 0), body(0, 0)); }
 
 /// The depth pixels of `view` as points (x forward, y left, m) in the level frame of a body with
 /// `attitude` (its yaw removed), keeping those within options.band of the camera's height and
