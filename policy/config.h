@@ -137,6 +137,7 @@ struct TrainConfig {
   /// What the chunk imitates: "expert", the recorded A* expert's commands; or "reactive", what the
   /// reactive depth agent commands at each recorded step from its stored depth plane
   /// (policy/reactive_labels.h): a function of the view and the goal, which the expert's are not.
+  /// With goal_vectors "subgoal" the reactive agent steers toward the subgoal vector.
   std::string labels = "expert";
   /// What the state's goal vector points at: "goal", the episode's goal; or "subgoal", the point
   /// `subgoal_distance` m further along the flown path, stretched to the path still to fly

@@ -195,11 +195,14 @@ DemoDataset::DemoDataset(const std::vector<eval::FlightInfo>& flights, int image
   core::ThreadPool pool;
   pool.run(static_cast<int>(flights.size()), [&](int i) {
     const auto it = shards.find(flights[i].shard);
-    flights_[i] = load(flights[i], it == shards.end() ? nullptr : it->second);
-    if (extras_.reactive_labels)
-      flights_[i].reactive = reactive_labels(flights_[i].depth, size_, flights_[i].steps);
+    Flight& f = flights_[i] = load(flights[i], it == shards.end() ? nullptr : it->second);
     if (extras_.subgoal_distance > 0)
-      flights_[i].subgoals_ahead = subgoal_vectors(flights_[i].steps, extras_.subgoal_distance);
+      f.subgoals_ahead = subgoal_vectors(f.steps, extras_.subgoal_distance);
+    // Reactive labels steer toward the goal vector the state holds: the subgoal's, where it is.
+    if (extras_.reactive_labels)
+      f.reactive = reactive_labels(
+          f.depth, size_,
+          f.subgoals_ahead.empty() ? f.steps : with_goal_vectors(f.steps, f.subgoals_ahead));
     std::lock_guard lock(mutex);
     if (on_flight) on_flight(flights[i]);
   });

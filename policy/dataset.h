@@ -95,7 +95,8 @@ struct ExampleExtras {
   bool goal_views_ahead = false;  ///< train.goal_views "ahead": the recorded frame Δ ahead
   bool depth = false;             ///< the depth target of o_t, for train.lambda_depth
   /// train.labels "reactive": the chunk is what the reactive depth agent commands at each row
-  /// (policy/reactive_labels.h), toward the goal unless the example is goal-free.
+  /// (policy/reactive_labels.h), toward the state's goal vector (the subgoal one with
+  /// subgoal_distance) unless the example is goal-free.
   bool reactive_labels = false;
   /// train.goal_vectors "subgoal": the state's goal vector points this far along the flown path
   /// (policy/subgoal_vectors.h); 0 keeps the episode's goal.

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "engine/core/error.h"
+
 namespace skytopia::policy {
 namespace {
 
@@ -49,6 +51,15 @@ std::vector<float> subgoal_vectors(const eval::FlightSteps& steps, float ahead) 
     for (int i = 0; i < 3; ++i) out[static_cast<size_t>(t) * 3 + i] = body[i];
   }
   return out;
+}
+
+eval::FlightSteps with_goal_vectors(eval::FlightSteps steps, const std::vector<float>& vectors) {
+  SKY_DEMAND(vectors.size() == static_cast<size_t>(steps.rows) * 3);
+  for (int t = 0; t < steps.rows; ++t)
+    for (int i = 0; i < 3; ++i)
+      steps.values[static_cast<size_t>(t) * eval::kDemoColumns + kGoal + i] =
+          vectors[static_cast<size_t>(t) * 3 + i];
+  return steps;
 }
 
 }  // namespace skytopia::policy

@@ -22,4 +22,8 @@ namespace skytopia::policy {
 /// goal vector and the attitude, and whose x, y columns the position.
 std::vector<float> subgoal_vectors(const eval::FlightSteps& steps, float ahead);
 
+/// `steps` with the goal-vector columns of every row replaced by `vectors` ([rows][3], as
+/// subgoal_vectors gives them), for what reads the goal from the steps (policy/reactive_labels.h).
+eval::FlightSteps with_goal_vectors(eval::FlightSteps steps, const std::vector<float>& vectors);
+
 }  // namespace skytopia::policy

@@ -22,9 +22,9 @@ Stages (in this order; each needs the ones above it):
            as SHARDS parallel shards merged into RUNS/eval_*TAG/table
   map      map-mono (on RUNS/depth.pt), map-depth and goal-follower the same way, into
            RUNS/eval_mapmonoTAG, RUNS/eval_mapdepthTAG and RUNS/eval_gfTAG; MODES [point]
-  subgoal  Skytopia on DATA with subgoal goal vectors (policy/configs/skytopia_subgoal.json),
-           SUBGOAL_STEPS steps, into RUNS/subgoal
-  guided   skytopia-map (RUNS/subgoal's pilot, the bundled depth net's eyes), goal-follower-map
+  subgoal  Skytopia on DATA with subgoal goal vectors (policy/configs/skytopia_PILOT.json),
+           SUBGOAL_STEPS steps, into RUNS/PILOT
+  guided   skytopia-map (RUNS/PILOT's pilot, the bundled depth net's eyes), goal-follower-map
            and goal-follower the same way, into RUNS/eval_guidedTAG, RUNS/eval_gfmapTAG and
            RUNS/eval_gfTAG; MODES [point]
   bundle   RUNS/depth.pt as assets/depth/reactive-mono.pt, with its sidecar
@@ -34,6 +34,7 @@ Environment (defaults in brackets):
   SKYTOPIA [build/dev/bin/skytopia]  DATA [data/vision]  RUNS [runs/depth]  PER_SCENE [2]
   DART [0.3]  STEPS [3000]  MODES [free; point for map]  EPISODES [the benchmark]  SHARD_OF [1/1: all runs;
   I/N flies the runs r with r mod N = I]  SHARDS [2]  TAG []  SUBGOAL_STEPS [1200]
+  PILOT [subgoal_reactive: the reactive agent's labels toward the subgoal; subgoal: the expert's]
 
 At the rates of docs/data.md, 178 flights take about 40 minutes and 3000 steps about 15; the
 subgoal pilot's 1200 steps take about 15.
@@ -52,6 +53,7 @@ SHARD_OF=${SHARD_OF:-}
 SHARDS=${SHARDS:-2}
 TAG=${TAG:-}
 SUBGOAL_STEPS=${SUBGOAL_STEPS:-1200}
+PILOT=${PILOT:-subgoal_reactive}
 mkdir -p "$RUNS"
 
 stage() { echo "== mono_depth: $* ($(date -u +%H:%M:%S))"; }
@@ -112,16 +114,16 @@ stage_map() {
 }
 
 stage_subgoal() {
-  stage "subgoal: a Skytopia pilot on subgoal goal vectors, $SUBGOAL_STEPS steps"
-  "$B" train --config policy/configs/skytopia_subgoal.json --data "$DATA" --out "$RUNS/subgoal" \
-    --steps "$SUBGOAL_STEPS" --threads 2 | tee -a "$RUNS/subgoal.log"
+  stage "subgoal: a Skytopia pilot on subgoal goal vectors ($PILOT), $SUBGOAL_STEPS steps"
+  "$B" train --config "policy/configs/skytopia_$PILOT.json" --data "$DATA" --out "$RUNS/$PILOT" \
+    --steps "$SUBGOAL_STEPS" --threads 2 | tee -a "$RUNS/$PILOT.log"
 }
 
 stage_guided() {
   MODES=${MODES:-point}
   stage "guided: skytopia-map, goal-follower-map and goal-follower, $MODES"
   mkdir -p "$RUNS/eval_guided$TAG" "$RUNS/eval_gfmap$TAG" "$RUNS/eval_gf$TAG"
-  fly skytopia-map "$RUNS/eval_guided$TAG" --checkpoint "$RUNS/subgoal/deployed.pt"
+  fly skytopia-map "$RUNS/eval_guided$TAG" --checkpoint "$RUNS/$PILOT/deployed.pt"
   fly goal-follower-map "$RUNS/eval_gfmap$TAG"
   fly goal-follower "$RUNS/eval_gf$TAG"
 }

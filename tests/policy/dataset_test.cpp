@@ -273,6 +273,36 @@ TEST(DemoDataset, SubgoalGoalVectorsReplaceTheStatesAndKeepTheLabels) {
   }
 }
 
+TEST(DemoDataset, ReactiveLabelsSteerTowardTheSubgoalVectorWhenTheStateHoldsIt) {
+  const std::string dir = demo_dir("ds_reactive_subgoal", 2, 30);
+  const DemoDataset goal(eval::list_flights(dir), 16, {}, {.reactive_labels = true});
+  const DemoDataset ahead(eval::list_flights(dir), 16, {},
+                          {.reactive_labels = true, .subgoal_distance = 0.5f});
+  const Normalizer n = goal.fit_normalizer();
+  int point_differs = 0;
+  for (size_t index = 0; index < goal.examples(); index += 3) {
+    Batch a, b, a_free, b_free;
+    goal.fill(index, true, false, 0, n, &a);
+    ahead.fill(index, true, false, 0, n, &b);
+    point_differs += a.actions != b.actions;
+    goal.fill(index, false, false, 0, n, &a_free);
+    ahead.fill(index, false, false, 0, n, &b_free);
+    EXPECT_EQ(a_free.actions, b_free.actions) << index;  // goal-free labels read no goal vector
+  }
+  EXPECT_GT(point_differs, 0);
+}
+
+TEST(SubgoalVectors, WithGoalVectorsReplacesOnlyTheGoalColumns) {
+  const eval::FlightSteps steps = l_shaped_flight();
+  const std::vector<float> g = subgoal_vectors(steps, 0.95f);
+  const eval::FlightSteps s = with_goal_vectors(steps, g);
+  for (int t = 0; t < steps.rows; ++t)
+    for (int c = 0; c < eval::kDemoColumns; ++c) {
+      const int i = c - eval::demo_column("gx");
+      EXPECT_FLOAT_EQ(s.at(t, c), i >= 0 && i < 3 ? g[t * 3 + i] : steps.at(t, c)) << t << " " << c;
+    }
+}
+
 TEST(DemoDataset, FlightsThatArrivedGiveStopExamplesToTheirLastStep) {
   const std::string dir = ::testing::TempDir() + "/ds_hold";
   testing::write_demonstrations(dir, 2, 30, /*hold_steps=*/10);
