@@ -257,10 +257,14 @@ std::string list_sql(unsigned mask) {
 
 struct EpisodeStore::Db : Connection {
   std::mutex mutex;
+  bool read_only = false;
   StmtPtr insert_episode, insert_step, insert_frame, finish_episode, state_of, count_rows;
   StmtPtr select_episode, select_steps, select_frame, select_frame_steps, select_comparisons;
   std::array<StmtPtr, kListFilterCombinations> list;  // prepared on first use
 
+  void demand_writable() const {
+    if (read_only) throw core::InternalError("episode store " + path + ": opened read-only");
+  }
   void demand_in_flight(int64_t episode) const;
   void add_counts(int64_t episode, int64_t steps, int64_t frames) const {
     Run r(*this, count_rows);
@@ -283,42 +287,74 @@ void EpisodeStore::Db::demand_in_flight(int64_t episode) const {
   }
 }
 
-EpisodeStore::EpisodeStore(const std::string& path) : db_(std::make_unique<Db>()) {
+namespace {
+
+// The schema version of an open file, refused when it is newer than this build's.
+int64_t schema_version(const Connection& db) {
+  const int64_t version = db.query_int("PRAGMA user_version");
+  if (version > kSchemaVersion) {
+    throw core::InputError(db.path, "schema version " + std::to_string(version) +
+                                        " is newer than this build reads (" +
+                                        std::to_string(kSchemaVersion) + ")");
+  }
+  return version;
+}
+
+// Creates or migrates the schema, and marks what an earlier process left in flight incomplete;
+// returns how many it marked.
+int open_for_writing(const Connection& db) {
+  // The first statements read the header: a file that is not SQLite fails here.
+  db.exec("PRAGMA journal_mode=WAL", "cannot read it as SQLite");
+  db.exec("PRAGMA synchronous=NORMAL");
+  Transaction t(db);
+  int64_t version = schema_version(db);
+  if (version == 0) {
+    if (db.query_int("SELECT count(*) FROM sqlite_master") != 0) {
+      throw core::InputError(db.path, "a SQLite database without the episode store's schema");
+    }
+    db.exec(kCreateSchema);
+    version = 1;
+  }
+  if (version < 2) db.exec(kMigrateTo2);
+  db.exec(("PRAGMA user_version=" + std::to_string(kSchemaVersion)).c_str());
+  // Only a process that died (or closed the store) mid-flight leaves an episode in flight.
+  db.exec("UPDATE episodes SET state = 'incomplete' WHERE state = 'in_flight'");
+  const int recovered = sqlite3_changes(db.conn);
+  t.commit();
+  return recovered;
+}
+
+// Checks that the file holds this build's schema, writing nothing.
+void open_for_reading(const Connection& db) {
+  db.exec("SELECT count(*) FROM sqlite_master", "cannot read it as SQLite");
+  const int64_t version = schema_version(db);
+  if (version == 0)
+    throw core::InputError(db.path, "a SQLite database without the episode store's schema");
+  if (version < kSchemaVersion) {
+    throw core::InputError(db.path, "schema version " + std::to_string(version) +
+                                        " needs migrating, which a read-only open does not do "
+                                        "(`skytopia serve --db` migrates it)");
+  }
+}
+
+}  // namespace
+
+EpisodeStore::EpisodeStore(const std::string& path, Access access) : db_(std::make_unique<Db>()) {
   Db& db = *db_;
   db.path = path;
-  if (sqlite3_open_v2(path.c_str(), &db.conn,
-                      SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
-                      nullptr) != SQLITE_OK) {
+  db.read_only = access == Access::kReadOnly;
+  const int mode = db.read_only ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE;
+  if (sqlite3_open_v2(path.c_str(), &db.conn, mode | SQLITE_OPEN_FULLMUTEX, nullptr) != SQLITE_OK) {
     // A failed open still allocates the handle that carries the message; ~Connection closes it.
     if (!db.conn) throw core::InputError(path, "cannot open: out of memory");
     db.fail("cannot open");
   }
   sqlite3_extended_result_codes(db.conn, 1);
   sqlite3_busy_timeout(db.conn, kBusyTimeoutMs);
-  // The first statements read the header: a file that is not SQLite fails here.
-  db.exec("PRAGMA journal_mode=WAL", "cannot read it as SQLite");
-  db.exec("PRAGMA synchronous=NORMAL");
-  {
-    Transaction t(db);
-    int64_t version = db.query_int("PRAGMA user_version");
-    if (version > kSchemaVersion) {
-      throw core::InputError(path, "schema version " + std::to_string(version) +
-                                       " is newer than this build reads (" +
-                                       std::to_string(kSchemaVersion) + ")");
-    }
-    if (version == 0) {
-      if (db.query_int("SELECT count(*) FROM sqlite_master") != 0) {
-        throw core::InputError(path, "a SQLite database without the episode store's schema");
-      }
-      db.exec(kCreateSchema);
-      version = 1;
-    }
-    if (version < 2) db.exec(kMigrateTo2);
-    db.exec(("PRAGMA user_version=" + std::to_string(kSchemaVersion)).c_str());
-    // Only a process that died (or closed the store) mid-flight leaves an episode in flight.
-    db.exec("UPDATE episodes SET state = 'incomplete' WHERE state = 'in_flight'");
-    recovered_ = sqlite3_changes(db.conn);
-    t.commit();
+  if (db.read_only) {
+    open_for_reading(db);
+  } else {
+    recovered_ = open_for_writing(db);
   }
 
   db.insert_episode = db.prepare(
@@ -351,7 +387,10 @@ EpisodeStore::EpisodeStore(const std::string& path) : db_(std::make_unique<Db>()
 
 EpisodeStore::~EpisodeStore() = default;
 
+const std::string& EpisodeStore::path() const { return db_->path; }
+
 int64_t EpisodeStore::begin(const EpisodeInfo& info) {
+  db_->demand_writable();
   std::lock_guard lock(db_->mutex);
   Run r(*db_, db_->insert_episode);
   r.bind_text(1, info.episode_id);
@@ -366,6 +405,7 @@ int64_t EpisodeStore::begin(const EpisodeInfo& info) {
 }
 
 void EpisodeStore::add_steps(int64_t episode, std::span<const StepRow> steps) {
+  db_->demand_writable();
   if (steps.empty()) return;
   std::lock_guard lock(db_->mutex);
   Transaction t(*db_);
@@ -389,6 +429,7 @@ void EpisodeStore::add_steps(int64_t episode, std::span<const StepRow> steps) {
 }
 
 void EpisodeStore::add_frame(int64_t episode, int step, std::span<const uint8_t> jpeg) {
+  db_->demand_writable();
   std::lock_guard lock(db_->mutex);
   Transaction t(*db_);
   db_->demand_in_flight(episode);
@@ -405,6 +446,7 @@ void EpisodeStore::add_frame(int64_t episode, int step, std::span<const uint8_t>
 
 void EpisodeStore::finish(int64_t episode, const std::string& termination,
                           const std::string& result_json) {
+  db_->demand_writable();
   std::lock_guard lock(db_->mutex);
   // FULL syncs the WAL at this commit, which makes every earlier step and frame durable too; the
   // cost is one fsync per episode.

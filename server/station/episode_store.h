@@ -15,6 +15,11 @@
 // Opening the store marks every episode still "in_flight" (the process died, or closed the store,
 // during it) as "incomplete", so one process at a time should record into a database file.
 //
+// Read-only. EpisodeStore(path, Access::kReadOnly) never writes to the file: it does not create a
+// missing one, mark anything incomplete or migrate an older schema (it refuses one, naming the
+// path), and its writers throw core::InternalError. Readers such as `skytopia export` open a
+// database that a running station may be recording into this way.
+//
 // Threads. Every method is thread-safe: one connection, guarded by a mutex, serves the recorder
 // thread's writes and the HTTP threads' reads. Each call holds the lock for its whole transaction,
 // so a reader sees a batch of steps entirely or not at all.
@@ -85,14 +90,17 @@ struct EpisodeFilter {
 
 class EpisodeStore {
  public:
-  /// Opens or creates the database at `path` (its folder must exist).
-  explicit EpisodeStore(const std::string& path);
+  enum class Access { kReadWrite, kReadOnly };
+  /// Opens or creates the database at `path` (its folder must exist); kReadOnly only opens it.
+  explicit EpisodeStore(const std::string& path, Access access = Access::kReadWrite);
   ~EpisodeStore();
   EpisodeStore(const EpisodeStore&) = delete;
   EpisodeStore& operator=(const EpisodeStore&) = delete;
 
   /// Episodes that an earlier process left "in_flight", marked "incomplete" by this open.
   int recovered_incomplete() const { return recovered_; }
+  /// The database file, as given.
+  const std::string& path() const;
 
   /// Inserts the episode in state "in_flight", started now; returns its id.
   int64_t begin(const EpisodeInfo& info);

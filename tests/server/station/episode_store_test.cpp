@@ -120,9 +120,10 @@ void raw_exec(const std::string& path, const char* sql) {
 }
 
 // The InputError that opening `path` throws (fails the test when none is thrown).
-std::optional<core::InputError> open_error(const std::string& path) {
+std::optional<core::InputError> open_error(
+    const std::string& path, EpisodeStore::Access access = EpisodeStore::Access::kReadWrite) {
   try {
-    EpisodeStore store(path);
+    EpisodeStore store(path, access);
   } catch (const core::InputError& e) {
     return e;
   }
@@ -453,6 +454,68 @@ TEST_F(EpisodeStoreTest, RefusesAMissingFolder) {
   const std::optional<core::InputError> e = open_error(path);
   ASSERT_TRUE(e);
   EXPECT_EQ(e->input(), path);
+}
+
+std::string file_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+TEST_F(EpisodeStoreTest, ReadOnlyOpenChangesNothing) {
+  {
+    // Closed mid-flight: a read-write open would mark the episode incomplete.
+    EpisodeStore store(path_);
+    const int64_t id = store.begin(make_info("indoor-01", "expert", "point"));
+    store.add_steps(id, make_steps(0, 20));
+    store.add_frame(id, 2, make_frame(2));
+  }
+  const std::string before = file_bytes(path_);
+  ASSERT_FALSE(before.empty());
+  {
+    EpisodeStore store(path_, EpisodeStore::Access::kReadOnly);
+    EXPECT_EQ(store.recovered_incomplete(), 0);
+    EXPECT_EQ(store.path(), path_);
+    ASSERT_TRUE(store.episode(1));
+    EXPECT_EQ(store.episode(1)->state, "in_flight");
+    EXPECT_EQ(store.steps(1).size(), 20u);
+    EXPECT_EQ(store.frame(1, 2), make_frame(2));
+    EXPECT_THROW(store.begin(make_info("indoor-01", "bc", "point")), core::InternalError);
+    EXPECT_THROW(store.add_steps(1, make_steps(20, 1)), core::InternalError);
+    EXPECT_THROW(store.add_frame(1, 4, make_frame(4)), core::InternalError);
+    EXPECT_THROW(store.finish(1, "success", "{}"), core::InternalError);
+  }
+  EXPECT_EQ(file_bytes(path_), before);
+  EpisodeStore writer(path_);
+  EXPECT_EQ(writer.recovered_incomplete(), 1);
+}
+
+TEST_F(EpisodeStoreTest, ReadOnlyOpenRefusesWhatItWouldHaveToChange) {
+  const auto read_only = EpisodeStore::Access::kReadOnly;
+  std::optional<core::InputError> e = open_error(path_, read_only);
+  ASSERT_TRUE(e);
+  EXPECT_EQ(e->input(), path_);
+  EXPECT_FALSE(fs::exists(path_)) << "a read-only open created the file";
+
+  std::ofstream(path_, std::ios::binary) << "not a database, not at all, but long enough";
+  e = open_error(path_, read_only);
+  ASSERT_TRUE(e);
+  EXPECT_EQ(e->input(), path_);
+  remove_files();
+
+  raw_exec(path_, "CREATE TABLE bookmarks(url TEXT)");
+  e = open_error(path_, read_only);
+  ASSERT_TRUE(e);
+  EXPECT_NE(e->problem().find("schema"), std::string::npos) << e->problem();
+  remove_files();
+
+  { EpisodeStore store(path_); }
+  raw_exec(path_,
+           "DROP INDEX episodes_comparison; ALTER TABLE episodes DROP COLUMN comparison; "
+           "PRAGMA user_version = 1");
+  e = open_error(path_, read_only);
+  ASSERT_TRUE(e);
+  EXPECT_NE(e->problem().find("migrat"), std::string::npos) << e->problem();
+  EXPECT_EQ(std::string(e->what()).find('\n'), std::string::npos);
 }
 
 TEST_F(EpisodeStoreTest, ReadsWhileTheRecorderWrites) {
