@@ -15,6 +15,7 @@ packages=(
   libbullet-dev      # the quadrotor's rigid body (engine/physics)
   libboost-dev       # Boost.Beast/Asio: the ground station's HTTP and WebSocket server
   libsqlite3-dev     # the episode recorder
+  zlib1g-dev         # CRC32 of MCAP records (server/mcap)
   libegl-dev libopengl-dev           # EGL + OpenGL 4.5 for the GL renderer
   libegl-mesa0 libgl1-mesa-dri       # Mesa's EGL and llvmpipe: GL without a GPU (CI)
   libopencv-imgcodecs-dev libopencv-imgproc-dev  # PNG and JPEG images

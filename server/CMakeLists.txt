@@ -4,11 +4,14 @@
 #                               links the policy and the baselines
 #   station/  skytopia_station  the ground station: flights, recorder, HTTP and WebSocket; it is
 #                               handed its agents (eval::AgentRoster), so it links no policy code
+#   mcap/     skytopia_mcap     MCAP files: the format's writer, the Foxglove channels of a
+#                               flight, and recorded episodes exported on them
 #   cli/      skytopia_cli      one <verb>_command.cpp per verb of the binary
 # and main.cpp, which registers the verbs.
 add_subdirectory(dds)
 add_subdirectory(agents)
 add_subdirectory(station)
+add_subdirectory(mcap)
 add_subdirectory(cli)
 
 add_executable(skytopia main.cpp)
