@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   server::cli::add_eval_command(app);
   server::cli::add_collect_command(app);
   server::cli::add_serve_command(app);
+  server::cli::add_export_command(app);
   server::cli::add_train_command(app);
   server::cli::add_pretrain_encoder_command(app);
   server::cli::add_train_depth_command(app);

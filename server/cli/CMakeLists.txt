@@ -11,6 +11,7 @@ add_library(skytopia_cli STATIC
   eval_command.cpp
   collect_command.cpp
   serve_command.cpp
+  export_command.cpp
   train_command.cpp
   pretrain_encoder_command.cpp
   train_depth_command.cpp
@@ -27,6 +28,6 @@ set_source_files_properties(train_command.cpp pretrain_encoder_command.cpp bench
 set_source_files_properties(serve_command.cpp PROPERTIES COMPILE_DEFINITIONS
   "SKYTOPIA_WEB_DIR=\"${PROJECT_SOURCE_DIR}/web/dist\";SKYTOPIA_VERSION=\"${PROJECT_VERSION}\"")
 target_link_libraries(skytopia_cli
-  PUBLIC skytopia_agents skytopia_station skytopia_dds skytopia_policy skytopia_baselines
-         skytopia_scene skytopia_render skytopia_physics skytopia_eval skytopia_nav
+  PUBLIC skytopia_agents skytopia_station skytopia_mcap skytopia_dds skytopia_policy
+         skytopia_baselines skytopia_scene skytopia_render skytopia_physics skytopia_eval skytopia_nav
          CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)

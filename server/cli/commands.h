@@ -24,6 +24,9 @@ void add_eval_command(CLI::App& app);
 void add_collect_command(CLI::App& app);
 /// `serve`: the ground station on HTTP and WebSocket.
 void add_serve_command(CLI::App& app);
+/// `export`: a recorded episode or comparison as MCAP, for Foxglove and Lichtblick
+/// (server/mcap/episode_mcap.h).
+void add_export_command(CLI::App& app);
 /// `train`: the Skytopia policy, an ablation or a baseline on demonstrations (policy/trainer.h).
 void add_train_command(CLI::App& app);
 /// `pretrain-encoder`: f_phi on demonstration video (policy/encoder_pretraining.h).
