@@ -23,6 +23,11 @@ add_executable(bench_dds bench_dds.cpp)
 target_link_libraries(bench_dds PRIVATE skytopia_dds skytopia_scene skytopia_render CLI11::CLI11)
 set_target_properties(bench_dds PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
 
+# `skytopia export` of a recorded 60 s flight to MCAP (bench_mcap.cpp says what it prints).
+add_executable(bench_mcap bench_mcap.cpp)
+target_link_libraries(bench_mcap PRIVATE skytopia_mcap skytopia_render benchmark::benchmark)
+set_target_properties(bench_mcap PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+
 # Soak of a `skytopia serve` process: one operator flying back to back, N viewers (soak_station.cpp
 # says what it prints).
 add_executable(soak_station soak_station.cpp)

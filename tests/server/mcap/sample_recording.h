@@ -21,9 +21,10 @@ struct SampleRun {
   std::string agent = "expert";
   std::string comparison{};  ///< empty: a flight on its own
   int steps = 120;
-  int frame_every = 2;       ///< a frame before every this many steps, from step 0
-  size_t frame_bytes = 300;  ///< about this many bytes per frame
-  bool finish = true;        ///< false leaves the episode in flight
+  int frame_every = 2;          ///< a frame before every this many steps, from step 0
+  size_t frame_bytes = 300;     ///< about this many bytes per frame
+  std::vector<uint8_t> jpeg{};  ///< when set, every frame is these bytes instead
+  bool finish = true;           ///< false leaves the episode in flight
 };
 
 inline eval::Episode sample_episode() {
@@ -85,7 +86,7 @@ inline int64_t record_sample_run(server::station::EpisodeStore* store, const Sam
   std::vector<server::station::StepRow> batch;
   for (int i = 0; i < run.steps; ++i) {
     if (run.frame_every > 0 && i % run.frame_every == 0)
-      store->add_frame(id, i, sample_frame(i, run.frame_bytes));
+      store->add_frame(id, i, run.jpeg.empty() ? sample_frame(i, run.frame_bytes) : run.jpeg);
     batch.push_back(sample_step(i));
     if (batch.size() == 50 || i + 1 == run.steps) {
       store->add_steps(id, batch);
