@@ -15,6 +15,7 @@
 #include "server/agents/agents.h"
 #include "server/cli/commands.h"
 #include "server/dds/messages.h"
+#include "server/mcap/episode_mcap.h"
 #include "server/station/dds_bridge.h"
 #include "server/station/episode_store.h"
 #include "server/station/ground_station.h"
@@ -117,6 +118,9 @@ void run_serve(ServeArgs a) {
   so.jpeg_quality = a.jpeg_quality;
   if (!a.vehicle.empty()) so.vehicle = dds::parse_vehicle(a.vehicle, "--vehicle");
   so.dds_domain = a.domain;
+  so.episode_mcap = [](const station::EpisodeStore& store, int64_t id) {
+    return mcap::recording_bytes(store, mcap::episode_recording(store, id));
+  };
   auto station = std::make_unique<station::GroundStation>(so, &store);
   std::unique_ptr<station::DdsBridge> bridge;
   if (a.dds)

@@ -4,6 +4,8 @@
 #include <array>
 #include <cmath>
 #include <map>
+#include <ostream>
+#include <streambuf>
 
 #include "engine/core/error.h"
 #include "engine/eval/episode.h"
@@ -128,6 +130,26 @@ std::string payload(const station::EpisodeStore& store, const Run& run, const Ev
   return {};
 }
 
+// An ostream's bytes appended to a vector, so that a download is not copied out of a string.
+class VectorBuffer : public std::streambuf {
+ public:
+  explicit VectorBuffer(std::vector<uint8_t>* out) : out_(out) {}
+
+ protected:
+  int_type overflow(int_type c) override {
+    if (!traits_type::eq_int_type(c, traits_type::eof()))
+      out_->push_back(static_cast<uint8_t>(traits_type::to_char_type(c)));
+    return traits_type::not_eof(c);
+  }
+  std::streamsize xsputn(const char* s, std::streamsize n) override {
+    out_->insert(out_->end(), s, s + n);
+    return n;
+  }
+
+ private:
+  std::vector<uint8_t>* out_;
+};
+
 }  // namespace
 
 Recording episode_recording(const station::EpisodeStore& store, int64_t id) {
@@ -158,6 +180,17 @@ void write_recording(const station::EpisodeStore& store, const Recording& record
     const Run& run = runs[e.run];
     writer->add_message(run.channel[static_cast<size_t>(e.kind)], e.time, payload(store, run, e));
   }
+}
+
+std::vector<uint8_t> recording_bytes(const station::EpisodeStore& store,
+                                     const Recording& recording) {
+  std::vector<uint8_t> bytes;
+  VectorBuffer buffer(&bytes);
+  std::ostream out(&buffer);
+  McapWriter writer(&out);
+  write_recording(store, recording, &writer);
+  writer.finish();
+  return bytes;
 }
 
 }  // namespace skytopia::server::mcap

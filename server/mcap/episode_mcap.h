@@ -5,6 +5,7 @@
 //   const mcap::Recording r = mcap::episode_recording(store, 42);  // or comparison_recording
 //   const mcap::Summary s = mcap::write_mcap_file(
 //       "42.mcap", [&](mcap::McapWriter& w) { mcap::write_recording(store, r, &w); });
+//   std::vector<uint8_t> download = mcap::recording_bytes(store, r);   // or in memory
 //
 // Times. A message's log time is its step's time (simulated seconds since the start) in ns. A
 // camera frame takes the time of the step it was rendered before (step × control period when that
@@ -41,5 +42,10 @@ Recording comparison_recording(const station::EpisodeStore& store, const std::st
 /// episode when its stored episode JSON cannot be read or a step's time is not a time.
 void write_recording(const station::EpisodeStore& store, const Recording& recording,
                      McapWriter* writer);
+
+/// The whole MCAP file of a recording in memory, for an HTTP download (a 60 s flight is about
+/// 33 MB). Throws as write_recording does.
+std::vector<uint8_t> recording_bytes(const station::EpisodeStore& store,
+                                     const Recording& recording);
 
 }  // namespace skytopia::server::mcap

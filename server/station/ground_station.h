@@ -34,6 +34,7 @@
 
 #include <Eigen/Core>
 #include <atomic>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -76,6 +77,9 @@ struct StationOptions {
   /// operator token) share one such allowance besides, so new connections do not add to it.
   double view_burst = 8;
   double views_per_second = 2;
+  /// A recorded episode as an MCAP file, for GET /api/episodes/ID/mcap (serve hands it
+  /// server/mcap's export, so the station links no MCAP code); unset, that route answers 404.
+  std::function<std::vector<uint8_t>(const EpisodeStore& store, int64_t episode)> episode_mcap;
 };
 
 struct Comparison {

@@ -169,7 +169,8 @@ HttpResponse GroundStation::episodes_route(const std::string&, const HttpRequest
   return json_response(200, out);
 }
 
-// /api/episodes/ID (the episode with its steps) and /api/episodes/ID/frames/STEP (a JPEG).
+// /api/episodes/ID (the episode with its steps), /api/episodes/ID/frames/STEP (a JPEG) and
+// /api/episodes/ID/mcap (the recording as an MCAP file, for Foxglove).
 HttpResponse GroundStation::episode_route(const std::string& rest, const HttpRequest&) {
   if (!store_) return json_response(404, error_message("no route /api/episodes/" + rest));
   std::stringstream parts(rest);
@@ -188,6 +189,12 @@ HttpResponse GroundStation::episode_route(const std::string& rest, const HttpReq
     std::optional<std::vector<uint8_t>> jpeg = store_->frame(id, static_cast<int>(step));
     if (!jpeg) return json_response(404, error_message("no frame at step " + step_text));
     return {200, "image/jpeg", "", std::make_shared<const std::vector<uint8_t>>(std::move(*jpeg))};
+  }
+  if (part == "mcap") {
+    if (!options_.episode_mcap || !step_text.empty())
+      return json_response(404, error_message("no route /api/episodes/" + rest));
+    return {200, "application/octet-stream", "",
+            std::make_shared<const std::vector<uint8_t>>(options_.episode_mcap(*store_, id))};
   }
   return json_response(200, {{"id", row->id},
                              {"episode", stored_json(row->info.episode_json)},

@@ -215,7 +215,7 @@ TEST_F(EpisodeMcapTest, UnknownEpisodesAndComparisonsNameThemselves) {
 TEST_F(EpisodeMcapTest, AStepWithoutATimeNamesTheEpisode) {
   station::EpisodeStore store(path_);
   station::EpisodeInfo info;
-  info.episode_json = eval::format_episode(testing::sample_episode());
+  info.episode_json = eval::format_episode(testing::sample_recorded_episode());
   info.agent = "expert";
   const int64_t id = store.begin(info);
   station::StepRow bad = testing::sample_step(3);

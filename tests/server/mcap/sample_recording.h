@@ -27,7 +27,7 @@ struct SampleRun {
   bool finish = true;           ///< false leaves the episode in flight
 };
 
-inline eval::Episode sample_episode() {
+inline eval::Episode sample_recorded_episode() {
   eval::Episode e;
   e.episode_id = "indoor-01/0007";
   e.scene_id = "indoor-01";
@@ -73,7 +73,7 @@ inline std::vector<uint8_t> sample_frame(int step, size_t bytes) {
 
 /// Records one run into `store` and returns its id.
 inline int64_t record_sample_run(server::station::EpisodeStore* store, const SampleRun& run) {
-  const eval::Episode episode = sample_episode();
+  const eval::Episode episode = sample_recorded_episode();
   server::station::EpisodeInfo info;
   info.episode_json = eval::format_episode(episode);
   info.episode_id = episode.episode_id;

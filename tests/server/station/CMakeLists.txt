@@ -7,7 +7,8 @@ sky_test(topic_bus_test SOURCES topic_bus_test.cpp LIBS skytopia_station LABELS 
 sky_test(episode_store_test SOURCES episode_store_test.cpp LIBS skytopia_station LABELS unit)
 sky_test(flight_recorder_test SOURCES flight_recorder_test.cpp LIBS skytopia_station LABELS unit)
 sky_test(http_server_test SOURCES http_server_test.cpp LIBS skytopia_station sky_ws_test_client LABELS unit)
-sky_test(ground_station_test SOURCES ground_station_test.cpp LIBS skytopia_station sky_ws_test_client LABELS integration)
+# It downloads a recording as MCAP through the export serve hands the station (server/mcap).
+sky_test(ground_station_test SOURCES ground_station_test.cpp LIBS skytopia_station skytopia_mcap sky_mcap_check sky_ws_test_client LABELS integration)
 target_compile_definitions(ground_station_test PRIVATE
   SKYTOPIA_PROTOCOL_JSON="${PROJECT_SOURCE_DIR}/server/protocol.json")
 

@@ -9,12 +9,16 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 
 #include "engine/scene/scene_folder.h"
+#include "server/mcap/episode_mcap.h"
 #include "server/station/frame_message.h"
 #include "server/station/protocol_constants.h"
+#include "tests/server/mcap/mcap_check.h"
+#include "tests/server/mcap/sample_recording.h"
 #include "tests/server/station/builtin_roster.h"
 #include "tests/server/station/live_station.h"
 #include "tests/server/station/sample_episode.h"
@@ -95,6 +99,9 @@ class Station : public ::testing::Test {
     so.token = kToken;
     so.renderer = "cpu";
     so.render_threads = 2;
+    so.episode_mcap = [](const EpisodeStore& store, int64_t id) {
+      return mcap::recording_bytes(store, mcap::episode_recording(store, id));
+    };
     live_ = std::make_unique<testing::LiveStation>(db_, so);
   }
   void TearDown() override { live_.reset(); }
@@ -234,6 +241,34 @@ TEST_F(Station, AFlightStreamsToItsEndAndIsRecorded) {
   EXPECT_EQ(scenes.size(), 94u);
   for (const json& e : scenes) expect_fields(e, "scene_entry");
   expect_fields(json::parse(testing::http_get(http().port(), "/api/config").body()), "config");
+}
+
+TEST_F(Station, ARecordedEpisodeDownloadsAsMcap) {
+  const int64_t id = skytopia::testing::record_sample_run(&store(), {.steps = 30});
+  const std::string target = "/api/episodes/" + std::to_string(id) + "/mcap";
+  const auto reply = testing::http_get(http().port(), target);
+  ASSERT_EQ(reply.result_int(), 200) << reply.body();
+  EXPECT_EQ(reply.content_type, "application/octet-stream");
+  std::vector<std::string> problems;
+  const skytopia::testing::McapContents c = skytopia::testing::read_mcap(reply.body(), &problems);
+  for (const std::string& p : problems) ADD_FAILURE() << p;
+  std::map<std::string, size_t> counts;
+  for (const auto& m : c.messages) ++counts[c.channels.at(m.channel).topic];
+  EXPECT_EQ(counts["/pose"], 30u);
+  EXPECT_EQ(counts["/camera"], 15u);
+  // Viewers and operators alike get it, as every episode route answers both.
+  EXPECT_EQ(testing::http_get(http().port(), target, kToken).body(), reply.body());
+  EXPECT_EQ(testing::http_get(http().port(), "/api/episodes/999/mcap").result_int(), 404);
+  EXPECT_EQ(testing::http_get(http().port(), target + "/more").result_int(), 404);
+
+  // A station that was handed no export has no such route.
+  StationOptions plain;
+  plain.agents = testing::builtin_roster();
+  GroundStation bare(plain, &store());
+  HttpRequest get;
+  get.method = "GET";
+  get.target = target;
+  EXPECT_EQ(bare.http(get).status, 404);
 }
 
 TEST_F(Station, ServesTheViewsTheBrowserDraws) {
