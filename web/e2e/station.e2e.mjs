@@ -1,9 +1,10 @@
 #!/usr/bin/env node
 // End-to-end test of the ground station: the real server and the built client in headless
 // Chromium. It starts `skytopia serve` on a free port with a fresh episode database, then as an
-// operator sets a start and goal on the map, flies the expert, replays the recorded episode,
-// compares the expert with the goal follower on it and exports the figure; a viewer page checks
-// that control is refused; stopping the server checks the connection-lost banner.
+// operator sets a start and goal on the map, flies the expert, replays the recorded episode and
+// downloads it as MCAP, compares the expert with the goal follower on it and exports the figure;
+// a viewer page checks that control is refused; stopping the server checks the connection-lost
+// banner.
 //
 //   npm run build && node e2e/station.e2e.mjs --bin ../build/bin/skytopia --out /tmp/e2e-shots
 //
@@ -304,6 +305,14 @@ async function main() {
         async () => { const s = (await stats()).replayStep; return s !== step0 && s; }, 5000);
       await until('the replay frame to change', async () => (await fpv()) !== image0, 10000);
       await shot('05-replay.png');
+      const [download] = await Promise.all([page.waitForEvent('download', { timeout: 30000 }),
+                                            page.click('[data-testid="download-mcap"]')]);
+      const mcapFile = path.join(out, download.suggestedFilename());
+      await download.saveAs(mcapFile);
+      const mcap = readFileSync(mcapFile);
+      const magic = Buffer.from([0x89, 0x4d, 0x43, 0x41, 0x50, 0x30, 0x0d, 0x0a]);
+      if (!mcap.subarray(0, 8).equals(magic) || !mcap.subarray(mcap.length - 8).equals(magic))
+        throw new Error(`${download.suggestedFilename()} is not an MCAP file`);
       await page.click('[data-testid="use-frame-goal"]');
       await until('the Live tab in image mode', async () =>
         (await page.locator('#page-live').isVisible()) &&
@@ -312,7 +321,8 @@ async function main() {
         const img = document.querySelector('[data-testid="goal-view"]');
         return img.complete && img.naturalWidth > 0 && img.dataset.view?.includes('/view?');
       }), 30000);
-      return `episode #${ended.record}, step ${step0} → ${step1}, frame used as image goal`;
+      return `episode #${ended.record}, step ${step0} → ${step1}, ${download.suggestedFilename()} ` +
+             `${(mcap.length / 1e6).toFixed(1)} MB, frame used as image goal`;
     });
 
     await step('stop an image-goal flight', async () => {

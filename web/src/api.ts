@@ -111,6 +111,10 @@ export const episode = (id: number) => json<EpisodeDetail>(`/api/episodes/${id}`
 export const frame = async (id: number, step: number) =>
   (await request(`/api/episodes/${id}/frames/${step}`)).blob();
 
+/** The recording as an MCAP file, for Foxglove or Lichtblick (docs/mcap.md). */
+export const episodeMcap = async (id: number) =>
+  (await request(`/api/episodes/${id}/mcap`)).blob();
+
 export const comparisons = () => json<ComparisonSummary[]>('/api/comparisons');
 export const comparison = (cid: string) =>
   json<ComparisonDetail>(`/api/comparisons/${encodeURIComponent(cid)}`);

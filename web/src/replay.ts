@@ -2,7 +2,8 @@
  * The Replay tab: the recorded episodes (filtered by scene, agent, mode and termination) and,
  * for the one opened, a timeline over its 50 Hz steps with play/pause and a speed. The FPV shows
  * the recorded frame at or before the step, the map the trail up to it over the planned path,
- * the plots the whole episode with a cursor; all follow the timeline.
+ * the plots the whole episode with a cursor; all follow the timeline. "Download MCAP" saves the
+ * recording for Foxglove or Lichtblick.
  */
 import * as api from './api';
 import { FrameView } from './fpv';
@@ -12,7 +13,7 @@ import type { PlotSeries } from './plots';
 import { protocol, STEP } from './protocol';
 import type { AgentInfo, EpisodeDetail, EpisodeSummary, SceneEntry, StepRow, Vec2 } from './protocol';
 import { stats } from './stats';
-import { byId, el, fillSelect, fixed, reportError, setBusy } from './ui';
+import { byId, download, el, fillSelect, fixed, reportError, setBusy } from './ui';
 
 const SPEEDS = [0.25, 0.5, 1, 2, 4, 8];
 
@@ -52,6 +53,7 @@ export class ReplayView {
   private readonly stepLabel = byId('timeline-step');
   private readonly info = byId('replay-info');
   private readonly useFrame = byId<HTMLButtonElement>('use-frame-goal');
+  private readonly downloadMcap = byId<HTMLButtonElement>('download-mcap');
   private readonly map = new MapView(byId<HTMLCanvasElement>('replay-map'));
   private readonly fpv = new FrameView(byId<HTMLCanvasElement>('replay-fpv'));
   private readonly plots = new Plots(byId('replay-plots'));
@@ -71,6 +73,7 @@ export class ReplayView {
       this.setIndex(Number(this.slider.value));
     };
     this.playButton.onclick = () => (this.playing ? this.pause() : this.play());
+    this.downloadMcap.onclick = () => void this.saveMcap();
     this.useFrame.onclick = () => {
       const row = this.detail?.steps[this.index];
       if (this.detail && row)
@@ -131,11 +134,26 @@ export class ReplayView {
       this.slider.max = String(Math.max(0, detail.steps.length - 1));
       this.slider.disabled = this.playButton.disabled = this.useFrame.disabled =
         detail.steps.length === 0;
+      this.downloadMcap.disabled = false;
       this.setIndex(0);
     } catch (e) {
       reportError(e);
     } finally {
       setBusy(box, null);
+    }
+  }
+
+  /** Downloads the open episode as MCAP (episode-ID.mcap). */
+  private async saveMcap() {
+    const id = this.detail?.id;
+    if (id === undefined) return;
+    this.downloadMcap.disabled = true;
+    try {
+      download(await api.episodeMcap(id), `episode-${id}.mcap`);
+    } catch (e) {
+      reportError(e);
+    } finally {
+      this.downloadMcap.disabled = false;
     }
   }
 
