@@ -79,7 +79,7 @@ struct StationOptions {
   double views_per_second = 2;
   /// A recorded episode as an MCAP file, for GET /api/episodes/ID/mcap (serve hands it
   /// server/mcap's export, so the station links no MCAP code); unset, that route answers 404.
-  std::function<std::vector<uint8_t>(const EpisodeStore& store, int64_t episode)> episode_mcap;
+  std::function<std::vector<uint8_t>(const EpisodeStore& store, int64_t episode)> episode_mcap{};
 };
 
 struct Comparison {
