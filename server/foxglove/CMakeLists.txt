@@ -1,0 +1,8 @@
+# skytopia::server::foxglove: what Foxglove and Lichtblick see of a flight, apart from any I/O: the
+# channels and JSON schemas of a flight (flight_channels), which the MCAP export (server/mcap) and
+# the station's live endpoint share. It links no station code, so both of those can link it.
+add_library(skytopia_foxglove STATIC
+  flight_channels.cpp
+)
+target_link_libraries(skytopia_foxglove
+  PUBLIC skytopia_eval skytopia_render skytopia_core nlohmann_json::nlohmann_json)
