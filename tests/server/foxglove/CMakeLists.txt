@@ -1,0 +1,4 @@
+# Tests for skytopia::server::foxglove: the Foxglove WebSocket protocol's pure parts. The channels'
+# messages are checked through the MCAP export (tests/server/mcap) and the live endpoint
+# (tests/server/station/foxglove_live_test.cpp).
+sky_test(ws_protocol_test SOURCES ws_protocol_test.cpp LIBS skytopia_foxglove LABELS unit)
