@@ -1,5 +1,6 @@
 #include "server/station/http_server.h"
 
+#include <algorithm>
 #include <atomic>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/steady_timer.hpp>
@@ -64,6 +65,13 @@ class WsSession : public WsConnection, public std::enable_shared_from_this<WsSes
 
   void accept(http::request<http::string_body> request) {
     ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
+    subprotocol_ = choose_subprotocol(std::string(request[http::field::sec_websocket_protocol]),
+                                      handler_->subprotocols());
+    if (!subprotocol_.empty())
+      ws_.set_option(websocket::stream_base::decorator(
+          [protocol = subprotocol_](websocket::response_type& response) {
+            response.set(http::field::sec_websocket_protocol, protocol);
+          }));
     ws_.read_message_max(options_.max_message * kHardLimitFactor);
     // The request must outlive the asynchronous accept, so the session keeps it.
     request_ = std::move(request);
@@ -76,6 +84,7 @@ class WsSession : public WsConnection, public std::enable_shared_from_this<WsSes
   }
 
   uint64_t id() const override { return id_; }
+  const std::string& subprotocol() const override { return subprotocol_; }
   uint64_t dropped() const override { return dropped_.load(); }
   uint64_t dropped_text() const override { return dropped_text_.load(); }
 
@@ -98,6 +107,17 @@ class WsSession : public WsConnection, public std::enable_shared_from_this<WsSes
     });
   }
 
+  void send_binary_lane(std::shared_ptr<const std::vector<uint8_t>> bytes, uint32_t lane,
+                        size_t capacity) override {
+    net::post(ws_.get_executor(), [self = shared_from_this(), b = std::move(bytes), lane,
+                                   capacity = std::max<size_t>(capacity, 1)] {
+      if (self->finished_) return;
+      self->queue_.push_back({nullptr, b, true, lane, capacity});
+      self->drop_excess();
+      self->write();
+    });
+  }
+
   void close(std::string reason) override {
     net::post(ws_.get_executor(), [self = shared_from_this(), r = std::move(reason)] {
       self->close_reason_ = r;
@@ -111,6 +131,8 @@ class WsSession : public WsConnection, public std::enable_shared_from_this<WsSes
     std::shared_ptr<std::string> text;
     std::shared_ptr<const std::vector<uint8_t>> binary;
     bool droppable;
+    uint32_t lane = 0;
+    size_t lane_capacity = 0;  // 0: in no lane
   };
 
   void read() {
@@ -133,16 +155,24 @@ class WsSession : public WsConnection, public std::enable_shared_from_this<WsSes
   }
 
   // Keeps at most max_queued_binary droppable frames and max_queued_text droppable texts waiting,
-  // dropping the oldest (never the message being written, which has left the queue).
+  // and each lane's capacity of its own messages, dropping the oldest (never the message being
+  // written, which has left the queue).
   void drop_excess() {
     size_t binary = 0, text = 0;
-    for (const Outgoing& o : queue_)
-      if (o.droppable) ++(o.binary ? binary : text);
+    std::map<uint32_t, size_t> in_lane;  // stays empty, and unallocated, without lanes
+    for (const Outgoing& o : queue_) {
+      if (o.lane_capacity)
+        ++in_lane[o.lane];
+      else if (o.droppable)
+        ++(o.binary ? binary : text);
+    }
     for (auto it = queue_.begin(); it != queue_.end();) {
-      const bool over =
-          it->binary ? binary > options_.max_queued_binary : text > options_.max_queued_text;
-      if (it->droppable && over) {
-        --(it->binary ? binary : text);
+      size_t* count = it->lane_capacity ? &in_lane[it->lane] : it->binary ? &binary : &text;
+      const size_t limit = it->lane_capacity ? it->lane_capacity
+                           : it->binary      ? options_.max_queued_binary
+                                             : options_.max_queued_text;
+      if (it->droppable && *count > limit) {
+        --*count;
         ++(it->binary ? dropped_ : dropped_text_);
         it = queue_.erase(it);
       } else {
@@ -197,6 +227,7 @@ class WsSession : public WsConnection, public std::enable_shared_from_this<WsSes
   std::atomic<uint64_t> dropped_{0}, dropped_text_{0};
   bool open_ = false, writing_ = false, closing_ = false, closed_ = false, finished_ = false;
   std::string close_reason_;
+  std::string subprotocol_;
 };
 
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
@@ -357,6 +388,19 @@ std::string_view mime_type(std::string_view path) {
   if (ends(".svg")) return "image/svg+xml";
   if (ends(".wasm")) return "application/wasm";
   return "application/octet-stream";
+}
+
+std::string choose_subprotocol(std::string_view offered, const std::vector<std::string>& spoken) {
+  while (!offered.empty()) {
+    const size_t comma = offered.find(',');
+    std::string_view name = offered.substr(0, comma);
+    offered = comma == std::string_view::npos ? std::string_view() : offered.substr(comma + 1);
+    while (!name.empty() && (name.front() == ' ' || name.front() == '\t')) name.remove_prefix(1);
+    while (!name.empty() && (name.back() == ' ' || name.back() == '\t')) name.remove_suffix(1);
+    for (const std::string& s : spoken)
+      if (!name.empty() && name == s) return s;
+  }
+  return "";
 }
 
 bool origin_allowed(std::string_view origin, const std::string& host, int port,

@@ -14,7 +14,14 @@
 // that client, which stays connected; much larger ones (over 4x) close it. Each connection has its
 // own outgoing queue: messages marked droppable (video frames, telemetry) are dropped oldest-first
 // when more than max_queued_binary frames or max_queued_text texts wait, the rest (events, errors)
-// always arrive, so a slow browser never holds the server or grows its memory.
+// always arrive, so a slow browser never holds the server or grows its memory. Binary messages
+// sent in a lane (send_binary_lane: a Foxglove subscription) are bounded per lane instead, each
+// lane dropping its own oldest, so one busy subscription never pushes out another's messages.
+//
+// A WebSocket upgrade may offer subprotocols (Sec-WebSocket-Protocol): the first one offered that
+// the handler speaks (ServerHandler::subprotocols) is chosen, echoed in the handshake's answer and
+// told to the handler (WsConnection::subprotocol); with none of them the connection is the
+// default protocol's, as before.
 //
 // A request the parser refuses gets 400 (malformed), 431 (header over 8 KiB) or 413 (body over
 // 1 MiB) and the connection closes; one that takes longer than request_timeout_s to arrive, or a
@@ -67,6 +74,13 @@ class WsConnection {
   virtual void send_binary(std::shared_ptr<const std::vector<uint8_t>> bytes, bool droppable) = 0;
   /// Closes after the queued messages, with `reason` in the close frame.
   virtual void close(std::string reason) = 0;
+  /// A binary message in lane `lane`, of which at most `capacity` (0 counts as 1) wait: beyond
+  /// that the lane's oldest waiting message is dropped and counted in dropped(). Lanes are apart
+  /// from each other and from send_binary's droppable frames.
+  virtual void send_binary_lane(std::shared_ptr<const std::vector<uint8_t>> bytes, uint32_t lane,
+                                size_t capacity) = 0;
+  /// The subprotocol chosen in the handshake; empty for the default protocol.
+  virtual const std::string& subprotocol() const = 0;
   /// Binary frames dropped because the client was slow.
   virtual uint64_t dropped() const = 0;
   /// Droppable text messages dropped because the client was slow.
@@ -83,6 +97,8 @@ class ServerHandler {
   /// A binary message arrived (the protocol has none from clients).
   virtual void ws_binary(const std::shared_ptr<WsConnection>& c, size_t bytes) = 0;
   virtual void ws_close(const std::shared_ptr<WsConnection>& c) = 0;
+  /// The WebSocket subprotocols spoken besides the default one, most preferred first.
+  virtual std::vector<std::string> subprotocols() const { return {}; }
 };
 
 struct ServerOptions {
@@ -120,6 +136,9 @@ class HttpServer {
 
 /// The MIME type served for a file name, by extension.
 std::string_view mime_type(std::string_view path);
+/// The subprotocol to answer an upgrade that offers `offered` (a Sec-WebSocket-Protocol value,
+/// names separated by commas): the first offered that is in `spoken`; empty when none is.
+std::string choose_subprotocol(std::string_view offered, const std::vector<std::string>& spoken);
 /// True when `origin` may open a WebSocket on a server at `host`:`port`.
 bool origin_allowed(std::string_view origin, const std::string& host, int port,
                     const std::vector<std::string>& extra);

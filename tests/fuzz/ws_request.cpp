@@ -23,9 +23,14 @@ class Sink : public WsConnection {
   uint64_t id() const override { return 1; }
   void send_text(std::string, bool) override {}
   void send_binary(std::shared_ptr<const std::vector<uint8_t>>, bool) override {}
+  void send_binary_lane(std::shared_ptr<const std::vector<uint8_t>>, uint32_t, size_t) override {}
+  const std::string& subprotocol() const override { return protocol_; }
   void close(std::string) override {}
   uint64_t dropped() const override { return 0; }
   uint64_t dropped_text() const override { return 0; }
+
+ private:
+  std::string protocol_;
 };
 
 // A station with no token (nobody is an operator) and an agent it can never be asked to fly.

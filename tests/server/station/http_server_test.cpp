@@ -1,5 +1,6 @@
 // The HTTP and WebSocket edge with a scripted handler: files, the API route, origin checks, the
-// message cap and a slow client's dropped frames. Clients are Beast's own synchronous ones.
+// message cap, subprotocols, and a slow client's dropped frames, per lane too. Clients are Beast's
+// own synchronous ones.
 #include "server/station/http_server.h"
 
 #include <gtest/gtest.h>
@@ -28,6 +29,7 @@ class EchoHandler : public ServerHandler {
   void ws_open(const std::shared_ptr<WsConnection>& c) override {
     std::lock_guard<std::mutex> lock(mutex);
     last = c;
+    protocol = c->subprotocol();
     ++opened;
   }
   void ws_text(const std::shared_ptr<WsConnection>& c, std::string_view text) override {
@@ -37,12 +39,14 @@ class EchoHandler : public ServerHandler {
     c->send_text("binary:" + std::to_string(bytes));
   }
   void ws_close(const std::shared_ptr<WsConnection>&) override { ++closed; }
+  std::vector<std::string> subprotocols() const override { return {"echo.v2", "echo.v1"}; }
   std::shared_ptr<WsConnection> connection() {
     std::lock_guard<std::mutex> lock(mutex);
     return last.lock();
   }
   std::mutex mutex;
   std::weak_ptr<WsConnection> last;  // a connection must not outlive its server
+  std::string protocol;              // the last connection's subprotocol
   std::atomic<int> opened{0}, closed{0};
 };
 
@@ -150,6 +154,66 @@ TEST_F(HttpServerTest, ASlowClientLosesDroppableFramesOnly) {
     ++frames;
   }
   EXPECT_EQ(frames + static_cast<int>(c->dropped()), 64);
+}
+
+TEST(ChooseSubprotocol, TheFirstOfferedThatIsSpoken) {
+  const std::vector<std::string> spoken = {"foxglove.sdk.v1", "foxglove.websocket.v1"};
+  EXPECT_EQ(choose_subprotocol("foxglove.websocket.v1", spoken), "foxglove.websocket.v1");
+  EXPECT_EQ(choose_subprotocol("foxglove.websocket.v1, foxglove.sdk.v1", spoken),
+            "foxglove.websocket.v1");
+  EXPECT_EQ(choose_subprotocol("chat,\tfoxglove.sdk.v1 ", spoken), "foxglove.sdk.v1");
+  EXPECT_EQ(choose_subprotocol("chat", spoken), "");
+  EXPECT_EQ(choose_subprotocol("", spoken), "");
+  EXPECT_EQ(choose_subprotocol(" , ,", spoken), "");
+  EXPECT_EQ(choose_subprotocol("foxglove.sdk.v1x", spoken), "");
+  EXPECT_EQ(choose_subprotocol("foxglove.sdk.v1", {}), "");
+}
+
+TEST_F(HttpServerTest, ASubprotocolTheHandlerSpeaksIsChosenAndEchoed) {
+  auto ws = std::make_unique<testing::WsClient>(server_->port(), "", "chat, echo.v1, echo.v2");
+  EXPECT_EQ(ws->subprotocol(), "echo.v1");
+  ws->send("hi");
+  EXPECT_EQ(ws->read(), "echo:hi");
+  {
+    std::lock_guard<std::mutex> lock(handler_.mutex);
+    EXPECT_EQ(handler_.protocol, "echo.v1");
+  }
+  auto plain = connect();
+  EXPECT_EQ(plain->subprotocol(), "");
+  plain->send("x");
+  EXPECT_EQ(plain->read(), "echo:x");
+  std::lock_guard<std::mutex> lock(handler_.mutex);
+  EXPECT_EQ(handler_.protocol, "");
+}
+
+TEST_F(HttpServerTest, EachLaneDropsOnlyItsOwnOldest) {
+  auto ws = connect();
+  ws->send("hi");
+  EXPECT_EQ(ws->read(), "echo:hi");
+  std::shared_ptr<WsConnection> c = handler_.connection();
+  ASSERT_TRUE(c);
+  // Lane 1 floods a client that reads nothing; lane 2's few messages come after, within its own
+  // capacity, and must all arrive.
+  const auto big = std::make_shared<const std::vector<uint8_t>>(1 << 20, 1);
+  const auto small = std::make_shared<const std::vector<uint8_t>>(16, 2);
+  for (int i = 0; i < 64; ++i) c->send_binary_lane(big, 1, 2);
+  for (int i = 0; i < 3; ++i) c->send_binary_lane(small, 2, 3);
+  c->send_text("last");
+  for (int i = 0; i < 200 && c->dropped() == 0; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  EXPECT_GT(c->dropped(), 0u);
+  int bigs = 0, smalls = 0;
+  for (;;) {
+    bool binary = false;
+    const std::string m = ws->read(&binary);
+    if (!binary) {
+      EXPECT_EQ(m, "last");
+      break;
+    }
+    ++(m.size() == (size_t{1} << 20) ? bigs : smalls);
+  }
+  EXPECT_EQ(smalls, 3);
+  EXPECT_EQ(bigs + static_cast<int>(c->dropped()), 64);
 }
 
 }  // namespace

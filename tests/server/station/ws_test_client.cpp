@@ -122,16 +122,24 @@ std::optional<std::string> RawConnection::until_closed(double seconds) {
 struct WsClient::Impl {
   net::io_context ioc;
   websocket::stream<tcp::socket> ws{ioc};
+  std::string subprotocol;
 };
 
-WsClient::WsClient(int port, const std::string& origin) : impl_(std::make_unique<Impl>()) {
+WsClient::WsClient(int port, const std::string& origin, const std::string& subprotocols)
+    : impl_(std::make_unique<Impl>()) {
   auto& ws = impl_->ws;
   ws.next_layer().connect({net::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port)});
-  ws.set_option(websocket::stream_base::decorator([origin](websocket::request_type& r) {
-    if (!origin.empty()) r.set(http::field::origin, origin);
-  }));
-  ws.handshake("127.0.0.1", "/ws");
+  ws.set_option(
+      websocket::stream_base::decorator([origin, subprotocols](websocket::request_type& r) {
+        if (!origin.empty()) r.set(http::field::origin, origin);
+        if (!subprotocols.empty()) r.set(http::field::sec_websocket_protocol, subprotocols);
+      }));
+  websocket::response_type response;
+  ws.handshake(response, "127.0.0.1", "/ws");
+  impl_->subprotocol = std::string(response[http::field::sec_websocket_protocol]);
 }
+
+const std::string& WsClient::subprotocol() const { return impl_->subprotocol; }
 
 WsClient::~WsClient() = default;
 

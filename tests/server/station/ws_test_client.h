@@ -53,9 +53,12 @@ class RawConnection {
 };
 
 /// A connected WebSocket client; `origin` empty sends none, as non-browser clients do.
+/// `subprotocols` (names separated by commas) goes in Sec-WebSocket-Protocol when not empty.
 class WsClient {
  public:
-  explicit WsClient(int port, const std::string& origin = "");
+  explicit WsClient(int port, const std::string& origin = "", const std::string& subprotocols = "");
+  /// The server's Sec-WebSocket-Protocol answer; empty when it chose none.
+  const std::string& subprotocol() const;
   ~WsClient();
   void send(const std::string& text);
   void send_binary(const std::string& bytes);
