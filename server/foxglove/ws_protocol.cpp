@@ -180,4 +180,10 @@ std::vector<uint32_t> Subscriptions::of_channel(uint32_t channel) const {
   return out;
 }
 
+std::optional<uint32_t> Subscriptions::channel_of(uint32_t subscription) const {
+  const auto it = channel_of_.find(subscription);
+  if (it == channel_of_.end()) return std::nullopt;
+  return it->second;
+}
+
 }  // namespace skytopia::server::foxglove

@@ -20,6 +20,7 @@
 #include <cstdint>
 #include <map>
 #include <nlohmann/json_fwd.hpp>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -80,6 +81,8 @@ class Subscriptions {
 
   /// The subscriptions to `channel`: none or one.
   std::vector<uint32_t> of_channel(uint32_t channel) const;
+  /// The channel a subscription is to; nullopt for an unknown subscription.
+  std::optional<uint32_t> channel_of(uint32_t subscription) const;
   /// Current number of subscriptions.
   size_t size() const { return channel_of_.size(); }
 

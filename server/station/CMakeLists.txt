@@ -1,6 +1,6 @@
 # skytopia::server::station: the ground station. The topic bus and the recorder's store, the HTTP
-# and WebSocket edge with its limits, the flights, and the DDS bridge. Its agents are handed to it
-# (eval::AgentRoster), so nothing here links policy code.
+# and WebSocket edge with its limits, the flights, the live Foxglove endpoint and the DDS bridge.
+# Its agents are handed to it (eval::AgentRoster), so nothing here links policy code.
 find_package(SQLite3 REQUIRED)
 add_library(skytopia_station STATIC
   topic_bus.cpp
@@ -15,6 +15,7 @@ add_library(skytopia_station STATIC
   ground_station.cpp
   ground_station_http.cpp
   ground_station_ws.cpp
+  foxglove_live.cpp
   flight_request.cpp
   dds_bridge.cpp
 )
@@ -41,6 +42,6 @@ configure_file(protocol_constants.h.in
   ${CMAKE_CURRENT_BINARY_DIR}/generated/server/station/protocol_constants.h @ONLY)
 target_include_directories(skytopia_station PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(skytopia_station
-  PUBLIC skytopia_eval skytopia_nav skytopia_scene skytopia_render skytopia_dds
+  PUBLIC skytopia_foxglove skytopia_eval skytopia_nav skytopia_scene skytopia_render skytopia_dds
          nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE SQLite::SQLite3)

@@ -109,6 +109,10 @@ GroundStation::GroundStation(StationOptions options, EpisodeStore* store)
       next_comparison_ = std::atoi(last[0].comparison.c_str() + 1) + 1;
   recorder_ = std::thread([this] { record(); });
   fanout_ = std::thread([this] { fan_out(); });
+  foxglove_ = std::make_unique<FoxgloveLive>(
+      &bus_, FoxgloveLiveOptions{.name = "skytopia " + options_.version,
+                                 .session_id = std::to_string(now_us()),
+                                 .metadata = {{"version", options_.version}, {"role", "viewer"}}});
 }
 
 GroundStation::~GroundStation() {

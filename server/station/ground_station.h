@@ -30,6 +30,9 @@
 // token, and so does generating a scene that is not in the cache (an HTTP request proves it with
 // "Authorization: Bearer <token>"). Goal-view renders are rate-limited per connection, and for all
 // viewers together. Every bad message gets an error to its sender only, and the station carries on.
+// A WebSocket on /ws that asks for a Foxglove subprotocol (foxglove.sdk.v1 or
+// foxglove.websocket.v1) speaks the Foxglove WebSocket protocol instead (foxglove_live.h): it
+// watches the live flights on the channels of a recording's MCAP file, and controls nothing.
 #pragma once
 
 #include <Eigen/Core>
@@ -50,6 +53,7 @@
 #include "engine/scene/catalogue.h"
 #include "server/station/episode_store.h"
 #include "server/station/flight_request.h"
+#include "server/station/foxglove_live.h"
 #include "server/station/http_server.h"
 #include "server/station/rate_limiter.h"
 #include "server/station/topic_bus.h"
@@ -116,6 +120,8 @@ class GroundStation : public ServerHandler {
   void ws_text(const std::shared_ptr<WsConnection>& c, std::string_view text) override;
   void ws_binary(const std::shared_ptr<WsConnection>& c, size_t bytes) override;
   void ws_close(const std::shared_ptr<WsConnection>& c) override;
+  /// Foxglove's (foxglove_live.h): a WebSocket that asks for either speaks that protocol.
+  std::vector<std::string> subprotocols() const override;
 
  private:
   struct SceneViews;
@@ -193,6 +199,7 @@ class GroundStation : public ServerHandler {
   std::atomic<uint64_t> published_{0}, recorded_{0};  // for wait_idle
   Subscription recorder_sub_, fanout_sub_;
   std::thread recorder_, fanout_;
+  std::unique_ptr<FoxgloveLive> foxglove_;  // after bus_: it goes first
 };
 
 }  // namespace skytopia::server::station

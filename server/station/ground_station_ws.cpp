@@ -4,6 +4,7 @@
 
 #include "engine/core/error.h"
 #include "engine/core/json_reader.h"
+#include "server/foxglove/ws_protocol.h"
 #include "server/station/flight_request.h"
 #include "server/station/ground_station.h"
 #include "server/station/ground_station_parts.h"
@@ -23,14 +24,25 @@ json control_message(uint64_t holder) {
   return {{"op", "control"}, {"holder", holder_json(holder)}};
 }
 
+// A connection that asked for a Foxglove subprotocol in its handshake.
+bool speaks_foxglove(const WsConnection& c) {
+  return foxglove::is_foxglove_subprotocol(c.subprotocol());
+}
+
 }  // namespace
 
+std::vector<std::string> GroundStation::subprotocols() const {
+  return {foxglove::kSubprotocols.begin(), foxglove::kSubprotocols.end()};
+}
+
 void GroundStation::ws_open(const std::shared_ptr<WsConnection>& c) {
+  if (speaks_foxglove(*c)) return foxglove_->open(c);
   std::lock_guard<std::mutex> lock(mutex_);
   clients_[c->id()] = {c, false};
 }
 
 void GroundStation::ws_close(const std::shared_ptr<WsConnection>& c) {
+  if (speaks_foxglove(*c)) return foxglove_->close(c);
   std::lock_guard<std::mutex> order(control_order_);
   bool released = false;
   {
@@ -43,12 +55,14 @@ void GroundStation::ws_close(const std::shared_ptr<WsConnection>& c) {
 }
 
 void GroundStation::ws_binary(const std::shared_ptr<WsConnection>& c, size_t bytes) {
+  if (speaks_foxglove(*c)) return foxglove_->binary(c, bytes);
   c->send_text(error_message("binary message of " + std::to_string(bytes) +
                              " bytes: the protocol is JSON text")
                    .dump());
 }
 
 void GroundStation::ws_text(const std::shared_ptr<WsConnection>& c, std::string_view text) {
+  if (speaks_foxglove(*c)) return foxglove_->text(c, text);
   c->send_text(handle(c, text));
 }
 

@@ -89,6 +89,8 @@ TEST(WsProtocolTest, SubscribeThenUnsubscribe) {
   EXPECT_EQ(subs.of_channel(2), std::vector<uint32_t>{0});
   EXPECT_EQ(subs.of_channel(3), std::vector<uint32_t>{5});
   EXPECT_TRUE(subs.of_channel(1).empty());
+  EXPECT_EQ(subs.channel_of(5), 3u);
+  EXPECT_EQ(subs.channel_of(1), std::nullopt);
   out = subs.apply(R"({"op":"unsubscribe","subscriptionIds":[0]})");
   EXPECT_TRUE(out.statuses.empty());
   EXPECT_TRUE(subs.of_channel(2).empty());

@@ -23,3 +23,5 @@ sky_test(secret_test SOURCES secret_test.cpp LIBS skytopia_station LABELS unit)
 sky_test(scene_assets_test SOURCES scene_assets_test.cpp LIBS skytopia_station LABELS unit)
 sky_test(hostile_http_test SOURCES hostile_http_test.cpp LIBS skytopia_station sky_ws_test_client LABELS integration)
 sky_test(hostile_client_test SOURCES hostile_client_test.cpp LIBS skytopia_station sky_ws_test_client LABELS integration)
+# The live Foxglove endpoint through the real edge, flown by the built-in expert.
+sky_test(foxglove_live_test SOURCES foxglove_live_test.cpp LIBS skytopia_station sky_ws_test_client LABELS integration)

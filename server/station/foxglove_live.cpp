@@ -1,0 +1,191 @@
+#include "server/station/foxglove_live.h"
+
+#include <chrono>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <utility>
+
+#include "engine/eval/episode.h"
+
+namespace skytopia::server::station {
+
+namespace {
+
+using foxglove::ChannelKind;
+using nlohmann::json;
+
+uint64_t now_ns() {
+  return static_cast<uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                   std::chrono::system_clock::now().time_since_epoch())
+                                   .count());
+}
+
+// Channel ids are 1 + the kind's index, the same for every client.
+uint32_t channel_id(ChannelKind kind) { return static_cast<uint32_t>(kind) + 1; }
+size_t index_of(ChannelKind kind) { return static_cast<size_t>(kind); }
+
+std::vector<foxglove::Channel> make_channels() {
+  std::vector<foxglove::Channel> out;
+  for (const foxglove::ChannelDef& d : foxglove::flight_channels())
+    out.push_back({channel_id(d.kind), std::string(d.topic),
+                   std::string(foxglove::kMessageEncoding), std::string(d.schema),
+                   foxglove::schema_json(d.schema), std::string(foxglove::kSchemaEncoding)});
+  return out;
+}
+
+std::vector<uint32_t> ids_of(const std::vector<foxglove::Channel>& channels) {
+  std::vector<uint32_t> ids;
+  for (const foxglove::Channel& c : channels) ids.push_back(c.id);
+  return ids;
+}
+
+// The station's live telemetry as the channels' body state: its one conversion.
+foxglove::BodyState body_state(const Telemetry& t) {
+  foxglove::BodyState b;
+  b.step = t.step;
+  b.time = t.time;
+  b.position = t.position;
+  b.orientation = t.orientation;
+  b.velocity = t.velocity;
+  b.command = {t.command_vx, t.command_vy, t.command_yaw_rate};
+  b.clearance = t.clearance;
+  b.goal_distance = t.goal_distance;
+  return b;
+}
+
+}  // namespace
+
+FoxgloveLive::FoxgloveLive(TopicBus* bus, FoxgloveLiveOptions options)
+    : options_(std::move(options)), channels_(make_channels()) {
+  bus_sub_ = bus->subscribe({Topic::kFrame, Topic::kTelemetry, Topic::kFlightEvent}, 1 << 10);
+  thread_ = std::thread([this] { forward(); });
+}
+
+FoxgloveLive::~FoxgloveLive() {
+  closing_ = true;
+  thread_.join();
+}
+
+size_t FoxgloveLive::clients() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return clients_.size();
+}
+
+void FoxgloveLive::open(const std::shared_ptr<WsConnection>& c) {
+  // Queued before the client is listed, so nothing reaches it before it knows the channels.
+  c->send_text(foxglove::server_info_json(options_.name, options_.session_id, options_.metadata));
+  c->send_text(foxglove::advertise_json(channels_));
+  std::lock_guard<std::mutex> lock(mutex_);
+  clients_.insert_or_assign(c->id(), Client{c, foxglove::Subscriptions(ids_of(channels_))});
+}
+
+void FoxgloveLive::close(const std::shared_ptr<WsConnection>& c) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  clients_.erase(c->id());
+}
+
+void FoxgloveLive::binary(const std::shared_ptr<WsConnection>& c, size_t bytes) {
+  c->send_text(foxglove::status_json(foxglove::StatusLevel::kError,
+                                     "binary message of " + std::to_string(bytes) +
+                                         " bytes refused: this server takes no client messages "
+                                         "(no clientPublish capability)"),
+               true);
+}
+
+void FoxgloveLive::text(const std::shared_ptr<WsConnection>& c, std::string_view text) {
+  foxglove::Subscriptions::Outcome outcome;
+  std::vector<std::pair<uint32_t, ChannelKind>> latecomers;  // new subscriptions with a latch
+  std::array<std::optional<Latched>, foxglove::kChannelKinds> latched;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = clients_.find(c->id());
+    if (it == clients_.end()) return;  // closed meanwhile
+    outcome = it->second.subscriptions.apply(text);
+    for (uint32_t sub : outcome.added) {
+      const uint32_t channel = *it->second.subscriptions.channel_of(sub);
+      const ChannelKind kind = static_cast<ChannelKind>(channel - 1);
+      if (latched_[index_of(kind)]) latecomers.emplace_back(sub, kind);
+    }
+    if (!latecomers.empty()) latched = latched_;
+  }
+  // Statuses may be dropped like telemetry: a client that sends without reading cannot grow them.
+  for (std::string& status : outcome.statuses) c->send_text(std::move(status), true);
+  for (const auto& [sub, kind] : latecomers) {
+    const Latched& l = *latched[index_of(kind)];
+    send_to(*c, sub, kind, l.time_ns, l.payload);
+  }
+}
+
+void FoxgloveLive::send_to(WsConnection& c, uint32_t subscription, ChannelKind kind,
+                           uint64_t time_ns, std::string_view payload) {
+  c.send_binary_lane(std::make_shared<const std::vector<uint8_t>>(
+                         foxglove::message_data(subscription, time_ns, payload)),
+                     subscription,
+                     kind == ChannelKind::kCamera ? options_.camera_queue : options_.queue);
+}
+
+template <typename MakePayload>
+void FoxgloveLive::send(ChannelKind kind, uint64_t time_ns, const MakePayload& make, bool latch) {
+  std::vector<std::pair<std::shared_ptr<WsConnection>, uint32_t>> targets;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (auto& [id, client] : clients_)
+      if (std::shared_ptr<WsConnection> c = client.connection.lock())
+        for (uint32_t sub : client.subscriptions.of_channel(channel_id(kind)))
+          targets.emplace_back(c, sub);
+  }
+  if (targets.empty() && !latch) return;
+  const std::string payload = make();
+  if (latch) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    latched_[index_of(kind)] = Latched{time_ns, payload};
+  }
+  for (auto& [c, sub] : targets) send_to(*c, sub, kind, time_ns, payload);
+}
+
+void FoxgloveLive::forward() {
+  Message m;
+  while (!closing_) {
+    if (!bus_sub_.pop(&m, std::chrono::milliseconds(50))) continue;
+    try {
+      forward(m);
+    } catch (const std::exception& e) {  // a bug, reported; the live stream goes on
+      std::fprintf(stderr, "skytopia serve: foxglove: %s\n", e.what());
+    }
+  }
+}
+
+void FoxgloveLive::forward(const Message& m) {
+  if (const auto* fr = std::get_if<Frame>(&m)) {
+    if (!fr->jpeg) return;
+    const uint64_t t = fr->render_time_us * 1000;
+    send(
+        ChannelKind::kCamera, t, [&] { return foxglove::camera_json(t, *fr->jpeg); }, false);
+  } else if (const auto* tm = std::get_if<Telemetry>(&m)) {
+    const foxglove::BodyState body = body_state(*tm);
+    const uint64_t t = now_ns();
+    send(
+        ChannelKind::kTf, t, [&] { return foxglove::body_tf_json(t, body); }, false);
+    send(
+        ChannelKind::kPose, t, [&] { return foxglove::pose_json(t, body); }, false);
+    send(
+        ChannelKind::kTelemetry, t, [&] { return foxglove::telemetry_json(t, body); }, false);
+  } else if (const auto* e = std::get_if<FlightEvent>(&m)) {
+    if (e->kind == "started" && !e->recorded) started(*e);
+  }
+}
+
+void FoxgloveLive::started(const FlightEvent& e) {
+  const json detail = json::parse(e.json, nullptr, false);
+  if (detail.is_discarded() || !detail.contains("episode")) return;
+  const eval::Episode episode = eval::parse_episode(detail["episode"].dump(), "flight " + e.flight);
+  const uint64_t t = now_ns();
+  send(
+      ChannelKind::kTf, t, [&] { return foxglove::camera_tf_json(t); }, true);
+  send(
+      ChannelKind::kGoal, t, [&] { return foxglove::goal_json(t, episode); }, true);
+  send(
+      ChannelKind::kPlannedPath, t, [&] { return foxglove::planned_path_json(t, episode); }, true);
+}
+
+}  // namespace skytopia::server::station
