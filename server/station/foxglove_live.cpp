@@ -20,17 +20,21 @@ uint64_t now_ns() {
                                    .count());
 }
 
-// Channel ids are 1 + the kind's index, the same for every client.
-uint32_t channel_id(ChannelKind kind) { return static_cast<uint32_t>(kind) + 1; }
-size_t index_of(ChannelKind kind) { return static_cast<size_t>(kind); }
+using foxglove::SceneChannelKind;
 
-std::vector<foxglove::Channel> make_channels() {
-  std::vector<foxglove::Channel> out;
-  for (const foxglove::ChannelDef& d : foxglove::flight_channels())
-    out.push_back({channel_id(d.kind), std::string(d.topic),
-                   std::string(foxglove::kMessageEncoding), std::string(d.schema),
-                   foxglove::schema_json(d.schema), std::string(foxglove::kSchemaEncoding)});
-  return out;
+// Channel ids are 1 + the channel's slot, the same for every client.
+uint32_t channel_id(size_t slot) { return static_cast<uint32_t>(slot) + 1; }
+
+foxglove::Channel channel(size_t slot, std::string_view topic, std::string_view schema,
+                          std::string schema_text) {
+  foxglove::Channel c;
+  c.id = channel_id(slot);
+  c.topic = topic;
+  c.encoding = foxglove::kMessageEncoding;
+  c.schema_name = schema;
+  c.schema = std::move(schema_text);
+  c.schema_encoding = foxglove::kSchemaEncoding;
+  return c;
 }
 
 std::vector<uint32_t> ids_of(const std::vector<foxglove::Channel>& channels) {
@@ -56,7 +60,12 @@ foxglove::BodyState body_state(const Telemetry& t) {
 }  // namespace
 
 FoxgloveLive::FoxgloveLive(TopicBus* bus, FoxgloveLiveOptions options)
-    : options_(std::move(options)), channels_(make_channels()) {
+    : options_(std::move(options)) {
+  for (const foxglove::ChannelDef& d : foxglove::flight_channels())
+    channels_.push_back(channel(slot(d.kind), d.topic, d.schema, foxglove::schema_json(d.schema)));
+  for (const foxglove::SceneChannelDef& d : foxglove::scene_channels())
+    channels_.push_back(
+        channel(slot(d.kind), d.topic, d.schema, foxglove::scene_schema_json(d.schema)));
   bus_sub_ = bus->subscribe({Topic::kFrame, Topic::kTelemetry, Topic::kFlightEvent}, 1 << 10);
   thread_ = std::thread([this] { forward(); });
 }
@@ -94,53 +103,52 @@ void FoxgloveLive::binary(const std::shared_ptr<WsConnection>& c, size_t bytes) 
 
 void FoxgloveLive::text(const std::shared_ptr<WsConnection>& c, std::string_view text) {
   foxglove::Subscriptions::Outcome outcome;
-  std::vector<std::pair<uint32_t, ChannelKind>> latecomers;  // new subscriptions with a latch
-  std::array<std::optional<Latched>, foxglove::kChannelKinds> latched;
+  std::vector<std::pair<uint32_t, size_t>> latecomers;  // new subscriptions with a latch
+  std::array<std::optional<Latched>, kSlots> latched;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     const auto it = clients_.find(c->id());
     if (it == clients_.end()) return;  // closed meanwhile
     outcome = it->second.subscriptions.apply(text);
     for (uint32_t sub : outcome.added) {
-      const uint32_t channel = *it->second.subscriptions.channel_of(sub);
-      const ChannelKind kind = static_cast<ChannelKind>(channel - 1);
-      if (latched_[index_of(kind)]) latecomers.emplace_back(sub, kind);
+      const size_t at = *it->second.subscriptions.channel_of(sub) - 1;
+      if (latched_[at]) latecomers.emplace_back(sub, at);
     }
     if (!latecomers.empty()) latched = latched_;
   }
   // Statuses may be dropped like telemetry: a client that sends without reading cannot grow them.
   for (std::string& status : outcome.statuses) c->send_text(std::move(status), true);
-  for (const auto& [sub, kind] : latecomers) {
-    const Latched& l = *latched[index_of(kind)];
-    send_to(*c, sub, kind, l.time_ns, l.payload);
+  for (const auto& [sub, at] : latecomers) {
+    const Latched& l = *latched[at];
+    send_to(*c, sub, at, l.time_ns, l.payload);
   }
 }
 
-void FoxgloveLive::send_to(WsConnection& c, uint32_t subscription, ChannelKind kind,
-                           uint64_t time_ns, std::string_view payload) {
+void FoxgloveLive::send_to(WsConnection& c, uint32_t subscription, size_t at, uint64_t time_ns,
+                           std::string_view payload) {
   c.send_binary_lane(std::make_shared<const std::vector<uint8_t>>(
                          foxglove::message_data(subscription, time_ns, payload)),
                      subscription,
-                     kind == ChannelKind::kCamera ? options_.camera_queue : options_.queue);
+                     at == slot(ChannelKind::kCamera) ? options_.camera_queue : options_.queue);
 }
 
 template <typename MakePayload>
-void FoxgloveLive::send(ChannelKind kind, uint64_t time_ns, const MakePayload& make, bool latch) {
+void FoxgloveLive::send(size_t at, uint64_t time_ns, const MakePayload& make, bool latch) {
   std::vector<std::pair<std::shared_ptr<WsConnection>, uint32_t>> targets;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     for (auto& [id, client] : clients_)
       if (std::shared_ptr<WsConnection> c = client.connection.lock())
-        for (uint32_t sub : client.subscriptions.of_channel(channel_id(kind)))
+        for (uint32_t sub : client.subscriptions.of_channel(channel_id(at)))
           targets.emplace_back(c, sub);
   }
   if (targets.empty() && !latch) return;
   const std::string payload = make();
   if (latch) {
     std::lock_guard<std::mutex> lock(mutex_);
-    latched_[index_of(kind)] = Latched{time_ns, payload};
+    latched_[at] = Latched{time_ns, payload};
   }
-  for (auto& [c, sub] : targets) send_to(*c, sub, kind, time_ns, payload);
+  for (auto& [c, sub] : targets) send_to(*c, sub, at, time_ns, payload);
 }
 
 void FoxgloveLive::forward() {
@@ -159,17 +167,17 @@ void FoxgloveLive::forward(const Message& m) {
   if (const auto* fr = std::get_if<Frame>(&m)) {
     if (!fr->jpeg) return;
     const uint64_t t = fr->render_time_us * 1000;
-    send(
-        ChannelKind::kCamera, t, [&] { return foxglove::camera_json(t, *fr->jpeg); }, false);
+    const auto camera = [&] { return foxglove::camera_json(t, *fr->jpeg); };
+    send(slot(ChannelKind::kCamera), t, camera, false);
   } else if (const auto* tm = std::get_if<Telemetry>(&m)) {
     const foxglove::BodyState body = body_state(*tm);
     const uint64_t t = now_ns();
-    send(
-        ChannelKind::kTf, t, [&] { return foxglove::body_tf_json(t, body); }, false);
-    send(
-        ChannelKind::kPose, t, [&] { return foxglove::pose_json(t, body); }, false);
-    send(
-        ChannelKind::kTelemetry, t, [&] { return foxglove::telemetry_json(t, body); }, false);
+    const auto tf = [&] { return foxglove::body_tf_json(t, body); };
+    const auto pose = [&] { return foxglove::pose_json(t, body); };
+    const auto telemetry = [&] { return foxglove::telemetry_json(t, body); };
+    send(slot(ChannelKind::kTf), t, tf, false);
+    send(slot(ChannelKind::kPose), t, pose, false);
+    send(slot(ChannelKind::kTelemetry), t, telemetry, false);
   } else if (const auto* e = std::get_if<FlightEvent>(&m)) {
     if (e->kind == "started" && !e->recorded) started(*e);
   }
@@ -180,12 +188,19 @@ void FoxgloveLive::started(const FlightEvent& e) {
   if (detail.is_discarded() || !detail.contains("episode")) return;
   const eval::Episode episode = eval::parse_episode(detail["episode"].dump(), "flight " + e.flight);
   const uint64_t t = now_ns();
-  send(
-      ChannelKind::kTf, t, [&] { return foxglove::camera_tf_json(t); }, true);
-  send(
-      ChannelKind::kGoal, t, [&] { return foxglove::goal_json(t, episode); }, true);
-  send(
-      ChannelKind::kPlannedPath, t, [&] { return foxglove::planned_path_json(t, episode); }, true);
+  const auto camera_tf = [&] { return foxglove::camera_tf_json(t); };
+  const auto goal = [&] { return foxglove::goal_json(t, episode); };
+  const auto path = [&] { return foxglove::planned_path_json(t, episode); };
+  send(slot(ChannelKind::kTf), t, camera_tf, true);
+  send(slot(ChannelKind::kGoal), t, goal, true);
+  send(slot(ChannelKind::kPlannedPath), t, path, true);
+  if (!options_.scene_layers || !detail.contains("scene") || !detail["scene"].is_string()) return;
+  const std::optional<SceneLayers> layers = options_.scene_layers(detail["scene"]);
+  if (!layers) return;
+  const auto map = [&] { return foxglove::map_json(t, layers->map); };
+  const auto points = [&] { return foxglove::points_json(t, layers->points); };
+  send(slot(SceneChannelKind::kMap), t, map, true);
+  send(slot(SceneChannelKind::kPoints), t, points, true);
 }
 
 }  // namespace skytopia::server::station

@@ -8,9 +8,11 @@
 //   live.close(connection);
 //
 // What each channel carries: /camera every streamed JPEG frame; /pose, /tf (world → body) and
-// /telemetry every control step; /goal, /planned_path and /tf's fixed body → camera transform when
-// a flight starts, and the last of these again to whoever subscribes later, so a client that
-// joins mid-flight still sees where it goes. Several flights at once share the channels.
+// /telemetry every control step; /goal, /planned_path, /tf's fixed body → camera transform, and
+// the scene's /map (foxglove.Grid) and /points (foxglove.PointCloud, server/foxglove/
+// scene_channels.h) when a flight starts, and the last of these again to whoever subscribes
+// later, so a client that joins mid-flight still sees where it goes. Several flights at once
+// share the channels.
 // Messages are stamped with the wall clock (a frame with its render time), as Foxglove plays live
 // data.
 //
@@ -25,6 +27,7 @@
 
 #include <array>
 #include <atomic>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -35,11 +38,18 @@
 #include <vector>
 
 #include "server/foxglove/flight_channels.h"
+#include "server/foxglove/scene_channels.h"
 #include "server/foxglove/ws_protocol.h"
 #include "server/station/http_server.h"
 #include "server/station/topic_bus.h"
 
 namespace skytopia::server::station {
+
+/// What /map and /points show of a scene.
+struct SceneLayers {
+  foxglove::MapLayer map;
+  std::vector<float> points;  ///< [x, y, z, r, g, b] per point, as decimated_points gives them
+};
 
 struct FoxgloveLiveOptions {
   std::string name = "skytopia";  ///< serverInfo's name
@@ -47,6 +57,9 @@ struct FoxgloveLiveOptions {
   std::map<std::string, std::string> metadata;
   size_t camera_queue = 4;  ///< camera frames one subscription may have waiting
   size_t queue = 64;        ///< messages waiting per subscription on the other channels
+  /// The layers of a flight's scene (by catalogue id), asked for when it starts; unset or
+  /// nullopt, /map and /points stay silent.
+  std::function<std::optional<SceneLayers>(const std::string& scene)> scene_layers{};
 };
 
 class FoxgloveLive {
@@ -65,7 +78,8 @@ class FoxgloveLive {
   /// A client's binary message: the server takes none, so a status back.
   void binary(const std::shared_ptr<WsConnection>& c, size_t bytes);
   void close(const std::shared_ptr<WsConnection>& c);
-  /// The advertised channels, in the order of foxglove::ChannelKind.
+  /// The advertised channels: the flight's in the order of foxglove::ChannelKind, then the
+  /// scene's in the order of foxglove::SceneChannelKind.
   const std::vector<foxglove::Channel>& channels() const { return channels_; }
   /// Foxglove clients connected.
   size_t clients() const;
@@ -75,11 +89,17 @@ class FoxgloveLive {
     std::weak_ptr<WsConnection> connection;
     foxglove::Subscriptions subscriptions;
   };
+  // A channel's place in channels_ (its id is one more).
+  static constexpr size_t kSlots = foxglove::kChannelKinds + foxglove::kSceneChannelKinds;
+  static size_t slot(foxglove::ChannelKind kind) { return static_cast<size_t>(kind); }
+  static size_t slot(foxglove::SceneChannelKind kind) {
+    return foxglove::kChannelKinds + static_cast<size_t>(kind);
+  }
   /// One message for every subscriber of a channel, its payload made only when someone subscribes
   /// or `latch` keeps it for later subscribers (the once-per-flight messages).
   template <typename MakePayload>
-  void send(foxglove::ChannelKind kind, uint64_t time_ns, const MakePayload& make, bool latch);
-  void send_to(WsConnection& c, uint32_t subscription, foxglove::ChannelKind kind, uint64_t time_ns,
+  void send(size_t slot, uint64_t time_ns, const MakePayload& make, bool latch);
+  void send_to(WsConnection& c, uint32_t subscription, size_t slot, uint64_t time_ns,
                std::string_view payload);
   void forward();
   void forward(const Message& m);
@@ -94,8 +114,8 @@ class FoxgloveLive {
     std::string payload;
   };
   // The last flight's once-only messages, for subscribers that come later: the goal, the planned
-  // path, and the camera's transform on /tf.
-  std::array<std::optional<Latched>, foxglove::kChannelKinds> latched_;
+  // path, the camera's transform on /tf, the map and the points.
+  std::array<std::optional<Latched>, kSlots> latched_;
   std::atomic<bool> closing_{false};
   Subscription bus_sub_;
   std::thread thread_;

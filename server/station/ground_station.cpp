@@ -42,6 +42,8 @@ using Clock = std::chrono::steady_clock;
 
 // Scenes the station keeps loaded for its flights; a flight still holds one that was dropped.
 constexpr size_t kScenesHeld = 8;
+// Gaussian centres on a Foxglove client's /points: as many as the browser's 3D view shows.
+constexpr size_t kFoxglovePoints = 30000;
 
 json vec(const Eigen::Vector3f& v) { return json::array({v.x(), v.y(), v.z()}); }
 
@@ -110,9 +112,11 @@ GroundStation::GroundStation(StationOptions options, EpisodeStore* store)
   recorder_ = std::thread([this] { record(); });
   fanout_ = std::thread([this] { fan_out(); });
   foxglove_ = std::make_unique<FoxgloveLive>(
-      &bus_, FoxgloveLiveOptions{.name = "skytopia " + options_.version,
-                                 .session_id = std::to_string(now_us()),
-                                 .metadata = {{"version", options_.version}, {"role", "viewer"}}});
+      &bus_,
+      FoxgloveLiveOptions{.name = "skytopia " + options_.version,
+                          .session_id = std::to_string(now_us()),
+                          .metadata = {{"version", options_.version}, {"role", "viewer"}},
+                          .scene_layers = [this](const std::string& id) { return layers(id); }});
 }
 
 GroundStation::~GroundStation() {
@@ -128,6 +132,24 @@ GroundStation::~GroundStation() {
   closing_ = true;
   recorder_.join();
   fanout_.join();
+}
+
+std::optional<SceneLayers> GroundStation::layers(const std::string& id) {
+  if (!scene::find_scene(id)) return std::nullopt;
+  const std::shared_ptr<nav::CachedScene> s = scenes_.get(id);  // loaded: a flight in it started
+  const nav::OccupancyGrid& grid = s->grid();
+  SceneLayers out;
+  out.map.origin = grid.origin();
+  out.map.cell = grid.cell();
+  out.map.nx = grid.nx();
+  out.map.ny = grid.ny();
+  out.map.z = s->scene.spec.bounds.min.z();
+  out.map.occupancy.resize(static_cast<size_t>(grid.nx()) * grid.ny());
+  for (int j = 0; j < grid.ny(); ++j)
+    for (int i = 0; i < grid.nx(); ++i)
+      out.map.occupancy[grid.index(i, j)] = grid.free(i, j) ? 0 : 100;
+  out.points = decimated_points(s->scene, kFoxglovePoints);
+  return out;
 }
 
 bool GroundStation::is_operator(const std::string& token) const {

@@ -134,6 +134,8 @@ class GroundStation : public ServerHandler {
   /// A catalogue scene; throws core::InputError naming the field "scene" for any other.
   std::shared_ptr<nav::CachedScene> scene(const std::string& id);
   SceneViews& views(const std::string& id);
+  /// What a Foxglove client's /map and /points show of a catalogue scene.
+  std::optional<SceneLayers> layers(const std::string& id);
   eval::Episode plan(const FlightRequest& request, nav::CachedScene& scene) const;
   /// Registers one flight per agent and starts one thread that flies them in order.
   std::vector<std::shared_ptr<Flight>> launch(std::shared_ptr<nav::CachedScene> scene,

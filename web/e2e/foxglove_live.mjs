@@ -27,6 +27,8 @@ const CHANNELS = {
   '/telemetry': 'skytopia.Telemetry',
   '/goal': 'foxglove.PoseInFrame',
   '/planned_path': 'foxglove.PosesInFrame',
+  '/map': 'foxglove.Grid',
+  '/points': 'foxglove.PointCloud',
 };
 
 function parseArgs(argv) {

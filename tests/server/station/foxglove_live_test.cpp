@@ -175,11 +175,13 @@ TEST_F(FoxgloveLiveTest, EachSubprotocolGetsServerInfoAndTheFlightChannels) {
       const json schema = json::parse(ch["schema"].get<std::string>());
       EXPECT_EQ(schema["title"], ch["schemaName"]);
     }
-    // The MCAP export's channels, one for one.
-    ASSERT_EQ(schema_of.size(), foxglove::kChannelKinds);
-    EXPECT_EQ(ids.size(), foxglove::kChannelKinds);
+    // The MCAP export's channels, one for one, and the scene's.
+    ASSERT_EQ(schema_of.size(), foxglove::kChannelKinds + foxglove::kSceneChannelKinds);
+    EXPECT_EQ(ids.size(), schema_of.size());
     for (const foxglove::ChannelDef& d : foxglove::flight_channels())
       EXPECT_EQ(schema_of[std::string(d.topic)], d.schema) << d.topic;
+    EXPECT_EQ(schema_of["/map"], "foxglove.Grid");
+    EXPECT_EQ(schema_of["/points"], "foxglove.PointCloud");
     EXPECT_EQ(schema_of["/camera"], "foxglove.CompressedImage");
     EXPECT_EQ(schema_of["/tf"], "foxglove.FrameTransform");
   }
@@ -230,6 +232,24 @@ TEST_F(FoxgloveLiveTest, ACameraSubscriptionGetsJpegFramesDuringAFlight) {
   EXPECT_EQ(goal["frame_id"], "world");
   EXPECT_NEAR(goal["pose"]["position"]["x"].get<double>(), episode_->goal_position.x(), 1e-4);
   EXPECT_NEAR(goal["pose"]["position"]["y"].get<double>(), episode_->goal_position.y(), 1e-4);
+  // And the scene: its occupancy grid and its points.
+  subscribe(*late, 3, late_channels.at("/map"));
+  const json grid = json::parse(next_message(*late).payload);
+  const int columns = grid["column_count"];
+  EXPECT_GT(columns, 10);
+  EXPECT_EQ(grid["row_stride"], columns);
+  const std::string cells = from_base64(grid["data"]);
+  ASSERT_EQ(cells.size() % columns, 0u);
+  EXPECT_GT(cells.size() / columns, 10u);
+  std::set<int> values(cells.begin(), cells.end());
+  EXPECT_EQ(values, (std::set<int>{0, 100}));  // free and blocked cells both
+  subscribe(*late, 4, late_channels.at("/points"));
+  const json cloud = json::parse(next_message(*late).payload);
+  EXPECT_EQ(cloud["point_stride"], 16);
+  const std::string points = from_base64(cloud["data"]);
+  EXPECT_EQ(points.size() % 16, 0u);
+  EXPECT_GT(points.size() / 16, 1000u);
+  EXPECT_LE(points.size() / 16, 30000u);
   subscribe(*late, 2, late_channels.at("/pose"));
   const MessageData pose = next_message(*late);
   EXPECT_EQ(pose.subscription, 2u);
