@@ -9,6 +9,7 @@
 #include <memory>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "engine/core/error.h"
 #include "engine/scene/catalogue.h"
@@ -43,6 +44,7 @@ struct ServeArgs {
   bool dds = false;
   int domain = 0;
   std::string vehicle;
+  std::vector<std::string> allowed_origins;
 };
 
 std::string default_db() {
@@ -131,6 +133,7 @@ void run_serve(ServeArgs a) {
   ho.port = a.port;
   ho.static_dir = a.web;
   ho.max_message = protocol::kMaxMessageBytes;
+  ho.allowed_origins = a.allowed_origins;
   auto http = std::make_unique<station::HttpServer>(ho, station.get());
   http->start();
   std::printf("skytopia serve: http://%s:%d  (default scene %s, agent %s)\n", a.host.c_str(),
@@ -143,6 +146,8 @@ void run_serve(ServeArgs a) {
     std::printf("operator token: the first line of %s (open http://%s:%d/?token=...)\n",
                 a.token_file.c_str(), a.host.c_str(), http->port());
   }
+  std::printf("Foxglove / Lichtblick (live, watch only): ws://%s:%d/ws\n", a.host.c_str(),
+              http->port());
   std::printf("episodes: %s%s\n", a.db.c_str(),
               store.recovered_incomplete() ? (" (" + std::to_string(store.recovered_incomplete()) +
                                               " interrupted flight(s) marked incomplete)")
@@ -195,6 +200,9 @@ void add_serve_command(CLI::App& app) {
   s->add_option("--jpeg-quality", sa.jpeg_quality, "Quality of the streamed and recorded frames")
       ->check(CLI::Range(10, 100))
       ->capture_default_str();
+  s->add_option("--allow-origin", sa.allowed_origins,
+                "A web origin besides the server's own whose pages may open the WebSocket, e.g. "
+                "https://app.foxglove.dev for Foxglove in a browser (repeatable)");
   s->add_flag("--dds", sa.dds,
               "Publish the streams on DDS (rt/skytopia/...) for ROS 2 tools, and take goals on "
               "rt/skytopia/fly_to");

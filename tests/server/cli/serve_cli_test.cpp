@@ -38,7 +38,8 @@ class ServeCli : public skytopia::testing::CliTest {
  protected:
   // Starts `skytopia serve --port 0 --db DB <token_flag> <token_value>` with stdout in out(), and
   // waits for its URL line; returns the port (0 if it never came). DB defaults to db().
-  int start(const char* token_flag, const std::string& token_value, fs::path db = {}) {
+  int start(const char* token_flag, const std::string& token_value, fs::path db = {},
+            const std::vector<std::string>& more = {}) {
     if (db.empty()) db = this->db();
     fs::remove(out());  // an earlier serve's URL must not be taken for this one's
     pid_ = fork();
@@ -47,8 +48,13 @@ class ServeCli : public skytopia::testing::CliTest {
       setenv("SKYTOPIA_CACHE_DIR", cache.c_str(), 1);
       if (!freopen(out().c_str(), "w", stdout)) _exit(3);
       if (!freopen(err().c_str(), "w", stderr)) _exit(3);
-      execl(SKYTOPIA_BIN, SKYTOPIA_BIN, "serve", "--port", "0", "--db", db.c_str(), token_flag,
-            token_value.c_str(), nullptr);
+      std::vector<std::string> args = {SKYTOPIA_BIN, "serve",     "--port",   "0",
+                                       "--db",       db.string(), token_flag, token_value};
+      args.insert(args.end(), more.begin(), more.end());
+      std::vector<char*> argv;
+      for (std::string& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      execv(SKYTOPIA_BIN, argv.data());
       _exit(4);
     }
     for (int i = 0; i < 600; ++i) {
@@ -162,6 +168,17 @@ TEST_F(ServeCli, StartsAnswersAndStopsOnCtrlC) {
   EXPECT_EQ(role(port, "to"), "viewer");
   EXPECT_EQ(stop(), 0);
   EXPECT_NE(slurp(out()).find("shutting down"), std::string::npos);
+}
+
+TEST_F(ServeCli, AnAllowedOriginMayConnectAndOthersStillMayNot) {
+  const int port = start("--token", "tok", {}, {"--allow-origin", "https://app.foxglove.dev"});
+  ASSERT_GT(port, 0) << slurp(out());
+  WsClient foxglove(port, "https://app.foxglove.dev", "foxglove.sdk.v1");
+  EXPECT_EQ(foxglove.subprotocol(), "foxglove.sdk.v1");
+  EXPECT_EQ(json::parse(foxglove.read())["op"], "serverInfo");
+  EXPECT_ANY_THROW(WsClient(port, "https://elsewhere.example", "foxglove.sdk.v1"));
+  EXPECT_ANY_THROW(WsClient(port, "https://elsewhere.example"));
+  EXPECT_EQ(stop(), 0);
 }
 
 TEST_F(ServeCli, ATokenFromAFileIsTheOperatorsAndIsNeverPrinted) {
