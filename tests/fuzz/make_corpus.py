@@ -89,6 +89,15 @@ def messages():
                     "speed": {"op": "speed", "flight": "f1", "speed": 4},
                     "take-control": {"op": "take_control"}}.items():
         put("ws_request", f"{name}.json", json.dumps(m))
+    for name, m in {"subscribe": {"op": "subscribe", "subscriptions": [{"id": 0, "channelId": 1},
+                                                                       {"id": 1, "channelId": 8}]},
+                    "unsubscribe": {"op": "unsubscribe", "subscriptionIds": [0, 7]},
+                    "unknown-channel": {"op": "subscribe",
+                                        "subscriptions": [{"id": 2, "channelId": 4242}]},
+                    "advertise": {"op": "advertise", "channels": [{"id": 1, "topic": "/cmd"}]}
+                    }.items():
+        put("foxglove_ws", f"{name}.json", json.dumps(m))
+    put("foxglove_ws", "malformed.json", '{"op":"subscribe","subscriptions":[')
     for i, t in enumerate(["/", "/assets/app.js?v=2", "/%2e%2e/%2e%2e/etc/passwd",
                            "/assets/../../secret", "/api/scenes/indoor-01/view?x=1&y=2&yaw=0.5",
                            "/api/episodes?scene=indoor-01&agent=expert", "/index.html%00.js",
