@@ -1,10 +1,11 @@
 // Soak: one `skytopia serve` process, one operator flying back-to-back flights at 1x and N viewers
-// watching every frame, for a while. It prints what an operator would want to know after a long
-// shift: whether the control loop held 50 Hz, what each viewer lost, whether the server grew, and
-// whether every flight was recorded.
+// watching every frame (and M Foxglove clients subscribed to every channel), for a while. It prints
+// what an operator would want to know after a long shift: whether the control loop held 50 Hz, what
+// each viewer lost, whether the server grew, and whether every flight was recorded.
 //
 //   build/dev/bench/soak_station --seconds 600 --viewers 50     # the campaign
 //   build/dev/bench/soak_station --smoke                         # 20 s
+//   build/dev/bench/soak_station --seconds 120 --viewers 50 --foxglove 10
 //
 // The loop's rate is measured at the operator's client from the telemetry of each flight: step k
 // should arrive k x 20 ms after step 0; a step more than 20 ms later than that (beyond the
@@ -13,7 +14,8 @@
 // that shares the cores with the viewers' clients. Viewers' losses are the frames and telemetry a
 // flight published (its steps, and steps / frame_every frames) that did not reach them; the
 // server drops them on purpose for a client that reads too slowly. RSS and open descriptors are
-// the server process's, from /proc.
+// the server process's, from /proc. A Foxglove client's losses are the telemetry and camera
+// messages the flights published that did not reach it.
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -110,11 +112,17 @@ long open_fds(pid_t pid) {
 
 class Client {
  public:
-  explicit Client(int port) {
+  // `subprotocol` empty: the browser's protocol.
+  explicit Client(int port, const std::string& subprotocol = "") {
     ws_.next_layer().connect(
         {net::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port)});
+    if (!subprotocol.empty())
+      ws_.set_option(websocket::stream_base::decorator([subprotocol](websocket::request_type& r) {
+        r.set(beast::http::field::sec_websocket_protocol, subprotocol);
+      }));
     ws_.handshake("127.0.0.1", "/ws");
   }
+  void send_text(const std::string& text) { ws_.write(net::buffer(text)); }
   void send(const json& j) { ws_.write(net::buffer(j.dump())); }
   // The next message; `binary` says which kind. Throws when the connection ends.
   std::string read(bool* binary) {
@@ -155,6 +163,44 @@ void watch(int port, std::atomic<bool>* stop, Seen* seen, std::mutex* m) {
       const json j = json::parse(msg, nullptr, false);
       if (j.value("op", "") == "telemetry") ++seen->telemetry[j["flight"].get<std::string>()];
       if (j.value("op", "") == "error") ++seen->errors;
+    }
+  } catch (const std::exception&) {  // the server closed it at the end
+  }
+}
+
+// What one Foxglove client received, per topic, and the statuses it got.
+struct FoxgloveSeen {
+  std::map<std::string, long> messages;
+  long statuses = 0;
+};
+
+// A Foxglove client (foxglove.sdk.v1) subscribed to every advertised channel, reading everything.
+void watch_foxglove(int port, std::atomic<bool>* stop, std::atomic<int>* ready, FoxgloveSeen* seen,
+                    std::mutex* m) {
+  Client c(port, "foxglove.sdk.v1");
+  std::map<uint32_t, std::string> topic_of;  // subscription id → topic
+  try {
+    bool binary = false;
+    c.read(&binary);  // serverInfo
+    const json advertise = json::parse(c.read(&binary));
+    json subscriptions = json::array();
+    for (const json& ch : advertise["channels"]) {
+      const uint32_t id = static_cast<uint32_t>(topic_of.size());
+      topic_of[id] = ch["topic"];
+      subscriptions.push_back({{"id", id}, {"channelId", ch["id"]}});
+    }
+    c.send_text(json({{"op", "subscribe"}, {"subscriptions", subscriptions}}).dump());
+    ++*ready;
+    while (!*stop) {
+      const std::string msg = c.read(&binary);
+      std::lock_guard<std::mutex> lock(*m);
+      if (!binary) {
+        ++seen->statuses;
+        continue;
+      }
+      uint32_t sub = 0;
+      if (msg.size() >= 5) std::memcpy(&sub, msg.data() + 1, 4);
+      ++seen->messages[topic_of.count(sub) ? topic_of[sub] : "?"];
     }
   } catch (const std::exception&) {  // the server closed it at the end
   }
@@ -244,12 +290,16 @@ int main(int argc, char** argv) {
   CLI::App app{"Soak the ground station: one operator flying back to back and N viewers"};
   double seconds = 600;
   int viewers = 50;
+  int foxglove = 0;
   bool smoke = false;
   std::string binary = SKYTOPIA_BIN;
   app.add_option("--seconds", seconds, "How long the operator keeps flying")
       ->check(CLI::PositiveNumber);
   app.add_option("--viewers", viewers, "Viewer connections watching every frame")
       ->check(CLI::Range(0, 500));
+  app.add_option("--foxglove", foxglove,
+                 "Foxglove WebSocket clients subscribed to every channel, reading everything")
+      ->check(CLI::Range(0, 100));
   app.add_flag("--smoke", smoke, "20 s, for a quick check");
   app.add_option("--binary", binary, "The skytopia binary to serve");
   CLI11_PARSE(app, argc, argv);
@@ -275,6 +325,12 @@ int main(int argc, char** argv) {
   std::vector<std::thread> watchers;
   for (int i = 0; i < viewers; ++i)
     watchers.emplace_back(watch, server.port, &stop, &seen[i], &seen_lock);
+  std::vector<FoxgloveSeen> fox_seen(foxglove);
+  std::atomic<int> fox_ready{0};
+  for (int i = 0; i < foxglove; ++i)
+    watchers.emplace_back(watch_foxglove, server.port, &stop, &fox_ready, &fox_seen[i], &seen_lock);
+  for (int i = 0; i < 100 && fox_ready < foxglove; ++i)  // subscribed before the first flight
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
   Client op(server.port);
   op.send({{"op", "hello"}, {"token", kToken}});
   std::mt19937 rng(7);
@@ -332,10 +388,22 @@ int main(int argc, char** argv) {
     lost_telemetry.push_back(steps ? 100.0 * (steps - telemetry) / steps : 0);
     viewer_errors += s.errors;
   }
+  std::vector<double> fox_lost_camera, fox_lost_telemetry;
+  long fox_statuses = 0;
+  long expected_frames = 0;
+  for (const Flown& f : flights) expected_frames += (f.steps + 1) / 2;
+  for (FoxgloveSeen& s : fox_seen) {
+    const auto lost = [](long got, long expected) {
+      return expected ? 100.0 * (expected - got) / expected : 0.0;
+    };
+    fox_lost_camera.push_back(lost(s.messages["/camera"], expected_frames));
+    fox_lost_telemetry.push_back(lost(s.messages["/telemetry"], steps));
+    fox_statuses += s.statuses;
+  }
   long complete = 0;
   for (const json& e : recorded) complete += e.value("state", "") == "complete";
-  std::printf("soak_station: %.0f s, %zu flights, %ld steps, 1 operator, %d viewers\n", seconds,
-              flights.size(), steps, viewers);
+  std::printf("soak_station: %.0f s, %zu flights, %ld steps, 1 operator, %d viewers, %d Foxglove\n",
+              seconds, flights.size(), steps, viewers, foxglove);
   std::printf(
       "  control loop (step lateness at the operator): p50 %.1f ms, p99 %.1f ms, max %.1f ms; "
       "%ld of %ld steps past their 20 ms deadline (%.2f %%)\n",
@@ -353,6 +421,12 @@ int main(int argc, char** argv) {
       "%.1f %%\n",
       percentile(lost_frames, 0.5), percentile(lost_frames, 1.0), percentile(lost_telemetry, 0.5),
       percentile(lost_telemetry, 1.0));
+  if (foxglove > 0)
+    std::printf(
+        "  per Foxglove client: camera lost median %.1f %%, max %.1f %%; telemetry lost median "
+        "%.1f %%, max %.1f %%\n",
+        percentile(fox_lost_camera, 0.5), percentile(fox_lost_camera, 1.0),
+        percentile(fox_lost_telemetry, 0.5), percentile(fox_lost_telemetry, 1.0));
   std::printf(
       "  server RSS after the first flight %ld kB, at the end %ld kB (%+.1f %%); open descriptors "
       "%ld -> %ld\n",
@@ -360,10 +434,12 @@ int main(int argc, char** argv) {
   std::printf("  server RSS after each quarter of the flights:");
   for (int q = 1; q <= 4; ++q) std::printf(" %ld kB", rss[(rss.size() - 1) * q / 4]);
   std::printf("\n");
-  std::printf("  errors: operator %ld, viewers %ld; recorded %ld of %zu flights complete\n",
-              op_errors, viewer_errors, complete, flights.size());
+  std::printf(
+      "  errors: operator %ld, viewers %ld, Foxglove statuses %ld; recorded %ld of %zu flights "
+      "complete\n",
+      op_errors, viewer_errors, fox_statuses, complete, flights.size());
   fs::remove_all(dir);
-  const bool ok =
-      op_errors == 0 && viewer_errors == 0 && complete == static_cast<long>(flights.size());
+  const bool ok = op_errors == 0 && viewer_errors == 0 && fox_statuses == 0 &&
+                  fox_ready == foxglove && complete == static_cast<long>(flights.size());
   return ok ? 0 : 1;
 }
