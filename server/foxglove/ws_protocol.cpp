@@ -126,7 +126,7 @@ Subscriptions::Outcome Subscriptions::apply(std::string_view text) {
     const auto ids = j.find("subscriptionIds");
     if (ids == j.end() || !ids->is_array())
       return refuse("unsubscribe: 'subscriptionIds' must be an array of subscription ids");
-    unsubscribe(*ids, &problems);
+    unsubscribe(*ids, &problems, &out.removed);
   } else {
     return refuse("op '" + name +
                   "' is not supported: this server has no capabilities, so a client may only "
@@ -162,7 +162,8 @@ void Subscriptions::subscribe(const json& entries, Problems* problems,
   }
 }
 
-void Subscriptions::unsubscribe(const json& ids, Problems* problems) {
+void Subscriptions::unsubscribe(const json& ids, Problems* problems,
+                                std::vector<uint32_t>* removed) {
   for (const json& e : ids) {
     const std::optional<uint32_t> id =
         e.is_number_integer() ? uint32_field(json{{"id", e}}, "id") : std::nullopt;
@@ -170,6 +171,8 @@ void Subscriptions::unsubscribe(const json& ids, Problems* problems) {
       problems->add(quoted(e) + " is not a subscription id");
     else if (channel_of_.erase(*id) == 0)
       problems->add("unknown subscription " + std::to_string(*id));
+    else
+      removed->push_back(*id);
   }
 }
 

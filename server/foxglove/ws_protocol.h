@@ -74,6 +74,7 @@ class Subscriptions {
   struct Outcome {
     std::vector<std::string> statuses;  ///< status texts to answer with; empty when all went well
     std::vector<uint32_t> added;        ///< subscriptions made by this op
+    std::vector<uint32_t> removed;      ///< subscriptions ended by this op
   };
   /// Applies a client's text message. The valid entries of a subscribe or unsubscribe take
   /// effect; the others give one status that names the first problem and counts the rest.
@@ -89,7 +90,7 @@ class Subscriptions {
  private:
   struct Problems;
   void subscribe(const nlohmann::json& entries, Problems* problems, std::vector<uint32_t>* added);
-  void unsubscribe(const nlohmann::json& ids, Problems* problems);
+  void unsubscribe(const nlohmann::json& ids, Problems* problems, std::vector<uint32_t>* removed);
 
   std::vector<uint32_t> channels_;           // sorted
   std::map<uint32_t, uint32_t> channel_of_;  // subscription → channel

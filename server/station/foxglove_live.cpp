@@ -110,6 +110,8 @@ void FoxgloveLive::text(const std::shared_ptr<WsConnection>& c, std::string_view
     const auto it = clients_.find(c->id());
     if (it == clients_.end()) return;  // closed meanwhile
     outcome = it->second.subscriptions.apply(text);
+    // What an ended subscription still has waiting is dropped: its id may be used again.
+    for (uint32_t sub : outcome.removed) c->discard_lane(sub);
     for (uint32_t sub : outcome.added) {
       const size_t at = *it->second.subscriptions.channel_of(sub) - 1;
       if (latched_[at]) latecomers.emplace_back(sub, at);
@@ -134,21 +136,23 @@ void FoxgloveLive::send_to(WsConnection& c, uint32_t subscription, size_t at, ui
 
 template <typename MakePayload>
 void FoxgloveLive::send(size_t at, uint64_t time_ns, const MakePayload& make, bool latch) {
-  std::vector<std::pair<std::shared_ptr<WsConnection>, uint32_t>> targets;
+  const auto subscribed = [&] {
+    for (auto& [id, client] : clients_)
+      if (!client.subscriptions.of_channel(channel_id(at)).empty()) return true;
+    return false;
+  };
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    for (auto& [id, client] : clients_)
-      if (std::shared_ptr<WsConnection> c = client.connection.lock())
-        for (uint32_t sub : client.subscriptions.of_channel(channel_id(at)))
-          targets.emplace_back(c, sub);
+    if (!latch && !subscribed()) return;
   }
-  if (targets.empty() && !latch) return;
-  const std::string payload = make();
-  if (latch) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    latched_[at] = Latched{time_ns, payload};
-  }
-  for (auto& [c, sub] : targets) send_to(*c, sub, at, time_ns, payload);
+  const std::string payload = make();  // outside the lock: a frame's base64, say
+  // Queued under the lock, so that no message of a subscription follows its unsubscribe.
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (latch) latched_[at] = Latched{time_ns, payload};
+  for (auto& [id, client] : clients_)
+    if (std::shared_ptr<WsConnection> c = client.connection.lock())
+      for (uint32_t sub : client.subscriptions.of_channel(channel_id(at)))
+        send_to(*c, sub, at, time_ns, payload);
 }
 
 void FoxgloveLive::forward() {

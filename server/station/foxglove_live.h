@@ -20,7 +20,8 @@
 // offered (no capability), so no client can change a flight whatever token it holds, and viewers
 // need none. Each subscription has its own bounded queue on the connection
 // (WsConnection::send_binary_lane): a slow client loses its oldest messages per subscription and
-// never slows the control loop, the browsers or the other Foxglove clients. One thread of its own
+// never slows the control loop, the browsers or the other Foxglove clients; an unsubscribe drops
+// what its subscription still had waiting, and nothing of it is queued after. One thread of its own
 // turns bus messages into Foxglove messages, once per message whoever subscribes; a bad client
 // message gets a status, and the station carries on.
 #pragma once

@@ -118,6 +118,13 @@ class WsSession : public WsConnection, public std::enable_shared_from_this<WsSes
     });
   }
 
+  void discard_lane(uint32_t lane) override {
+    net::post(ws_.get_executor(), [self = shared_from_this(), lane] {
+      std::erase_if(self->queue_,
+                    [lane](const Outgoing& o) { return o.lane_capacity && o.lane == lane; });
+    });
+  }
+
   void close(std::string reason) override {
     net::post(ws_.get_executor(), [self = shared_from_this(), r = std::move(reason)] {
       self->close_reason_ = r;

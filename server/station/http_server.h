@@ -79,6 +79,9 @@ class WsConnection {
   /// from each other and from send_binary's droppable frames.
   virtual void send_binary_lane(std::shared_ptr<const std::vector<uint8_t>> bytes, uint32_t lane,
                                 size_t capacity) = 0;
+  /// Drops what still waits in lane `lane` (an ended subscription's messages), uncounted; what
+  /// is sent to the lane afterwards queues again.
+  virtual void discard_lane(uint32_t lane) = 0;
   /// The subprotocol chosen in the handshake; empty for the default protocol.
   virtual const std::string& subprotocol() const = 0;
   /// Binary frames dropped because the client was slow.

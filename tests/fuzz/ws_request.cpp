@@ -24,6 +24,7 @@ class Sink : public WsConnection {
   void send_text(std::string, bool) override {}
   void send_binary(std::shared_ptr<const std::vector<uint8_t>>, bool) override {}
   void send_binary_lane(std::shared_ptr<const std::vector<uint8_t>>, uint32_t, size_t) override {}
+  void discard_lane(uint32_t) override {}
   const std::string& subprotocol() const override { return protocol_; }
   void close(std::string) override {}
   uint64_t dropped() const override { return 0; }

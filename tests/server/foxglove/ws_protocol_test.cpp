@@ -93,6 +93,7 @@ TEST(WsProtocolTest, SubscribeThenUnsubscribe) {
   EXPECT_EQ(subs.channel_of(1), std::nullopt);
   out = subs.apply(R"({"op":"unsubscribe","subscriptionIds":[0]})");
   EXPECT_TRUE(out.statuses.empty());
+  EXPECT_EQ(out.removed, std::vector<uint32_t>{0});
   EXPECT_TRUE(subs.of_channel(2).empty());
   EXPECT_EQ(subs.size(), 1u);
 }

@@ -216,5 +216,33 @@ TEST_F(HttpServerTest, EachLaneDropsOnlyItsOwnOldest) {
   EXPECT_EQ(bigs + static_cast<int>(c->dropped()), 64);
 }
 
+TEST_F(HttpServerTest, ADiscardedLaneSendsNoMoreOfWhatWaited) {
+  auto ws = connect();
+  ws->send("hi");
+  EXPECT_EQ(ws->read(), "echo:hi");
+  std::shared_ptr<WsConnection> c = handler_.connection();
+  ASSERT_TRUE(c);
+  // 64 MB in a lane roomy enough to drop nothing: without the discard all of it would come.
+  const auto big = std::make_shared<const std::vector<uint8_t>>(1 << 20, 1);
+  const auto small = std::make_shared<const std::vector<uint8_t>>(16, 2);
+  for (int i = 0; i < 64; ++i) c->send_binary_lane(big, 1, 100);
+  c->discard_lane(1);
+  c->send_binary_lane(small, 1, 100);  // after the discard: it comes
+  c->send_text("last");
+  int bigs = 0, smalls = 0;
+  for (;;) {
+    bool binary = false;
+    const std::string m = ws->read(&binary);
+    if (!binary) {
+      EXPECT_EQ(m, "last");
+      break;
+    }
+    ++(m.size() == (size_t{1} << 20) ? bigs : smalls);
+  }
+  EXPECT_LT(bigs, 64);  // only what was being written when the discard came
+  EXPECT_EQ(smalls, 1);
+  EXPECT_EQ(c->dropped(), 0u);
+}
+
 }  // namespace
 }  // namespace skytopia::server::station
