@@ -7,7 +7,9 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <mutex>
 #include <random>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -45,6 +47,25 @@ struct ServeArgs {
   int domain = 0;
   std::string vehicle;
   std::vector<std::string> allowed_origins;
+};
+
+// Tells the operator once per origin (up to a few dozen) that a WebSocket from it was refused and
+// how to let it in: a desktop app's origin (Foxglove's, say) is not known in advance.
+class OriginsTold {
+ public:
+  void tell(const std::string& origin) {
+    constexpr size_t kMaxTold = 32;
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (told_.size() >= kMaxTold || !told_.insert(origin).second) return;
+    std::fprintf(stderr,
+                 "skytopia serve: refused a WebSocket from origin %s (serve --allow-origin %s "
+                 "lets its pages connect)\n",
+                 origin.c_str(), origin.c_str());
+  }
+
+ private:
+  std::mutex mutex_;
+  std::set<std::string> told_;
 };
 
 std::string default_db() {
@@ -134,6 +155,9 @@ void run_serve(ServeArgs a) {
   ho.static_dir = a.web;
   ho.max_message = protocol::kMaxMessageBytes;
   ho.allowed_origins = a.allowed_origins;
+  ho.refused_origin = [told = std::make_shared<OriginsTold>()](const std::string& origin) {
+    told->tell(origin);
+  };
   auto http = std::make_unique<station::HttpServer>(ho, station.get());
   http->start();
   std::printf("skytopia serve: http://%s:%d  (default scene %s, agent %s)\n", a.host.c_str(),

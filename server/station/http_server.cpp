@@ -283,8 +283,10 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       const std::string origin(req[http::field::origin]);
       if (req.target() != "/ws") return reply(req, 404, "text/plain", "no WebSocket here");
       if (!origin.empty() &&
-          !origin_allowed(origin, options_.host, port_, options_.allowed_origins))
+          !origin_allowed(origin, options_.host, port_, options_.allowed_origins)) {
+        if (options_.refused_origin) options_.refused_origin(origin);
         return reply(req, 403, "text/plain", "origin " + origin + " may not connect");
+      }
       stream_.expires_never();
       std::make_shared<WsSession>(stream_.release_socket(), options_, handler_, ++*ids_)
           ->accept(std::move(req));

@@ -30,6 +30,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -112,6 +113,9 @@ struct ServerOptions {
   size_t max_queued_binary = 4;              ///< droppable binary frames waiting per connection
   size_t max_queued_text = 256;              ///< droppable text messages waiting per connection
   std::vector<std::string> allowed_origins;  ///< besides http://<host>:<port> and localhost
+  /// Called on an I/O thread with the Origin of each WebSocket upgrade refused for it, so that
+  /// the operator can learn what to allow (a desktop app's, say); unset, nothing is told.
+  std::function<void(const std::string& origin)> refused_origin{};
   /// Seconds a client may take to send a whole HTTP request, and keep an idle keep-alive
   /// connection open; then it is closed. Slow clients hold a connection no longer than this.
   int request_timeout_s = 30;

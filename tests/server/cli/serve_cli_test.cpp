@@ -179,6 +179,14 @@ TEST_F(ServeCli, AnAllowedOriginMayConnectAndOthersStillMayNot) {
   EXPECT_ANY_THROW(WsClient(port, "https://elsewhere.example", "foxglove.sdk.v1"));
   EXPECT_ANY_THROW(WsClient(port, "https://elsewhere.example"));
   EXPECT_EQ(stop(), 0);
+  // The refused origin is told once, with the flag that would let it in.
+  const std::string told = slurp(err());
+  const std::string line =
+      "refused a WebSocket from origin https://elsewhere.example (serve --allow-origin "
+      "https://elsewhere.example lets its pages connect)";
+  const size_t at = told.find(line);
+  EXPECT_NE(at, std::string::npos) << told;
+  EXPECT_EQ(told.find(line, at + 1), std::string::npos) << told;
 }
 
 TEST_F(ServeCli, ATokenFromAFileIsTheOperatorsAndIsNeverPrinted) {

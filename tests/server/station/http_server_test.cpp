@@ -61,6 +61,10 @@ class HttpServerTest : public ::testing::Test {
     o.port = 0;
     o.static_dir = root_.string();
     o.max_message = 1000;
+    o.refused_origin = [this](const std::string& origin) {
+      std::lock_guard<std::mutex> lock(refused_lock_);
+      refused_.push_back(origin);
+    };
     server_ = std::make_unique<HttpServer>(o, &handler_);
     server_->start();
   }
@@ -74,6 +78,8 @@ class HttpServerTest : public ::testing::Test {
   }
 
   fs::path root_;
+  std::mutex refused_lock_;
+  std::vector<std::string> refused_;  // the origins refused_origin told
   EchoHandler handler_;
   std::unique_ptr<HttpServer> server_;
 };
@@ -102,6 +108,10 @@ TEST_F(HttpServerTest, WebSocketEchoesText) {
 TEST_F(HttpServerTest, AForeignOriginIsRefused) {
   EXPECT_THROW(connect("http://evil.example"), std::runtime_error);  // the handshake fails
   EXPECT_EQ(handler_.opened.load(), 0);
+  {
+    std::lock_guard<std::mutex> lock(refused_lock_);
+    EXPECT_EQ(refused_, std::vector<std::string>{"http://evil.example"});
+  }
   EXPECT_TRUE(origin_allowed("http://localhost:8080", "127.0.0.1", 8080, {}));
   EXPECT_FALSE(origin_allowed("http://localhost:8081", "127.0.0.1", 8080, {}));
   EXPECT_TRUE(origin_allowed("https://lab.example", "127.0.0.1", 8080, {"https://lab.example"}));
