@@ -7,7 +7,7 @@
 // reaches them), with a metric map in place of their topological graph.
 //
 //   std::unique_ptr<eval::Agent> pilot = policy::baselines::make_learned_agent(
-//       {.checkpoint = "assets/policy/skytopia-subgoal.pt"});
+//       {.checkpoint = "assets/policy/skytopia-subgoal-reactive.pt"});
 //   policy::GuidedAgent agent("assets/depth/reactive-mono.pt", std::move(pilot));
 //   runner.run(episode, agent, eval::GoalMode::kPoint, seed);  // eval's "skytopia-map"
 //

@@ -20,11 +20,11 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr const char* kPolicyAgent = "skytopia";
-constexpr const char* kMonoAgent = "reactive-mono";       // its --checkpoint is a depth-net file
-constexpr const char* kMonoMapAgent = "map-mono";         // and so is this one's
-constexpr const char* kGuidedAgent = "skytopia-map";      // its --checkpoint is a Skytopia policy's
-constexpr const char* kGuidedPilot = "skytopia-subgoal";  // the policy it flies by default
-constexpr const char* kGuidedFollower = "goal-follower-map";  // skytopia-map's control
+constexpr const char* kMonoAgent = "reactive-mono";   // its --checkpoint is a depth-net file
+constexpr const char* kMonoMapAgent = "map-mono";     // and so is this one's
+constexpr const char* kGuidedAgent = "skytopia-map";  // its --checkpoint is a Skytopia policy's
+constexpr const char* kGuidedPilot = "skytopia-subgoal-reactive";  // what it flies by default
+constexpr const char* kGuidedFollower = "goal-follower-map";       // skytopia-map's control
 
 bool is_mono(const std::string& name) { return name == kMonoAgent || name == kMonoMapAgent; }
 
