@@ -11,11 +11,12 @@
 //
 // Prints one line per check; exits 0 on success, 1 with the first failure.
 import wsProtocol from '@foxglove/ws-protocol';
-import { spawn, spawnSync } from 'node:child_process';
+import { spawnSync } from 'node:child_process';
 import { mkdtempSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
 import WebSocket from 'ws';
+import { startServer, stopServer } from './serve.mjs';
 
 const { FoxgloveClient } = wsProtocol;  // a CommonJS package: no named exports in Node
 const TOKEN = 'foxglove-live-token';
@@ -50,33 +51,6 @@ function within(what, ms, subscribe) {
       resolve(value);
     }, reject);
   });
-}
-
-/** Starts `serve` and resolves to its URL, read from its first stdout line. */
-function startServer(bin, args) {
-  const child = spawn(bin, args, { stdio: ['ignore', 'pipe', 'pipe'] });
-  let output = '';
-  const url = within('the URL serve prints', 30000, (resolve, reject) => {
-    child.stdout.on('data', (chunk) => {
-      output += chunk;
-      const m = /skytopia serve: (http:\/\/127\.0\.0\.1:\d+)/.exec(output);
-      if (m) resolve(m[1]);
-    });
-    child.stderr.on('data', (chunk) => (output += chunk));
-    child.on('exit', (code) => reject(new Error(`serve exited (${code}) before listening:\n${output}`)));
-  });
-  const exited = new Promise((resolve) => child.on('exit', (code, signal) => resolve(code ?? signal)));
-  return { child, url, exited };
-}
-
-async function stopServer(server) {
-  if (server.child.exitCode !== null || server.child.signalCode !== null) return;
-  server.child.kill('SIGINT');
-  const result = await Promise.race([server.exited, new Promise((r) => setTimeout(() => r('timeout'), 10000))]);
-  if (result === 'timeout') {
-    server.child.kill('SIGKILL');
-    throw new Error('serve did not exit within 10 s of SIGINT');
-  }
 }
 
 /** The free cell of the map's largest region farthest from any other region's cell or blocked cell. */

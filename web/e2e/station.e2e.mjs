@@ -10,12 +10,13 @@
 //
 // Prints one line per step; exits 0 on success, 1 with the failing step's message. Screenshots
 // (01-loaded.png ...) and the exported figure go to --out.
-import { spawn, spawnSync } from 'node:child_process';
+import { spawnSync } from 'node:child_process';
 import { existsSync, mkdirSync, mkdtempSync, readFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
+import { startServer, stopServer } from './serve.mjs';
 
 const TOKEN = 'e2etoken';
 const SCENE = 'indoor-01';
@@ -54,39 +55,6 @@ async function until(what, fn, timeoutMs = 10000, everyMs = 100) {
     if (value) return value;
     if (Date.now() > end) throw new Error(`timed out after ${timeoutMs / 1000} s waiting for ${what}`);
     await new Promise((r) => setTimeout(r, everyMs));
-  }
-}
-
-/** Starts `serve` and resolves to its URL, read from its first stdout line. */
-function startServer(bin, args) {
-  const child = spawn(bin, args, { stdio: ['ignore', 'pipe', 'pipe'] });
-  let output = '';
-  const url = new Promise((resolve, reject) => {
-    const timer = setTimeout(() => reject(new Error(`no URL from serve in 30 s:\n${output}`)), 30000);
-    const read = (chunk) => {
-      output += chunk;
-      const m = /skytopia serve: (http:\/\/127\.0\.0\.1:\d+)/.exec(output);
-      if (m) {
-        clearTimeout(timer);
-        resolve(m[1]);
-      }
-    };
-    child.stdout.on('data', read);
-    child.stderr.on('data', (chunk) => (output += chunk));
-    child.on('exit', (code) => reject(new Error(`serve exited (${code}) before listening:\n${output}`)));
-  });
-  const exited = new Promise((resolve) => child.on('exit', (code, signal) => resolve(code ?? signal)));
-  return { child, url, exited };
-}
-
-/** SIGINT, then waits up to 10 s for the server to exit. */
-async function stopServer(server) {
-  if (server.child.exitCode !== null || server.child.signalCode !== null) return;
-  server.child.kill('SIGINT');
-  const result = await Promise.race([server.exited, new Promise((r) => setTimeout(() => r('timeout'), 10000))]);
-  if (result === 'timeout') {
-    server.child.kill('SIGKILL');
-    throw new Error('serve did not exit within 10 s of SIGINT');
   }
 }
 
