@@ -101,7 +101,7 @@ void BM_WriterOnly(benchmark::State& state) {
   for (const station::StepRow& s : steps) {
     const auto t = static_cast<uint64_t>(std::llround(s.time * 1e9));
     if (s.step % kFrameEvery == 0) camera.emplace_back(t, mcap::camera_json(t, jpeg));
-    per_step.emplace_back(t, mcap::pose_json(t, s));
+    per_step.emplace_back(t, foxglove::pose_json(t, mcap::body_state(s)));
   }
   for (auto _ : state) {
     std::ostringstream out;

@@ -116,11 +116,12 @@ std::string payload(const station::EpisodeStore& store, const Run& run, const Ev
       return camera_json(e.time, *jpeg);
     }
     case ChannelKind::kPose:
-      return pose_json(e.time, run.steps[e.index]);
+      return foxglove::pose_json(e.time, body_state(run.steps[e.index]));
     case ChannelKind::kTf:
-      return e.index < 0 ? camera_tf_json(e.time) : body_tf_json(e.time, run.steps[e.index]);
+      return e.index < 0 ? camera_tf_json(e.time)
+                         : foxglove::body_tf_json(e.time, body_state(run.steps[e.index]));
     case ChannelKind::kTelemetry:
-      return telemetry_json(e.time, run.steps[e.index]);
+      return foxglove::telemetry_json(e.time, body_state(run.steps[e.index]));
     case ChannelKind::kGoal:
       return goal_json(e.time, run.episode);
     case ChannelKind::kPlannedPath:

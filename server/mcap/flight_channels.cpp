@@ -15,16 +15,4 @@ foxglove::BodyState body_state(const station::StepRow& s) {
   return b;
 }
 
-std::string pose_json(uint64_t log_time, const station::StepRow& step) {
-  return foxglove::pose_json(log_time, body_state(step));
-}
-
-std::string body_tf_json(uint64_t log_time, const station::StepRow& step) {
-  return foxglove::body_tf_json(log_time, body_state(step));
-}
-
-std::string telemetry_json(uint64_t log_time, const station::StepRow& step) {
-  return foxglove::telemetry_json(log_time, body_state(step));
-}
-
 }  // namespace skytopia::server::mcap

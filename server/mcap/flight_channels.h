@@ -2,7 +2,8 @@
 // endpoint) fed from the episode store's rows: the one place a stored step becomes a BodyState.
 //
 //   for (const mcap::ChannelDef& c : mcap::flight_channels()) ...
-//   writer.add_message(channel[mcap::ChannelKind::kPose], t, mcap::pose_json(t, step_row));
+//   writer.add_message(channel[mcap::ChannelKind::kPose], t,
+//                      foxglove::pose_json(t, mcap::body_state(step_row)));
 //
 // The store keeps quaternions w, x, y, z; a NaN it kept as NULL comes back as NaN and is written
 // as JSON null.
@@ -33,12 +34,5 @@ using foxglove::schema_json;
 
 /// A stored step as the channels' body state.
 foxglove::BodyState body_state(const station::StepRow& step);
-
-/// foxglove.PoseInFrame: the body's pose in "world".
-std::string pose_json(uint64_t log_time, const station::StepRow& step);
-/// foxglove.FrameTransform world → body.
-std::string body_tf_json(uint64_t log_time, const station::StepRow& step);
-/// skytopia.Telemetry: step, command, velocity, clearance and goal distance.
-std::string telemetry_json(uint64_t log_time, const station::StepRow& step);
 
 }  // namespace skytopia::server::mcap
